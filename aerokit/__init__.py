@@ -1,0 +1,50 @@
+"""aerokit: minimum-lap-time optimisation of cars with active aerodynamics.
+
+Public API for plugin authors and scripts: the component interfaces, the variable and
+constraint records, aero coefficients and maps, and the ``hookimpl`` marker.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+import pluggy
+
+from aerokit.core.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
+from aerokit.core.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
+from aerokit.core.interfaces import (
+    WHEELS,
+    BuildContext,
+    Device,
+    PointState,
+    Powertrain,
+    Track,
+    TrackInfo,
+    TrackSource,
+    Tyre,
+)
+from aerokit.core.variables import Constraint, Output, ParamSpec, VarSpec
+
+try:
+    __version__ = version("aerokit")
+except PackageNotFoundError:  # pragma: no cover - running from a checkout that was never installed
+    __version__ = "0.0.0+unknown"
+
+#: Marker for hook implementations in plugins: ``@aerokit.hookimpl``.
+hookimpl = pluggy.HookimplMarker("aerokit")
+
+#: Version of the plugin interface; a plugin may declare ``AEROKIT_PLUGIN_API`` to be checked.
+PLUGIN_API_VERSION = 1
+
+
+def read_result(path):
+    """Read a result file written by ``aerokit run`` (see docs/results-format.md)."""
+    from aerokit.core.hdf5 import read_result as _read
+
+    return _read(path)
+
+
+__all__ = [
+    "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "ConfigError",
+    "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
+    "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
+    "VarSpec", "__version__", "hookimpl", "polynomial", "read_result",
+]

@@ -1,0 +1,3 @@
+from aerokit.cli import main
+
+main()

@@ -1,0 +1,283 @@
+"""The ``aerokit`` command line. Thin: every command parses, calls into ``aerokit.core``, and reports.
+
+Exit codes: 0 success; 1 user error; 2 invalid configuration, plugin or input (also click's
+usage errors); 3 the solver did not converge (the unconverged result is still written, marked
+success = false); 130 interrupted (Ctrl-C; nothing is written).
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.markup import escape
+
+EXIT_INTERRUPTED = 130
+
+_CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+def _consoles():
+    return Console(), Console(stderr=True)
+
+
+def _fail(err: Console, exc: Exception) -> None:
+    from aerokit.core.errors import AerokitError
+
+    code = exc.exit_code if isinstance(exc, AerokitError) else 1
+    err.print(f"[bold red]error:[/] {escape(str(exc))}")
+    sys.exit(code)
+
+
+def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
+    from aerokit.core.plugins import make_plugin_manager
+
+    ps = make_plugin_manager(disabled=disabled)
+    if not quiet:
+        for f in ps.failures:
+            err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)} "
+                      f"was not loaded: {escape(f.error)}")
+    return ps
+
+
+def _version_text() -> str:
+    from aerokit import __version__
+
+    return f"aerokit {__version__}"
+
+
+@click.group(context_settings=_CONTEXT)
+@click.version_option(message="%(version)s", version=None, package_name="aerokit")
+def cli():
+    """aerokit: minimum lap time of a car with active aerodynamics.
+
+    \b
+    Examples:
+      aerokit run configs/quickstart.toml            solve the quick-start circuit
+      aerokit run configs/paper/c1.toml -o c1.h5     the study's static-wing car on Catalunya
+      aerokit show c1.h5                             summary of a result file
+      aerokit plugins                                installed devices, tyres, powertrains, tracks
+      aerokit tracks                                 tracks found on the search path
+
+    Tracks are found by name in $AEROKIT_TRACK_PATH, then in the user data folder, then among
+    aerokit's generated circuits; a path to a CSV file works too.
+    """
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT.h5",
+              help="result file (default: results/<config name>.h5)")
+@click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--max-iter", type=click.IntRange(min=0), help="IPOPT iteration limit per stage")
+@click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
+              help="stop the run after this long")
+@click.option("--init", "init", type=click.Path(path_type=Path, dir_okay=False, exists=True), metavar="RESULT.h5",
+              help="start from a previous result of the same problem")
+@click.option("-v", "--verbose", is_flag=True, help="show IPOPT's own output")
+@click.option("-q", "--quiet", is_flag=True, help="no progress display, summary only")
+def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet):
+    """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
+
+    Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
+    of the lap time, solver figures and optimised setup. The file is written atomically; if IPOPT
+    does not converge it is still written, marked success = false, and the exit code is 3.
+
+    \b
+    Example:
+      aerokit run configs/quickstart.toml -o quick.h5
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError, SolveFailed
+
+    try:
+        from aerokit.core.config import load_config
+        from aerokit.core.hdf5 import read_result, write_result
+        from aerokit.core.run import run as run_problem
+        from aerokit.core.solve import Interrupted
+        from aerokit.report import summary
+
+        ps = _plugins(disabled, err)
+        cfg = load_config(config, ps.registry)
+        output = output or Path("results") / f"{config.stem}.h5"
+        if output.exists() and not overwrite:
+            raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
+        init_result = read_result(init) if init else None
+        command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        with _progress(err, quiet or verbose) as prog:
+            try:
+                result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
+                                     on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
+                                     init=init_result)
+                failed = None
+            except SolveFailed as exc:
+                result, failed = exc.result, exc
+        if result is not None:
+            write_result(result, output, overwrite=overwrite)
+            out.print(summary(result))
+            out.print(f"result written to [bold]{escape(str(output))}[/]")
+        if failed is not None:
+            raise failed
+    except Interrupted as exc:
+        err.print(f"[yellow]interrupted:[/] {escape(str(exc))}; no result was written")
+        sys.exit(EXIT_INTERRUPTED)
+    except KeyboardInterrupt:
+        err.print("[yellow]interrupted[/]; no result was written")
+        sys.exit(EXIT_INTERRUPTED)
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+class _progress:
+    """Live IPOPT progress on stderr (a context manager; does nothing when quiet)."""
+
+    def __init__(self, console: Console, quiet: bool):
+        self.console = console
+        self.quiet = quiet
+        self._live = None
+        self._stage = "starting"
+
+    def __enter__(self):
+        if not self.quiet:
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            self._live = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                                  console=self.console, transient=True)
+            self._live.__enter__()
+            self._task = self._live.add_task("starting")
+        return self
+
+    def __exit__(self, *exc):
+        if self._live is not None:
+            self._live.__exit__(*exc)
+        return False
+
+    def stage(self, name: str):
+        self._stage = name
+        if self._live is not None:
+            self._live.update(self._task, description=f"[bold]{escape(name)}[/]")
+
+    def update(self, p):
+        if self._live is not None:
+            self._live.update(self._task, description=(
+                f"[bold]{escape(p.stage)}[/]  iter {p.iteration:4d}  objective {p.objective:10.4f}  "
+                f"infeasibility {p.infeasibility:8.2e}  {p.elapsed:6.1f} s"))
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5")
+@click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
+def show(result, as_json):
+    """Print the summary of a result file (lap time, solver status, setup)."""
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from aerokit.core.hdf5 import read_result
+        from aerokit.report import summary
+
+        res = read_result(result)
+        if as_json:
+            click.echo(json.dumps(res.summary(), indent=2))
+        else:
+            out.print(summary(res, title=f"{result}"))
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.option("--json", "as_json", is_flag=True, help="print as JSON")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+def plugins(as_json, disabled):
+    """List installed plugins: kind, name, registering plugin, distribution and version."""
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        ps = _plugins(disabled, err, quiet=as_json)
+        if as_json:
+            data = {"components": [{"kind": e.kind, "name": e.name, "plugin": e.plugin,
+                                    "distribution": e.distribution, "version": e.version, "description": e.summary}
+                                   for e in ps.registry.entries()],
+                    "plugins": [{"name": p.name, "distribution": p.distribution, "version": p.version,
+                                 "module": p.module, "hooks": list(p.hooks)} for p in ps.plugins],
+                    "failures": [{"name": f.name, "distribution": f.distribution, "version": f.version,
+                                  "error": f.error} for f in ps.failures],
+                    "disabled": list(ps.disabled)}
+            click.echo(json.dumps(data, indent=2))
+            return
+        from aerokit.report import plugin_table
+
+        out.print(plugin_table(ps))
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.option("--json", "as_json", is_flag=True, help="print as JSON")
+def tracks(as_json):
+    """List the tracks aerokit can open by name (search path and generated circuits)."""
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from rich.table import Table
+
+        from aerokit.core.tracks import TRACK_PATH_ENV, search_path
+
+        ps = _plugins((), err, quiet=as_json)
+        paths = search_path()
+        infos = [i for e in ps.registry.entries("track") for i in e.obj.available(paths)]
+        if as_json:
+            click.echo(json.dumps({"search_path": [str(p) for p in paths],
+                                   "tracks": [{"name": i.name, "source": i.source, "location": i.location}
+                                              for i in infos]}, indent=2))
+            return
+        tbl = Table(title="tracks")
+        for col in ("name", "source", "location"):
+            tbl.add_column(col)
+        for i in infos:
+            tbl.add_row(i.name, i.source, i.location)
+        out.print(tbl)
+        out.print(f"search path (${TRACK_PATH_ENV}, then the user folder): "
+                  + ", ".join(escape(str(p)) for p in paths))
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+def check(config, disabled):
+    """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from aerokit.core.config import load_config
+        from aerokit.core.run import build_problem
+
+        ps = _plugins(disabled, err)
+        cfg = load_config(config, ps.registry)
+        prob = build_problem(cfg, ps)
+        out.print(escape(cfg.text))
+        out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.h:.2f} m on {escape(prob.track.name)} "
+                  f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+def main():
+    from aerokit.core.plugins import make_plugin_manager
+
+    try:
+        ps = make_plugin_manager()
+        ps.manager.hook.aerokit_add_commands(cli=cli)
+    except Exception:  # a broken plugin must not break the CLI; `aerokit plugins` reports it
+        pass
+    cli()

@@ -1,0 +1,279 @@
+"""The run configuration: one TOML file (optionally extending others) loaded into frozen attrs objects.
+
+Loading collects every problem before failing: each names the file the key came from, the key
+path and what is allowed. Unknown keys are errors. Plugin sections (``[tyre]``,
+``[powertrain]``, ``[[devices]]``) are validated by the named plugin's own ``Config`` class.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from . import tomlwrite
+from .configtools import between, field, ge, gt, one_of, optional, structure
+from .errors import ConfigError, PluginError
+from .registry import Registry
+from .vehicle import VehicleConfig
+
+
+@attrs.frozen(kw_only=True)
+class TrackConfig:
+    name: str | None = field(default=None, doc="track name, found on the track search path or among generated tracks")
+    path: str | None = field(default=None, doc="track file (relative to this config); instead of name")
+    source: str | None = field(default=None, doc="track source plugin (default: the first that can open it)")
+    smoothing: float = field(unit="m", default=5.0, validator=between(0.0, 50.0),
+                             doc="Gaussian width applied to the centre line's heading and widths")
+    sectors: tuple[float, ...] | None = field(unit="m", default=None,
+                                              doc="sector boundaries along the centre line (default: the track's own)")
+
+    def __attrs_post_init__(self):
+        if (self.name is None) == (self.path is None):
+            raise ValueError("give exactly one of track.name or track.path")
+
+    @property
+    def ref(self) -> str:
+        return self.name if self.name is not None else self.path  # type: ignore[return-value]
+
+
+@attrs.frozen(kw_only=True)
+class GridConfig:
+    step: float = field(unit="m", default=10.0, validator=between(0.5, 100.0), doc="mesh interval length")
+    degree: int = field(unit="-", default=3, validator=between(1, 9), doc="collocation polynomial degree")
+    scheme: str = field(unit="-", default="legendre", validator=one_of("legendre", "radau"),
+                        doc="collocation points")
+
+
+@attrs.frozen(kw_only=True)
+class SolverConfig:
+    tol: float = field(unit="-", default=1e-6, validator=gt(0.0), doc="IPOPT optimality tolerance")
+    constr_viol_tol: float = field(unit="-", default=1e-4, validator=gt(0.0), doc="IPOPT constraint violation tolerance")
+    max_iter: int = field(unit="-", default=3000, validator=ge(0), doc="iteration limit per IPOPT solve")
+    max_wall_time: float | None = field(unit="s", default=None, validator=optional(gt(0.0)),
+                                        doc="wall-time limit for the whole run (none: unlimited)")
+    linear_solver: str = field(unit="-", default="mumps", validator=one_of("mumps", "spral", "ma27", "ma57", "ma86"),
+                               doc="IPOPT linear solver")
+    mu_strategy: str = field(unit="-", default="monotone", validator=one_of("monotone", "adaptive"),
+                             doc="IPOPT barrier strategy for a cold start")
+    compile: bool = field(unit="-", default=True, doc="compile the model's stage functions with the C compiler")
+    options: dict = field(unit="-", factory=dict, doc="extra IPOPT options, passed through unchanged")
+
+
+@attrs.frozen(kw_only=True)
+class ComponentConfig:
+    """A plugin instance in the run: its kind, registered name, instance name and validated config."""
+
+    kind: str
+    plugin: str
+    name: str
+    config: Any
+    cls: type
+
+
+@attrs.frozen(kw_only=True)
+class RunConfig:
+    source: str
+    base_dir: Path
+    text: str  # the resolved configuration, as TOML
+    data: dict  # the resolved configuration, as plain data
+    vehicle: VehicleConfig
+    tyre: ComponentConfig
+    powertrain: ComponentConfig
+    devices: tuple[ComponentConfig, ...]
+    aero_map: Path | None
+    track: TrackConfig
+    grid: GridConfig
+    solver: SolverConfig
+
+
+TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver")
+
+
+def _read_toml(path: Path, problems: list[str]) -> dict | None:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        problems.append(f"{path}: file not found")
+        return None
+    except (OSError, UnicodeDecodeError) as exc:
+        problems.append(f"{path}: cannot read: {exc}")
+        return None
+    if not text.strip():
+        problems.append(f"{path}: the file is empty; a run config needs at least [vehicle], [tyre], [powertrain] "
+                        "and [track] (or extends = \"...\")")
+        return None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        problems.append(f"{path}: not valid TOML: {exc}")
+        return None
+
+
+def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix: tuple = ()) -> dict:
+    """Deep-merge ``over`` into ``base`` (tables merge, everything else replaces).
+
+    When ``origins`` is given, record ``origin`` as the file of every key ``over`` sets.
+    """
+    out = dict(base)
+    for key, val in over.items():
+        path = prefix + (key,)
+        if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _merge(dict(out[key]), val, origins, origin, path)
+        else:
+            out[key] = copy.deepcopy(val)
+            if origins is not None:
+                for k in [k for k in origins if k[: len(path)] == path]:
+                    del origins[k]
+        if origins is not None:
+            origins.setdefault(path, origin) if isinstance(val, Mapping) else origins.__setitem__(path, origin)
+            if isinstance(val, Mapping):
+                for sub in _leaf_paths(val, path):
+                    origins[sub] = origin
+    return out
+
+
+def _leaf_paths(table: Mapping, prefix: tuple):
+    for k, v in table.items():
+        yield prefix + (k,)
+        if isinstance(v, Mapping):
+            yield from _leaf_paths(v, prefix + (k,))
+
+
+def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = ()) -> dict | None:
+    path = path.resolve()
+    if path in chain:
+        problems.append(f"{path}: extends itself (cycle: {' -> '.join(map(str, chain + (path,)))})")
+        return None
+    data = _read_toml(path, problems)
+    if data is None:
+        return None
+    ext = data.pop("extends", None)
+    merged: dict = {}
+    if ext is not None:
+        parents = [ext] if isinstance(ext, str) else ext
+        if not isinstance(parents, list) or not all(isinstance(p, str) for p in parents):
+            problems.append(f"{path}: extends: must be a file path or a list of file paths (got {ext!r})")
+            return None
+        for parent in parents:
+            sub = _resolve(path.parent / parent, problems, origins, chain + (path,))
+            if sub is None:
+                return None
+            merged = _merge(merged, sub, None, "")  # origins were recorded while resolving the parent
+    # paths inside a file are relative to that file: make the ones we know absolute now
+    for sect, key in (("aero", "map"), ("track", "path")):
+        tbl = data.get(sect)
+        if isinstance(tbl, Mapping) and isinstance(tbl.get(key), str):
+            tbl[key] = str((path.parent / tbl[key]).resolve())
+    for dev in data.get("devices", []) if isinstance(data.get("devices"), list) else []:
+        if isinstance(dev, Mapping) and isinstance(dev.get("map"), str):
+            dev["map"] = str((path.parent / dev["map"]).resolve())
+    return _merge(merged, data, origins, str(path))
+
+
+def _origin(origins: dict, key_path: str, default: str) -> str:
+    parts = tuple(p for p in key_path.replace("[", ".[").split(".") if p)
+    clean = []
+    for p in parts:
+        if p.startswith("["):
+            continue
+        clean.append(p)
+    for n in range(len(clean), 0, -1):
+        if tuple(clean[:n]) in origins:
+            return origins[tuple(clean[:n])]
+    return default
+
+
+def load_config(path: str | Path, registry: Registry) -> RunConfig:
+    """Read, merge, and validate a run configuration; raise one ConfigError listing every problem."""
+    path = Path(path)
+    problems: list[str] = []
+    origins: dict = {}
+    data = _resolve(path, problems, origins)
+    if data is None:
+        raise ConfigError(problems, source=str(path))
+    src = str(path)
+    keyed: list[str] = []  # problems as "key.path: message", attributed to files afterwards
+
+    for key in data:
+        if key not in TOP_KEYS:
+            keyed.append(f"{key}: unknown section; allowed: {', '.join(TOP_KEYS[1:])}")
+    for sect in ("vehicle", "tyre", "powertrain", "track"):
+        if sect not in data:
+            keyed.append(f"{sect}: missing section [{sect}]")
+        elif not isinstance(data[sect], Mapping):
+            keyed.append(f"{sect}: must be a table")
+
+    def table(name):
+        val = data.get(name, {})
+        return val if isinstance(val, Mapping) else {}
+
+    vehicle = structure(VehicleConfig, table("vehicle"), path="vehicle", problems=keyed) if "vehicle" in data else None
+    track = structure(TrackConfig, table("track"), path="track", problems=keyed) if "track" in data else None
+    grid = structure(GridConfig, table("grid"), path="grid", problems=keyed)
+    solver = structure(SolverConfig, table("solver"), path="solver", problems=keyed)
+    aero = table("aero")
+    for key in aero:
+        if key != "map":
+            keyed.append(f"aero.{key}: unknown key; allowed keys here: map")
+    aero_map = Path(aero["map"]) if isinstance(aero.get("map"), str) else None
+    if "map" in aero and not isinstance(aero.get("map"), str):
+        keyed.append(f"aero.map: must be a file path (got {aero['map']!r})")
+    elif aero_map is not None and not aero_map.exists():
+        keyed.append(f"aero.map: file not found: {aero_map}")
+
+    def component(kind: str, tbl: Mapping, where: str, default_name: str) -> ComponentConfig | None:
+        plugin = tbl.get("plugin")
+        if not isinstance(plugin, str):
+            keyed.append(f"{where}.plugin: missing; name the {kind} plugin (see `aerokit plugins`); "
+                         f"available: {', '.join(registry.names(kind)) or '(none installed)'}")
+            return None
+        try:
+            cls = registry.get(kind, plugin)
+        except PluginError as exc:
+            keyed.append(f"{where}.plugin: {exc}")
+            return None
+        body = {k: v for k, v in tbl.items() if k not in ("plugin", "name")}
+        name = tbl.get("name", default_name)
+        if not isinstance(name, str) or not name.isidentifier():
+            keyed.append(f"{where}.name: must be an identifier (letters, digits, underscore), got {name!r}")
+            return None
+        cfg = structure(cls.Config, body, path=where, problems=keyed)
+        if cfg is attrs.NOTHING:
+            return None
+        return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls)
+
+    tyre = component("tyre", table("tyre"), "tyre", "tyre") if "tyre" in data else None
+    powertrain = component("powertrain", table("powertrain"), "powertrain", "powertrain") if "powertrain" in data else None
+    devices: list[ComponentConfig] = []
+    raw_devices = data.get("devices", [])
+    if not isinstance(raw_devices, list):
+        keyed.append("devices: must be an array of tables [[devices]]")
+        raw_devices = []
+    seen: set[str] = set()
+    for i, dev in enumerate(raw_devices):
+        where = f"devices[{i}]"
+        if not isinstance(dev, Mapping):
+            keyed.append(f"{where}: must be a table")
+            continue
+        if "name" not in dev:
+            keyed.append(f"{where}.name: missing; give each device a unique name (e.g. \"rear_wing\")")
+            continue
+        comp = component("device", dev, where, str(dev["name"]))
+        if comp is None:
+            continue
+        if comp.name in seen:
+            keyed.append(f"{where}.name: device name {comp.name!r} is used twice")
+        seen.add(comp.name)
+        devices.append(comp)
+
+    if keyed:
+        problems += [f"{_origin(origins, k.split(':')[0], src)}: {k}" for k in keyed]
+        raise ConfigError(problems, source=src)
+    return RunConfig(source=src, base_dir=path.resolve().parent, text=tomlwrite.dumps(data), data=data,
+                     vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
+                     track=track, grid=grid, solver=solver)

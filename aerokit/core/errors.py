@@ -1,0 +1,50 @@
+"""Exceptions that reach the user as a clean message (the CLI turns them into exit codes)."""
+
+from __future__ import annotations
+
+
+class AerokitError(Exception):
+    """Base class: a problem the user can act on. ``exit_code`` is what the CLI exits with."""
+
+    exit_code = 1
+
+
+class ConfigError(AerokitError):
+    """A configuration file is invalid. Holds every problem found, each naming file and key path."""
+
+    exit_code = 2
+
+    def __init__(self, problems: list[str] | str, source: str | None = None):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        self.source = source
+        head = f"invalid configuration {source}" if source else "invalid configuration"
+        lines = "\n".join(f"  - {p}" for p in self.problems)
+        super().__init__(f"{head} ({len(self.problems)} problem{'s' if len(self.problems) != 1 else ''}):\n{lines}")
+
+
+class PluginError(AerokitError):
+    """A plugin is unknown, failed to load, or broke the plugin contract."""
+
+    exit_code = 2
+
+
+class TrackError(AerokitError):
+    """A track could not be found or read."""
+
+    exit_code = 2
+
+
+class ResultFileError(AerokitError):
+    """A result file is missing, foreign, of an unsupported version, or corrupted."""
+
+    exit_code = 2
+
+
+class SolveFailed(AerokitError):
+    """IPOPT did not converge. The (unconverged) result may still have been written."""
+
+    exit_code = 3
+
+    def __init__(self, message: str, result=None):
+        super().__init__(message)
+        self.result = result

@@ -1,0 +1,85 @@
+"""The registry plugins fill through the registration hooks, and lookups with helpful errors."""
+
+from __future__ import annotations
+
+import attrs
+
+from .errors import PluginError
+from .interfaces import Device, Powertrain, TrackSource, Tyre
+
+KINDS = {"device": Device, "tyre": Tyre, "powertrain": Powertrain, "track": TrackSource}
+
+
+@attrs.frozen(kw_only=True)
+class Entry:
+    kind: str
+    name: str
+    obj: object
+    plugin: str  # name of the registering plugin (entry-point name)
+    distribution: str
+    version: str
+
+    @property
+    def summary(self) -> str:
+        return getattr(self.obj, "summary", "") or ((getattr(self.obj, "__doc__", "") or "").strip().split("\n")[0])
+
+
+class Registry:
+    """Named components of each kind. One registry per plugin manager: no global state."""
+
+    def __init__(self):
+        self._entries: dict[tuple[str, str], Entry] = {}
+        self._current: tuple[str, str, str] = ("?", "?", "?")
+
+    # called by the plugin manager around each plugin's registration hook
+    def _set_current(self, plugin: str, distribution: str, version: str) -> None:
+        self._current = (plugin, distribution, version)
+
+    def _add(self, kind: str, name: str, obj: object) -> None:
+        base = KINDS[kind]
+        plugin, dist, ver = self._current
+        if not isinstance(name, str) or not name.isidentifier():
+            raise PluginError(f"plugin {plugin!r} ({dist}) registered a {kind} with an invalid name {name!r}; "
+                              "names must be identifiers")
+        ok = isinstance(obj, base) if kind == "track" else isinstance(obj, type) and issubclass(obj, base)
+        if not ok:
+            raise PluginError(f"plugin {plugin!r} ({dist}) registered {kind} {name!r} as {obj!r}, "
+                              f"which is not a {base.__name__}{' instance' if kind == 'track' else ' subclass'}")
+        if kind != "track" and not attrs.has(getattr(obj, "Config", None)):
+            raise PluginError(f"plugin {plugin!r} ({dist}): {kind} {name!r} has no attrs Config class")
+        key = (kind, name)
+        if key in self._entries:
+            old = self._entries[key]
+            raise PluginError(f"two plugins claim the {kind} name {name!r}: {old.plugin!r} from distribution "
+                              f"{old.distribution} {old.version} and {plugin!r} from {dist} {ver}; "
+                              "disable one with --disable-plugin or AEROKIT_DISABLE_PLUGINS")
+        self._entries[key] = Entry(kind=kind, name=name, obj=obj, plugin=plugin, distribution=dist, version=ver)
+
+    def add_device(self, name: str, cls: type[Device]) -> None:
+        self._add("device", name, cls)
+
+    def add_tyre(self, name: str, cls: type[Tyre]) -> None:
+        self._add("tyre", name, cls)
+
+    def add_powertrain(self, name: str, cls: type[Powertrain]) -> None:
+        self._add("powertrain", name, cls)
+
+    def add_track_source(self, name: str, source: TrackSource) -> None:
+        self._add("track", name, source)
+
+    def entries(self, kind: str | None = None) -> list[Entry]:
+        return sorted((e for e in self._entries.values() if kind is None or e.kind == kind),
+                      key=lambda e: (e.kind, e.name))
+
+    def names(self, kind: str) -> list[str]:
+        return [e.name for e in self.entries(kind)]
+
+    def entry(self, kind: str, name: str) -> Entry:
+        try:
+            return self._entries[(kind, name)]
+        except KeyError:
+            avail = ", ".join(self.names(kind)) or "(none installed)"
+            raise PluginError(f"unknown {kind} plugin {name!r}; available: {avail}") from None
+
+    def get(self, kind: str, name: str):
+        return self.entry(kind, name).obj

@@ -1,0 +1,136 @@
+"""The result of a run: numpy arrays and plain values only (no CasADi), ready for HDF5 and reports."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+import numpy as np
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class Series:
+    """A quantity over distance: values, unit and a one-line description."""
+
+    values: np.ndarray
+    unit: str
+    description: str = ""
+
+
+@attrs.frozen(kw_only=True)
+class Parameter:
+    name: str
+    value: float
+    unit: str
+    optimised: bool
+    lower: float
+    upper: float
+    description: str = ""
+
+
+@attrs.frozen(kw_only=True)
+class SolveStage:
+    """One IPOPT solve of a run (e.g. the relaxed-steering-rate stage, then the final one)."""
+
+    name: str
+    return_status: str
+    success: bool
+    iterations: int
+    wall_time: float
+    objective: float
+    options: dict = attrs.field(factory=dict)
+
+
+@attrs.frozen(kw_only=True)
+class SolverStats:
+    return_status: str
+    success: bool
+    iterations: int
+    wall_time: float  # whole run (build + solve)
+    build_time: float
+    solve_time: float
+    objective: float
+    regularisation: float
+    n_variables: int
+    n_constraints: int
+    stages: tuple[SolveStage, ...]
+    primal_infeasibility: float
+    linear_solver: str = "mumps"
+    history: dict = attrs.field(factory=dict)  # iteration, objective, inf_pr, inf_du, time arrays
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class TrackData:
+    name: str
+    origin: str
+    length: float
+    s: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    kappa: np.ndarray
+    width_left: np.ndarray
+    width_right: np.ndarray
+    sectors: tuple[float, ...]
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class Result:
+    """Everything a run produced. ``trajectory`` is sampled at the collocation points (``s``)."""
+
+    config_text: str
+    config_source: str
+    created_utc: str
+    aerokit_version: str
+    command: str
+    plugins: tuple[dict, ...]
+    components: tuple[dict, ...]  # kind, instance name, plugin name
+    grid: dict
+    laptime: float
+    sector_times: tuple[float, ...]
+    parameters: tuple[Parameter, ...]
+    solver: SolverStats
+    track: TrackData
+    s: np.ndarray
+    t: np.ndarray
+    trajectory: dict[str, Series]  # states, controls, algebraics and outputs by name
+    groups: dict[str, tuple[str, ...]]  # which trajectory names are states, controls, algebraics, outputs
+    mesh: dict[str, np.ndarray]  # s and states at the mesh points (N + 1, closed)
+    warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
+
+    @property
+    def success(self) -> bool:
+        return self.solver.success
+
+    def parameter(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.trajectory[name].values
+
+    def summary(self) -> dict[str, Any]:
+        """The headline numbers, as plain data (what ``aerokit show --json`` prints)."""
+        v = self.trajectory["vx"].values
+        return {
+            "laptime_s": self.laptime,
+            "success": self.solver.success,
+            "return_status": self.solver.return_status,
+            "iterations": self.solver.iterations,
+            "wall_time_s": self.solver.wall_time,
+            "solve_time_s": self.solver.solve_time,
+            "build_time_s": self.solver.build_time,
+            "objective": self.solver.objective,
+            "track": self.track.name,
+            "track_length_m": self.track.length,
+            "grid_step_m": self.grid.get("step"),
+            "n_variables": self.solver.n_variables,
+            "n_constraints": self.solver.n_constraints,
+            "sector_times_s": list(self.sector_times),
+            "max_speed_kmh": float(np.max(v) * 3.6),
+            "min_speed_kmh": float(np.min(v) * 3.6),
+            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimised}
+                           for p in self.parameters},
+        }

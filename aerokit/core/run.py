@@ -1,0 +1,223 @@
+"""One run end to end: config -> components -> model -> NLP -> IPOPT -> Result."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import time
+from collections.abc import Callable
+
+import attrs
+import casadi as ca
+import numpy as np
+
+from .aero import AeroCoefficients, PolynomialAeroMap
+from .assembler import GridOptions, NLPProblem, assemble
+from .config import RunConfig
+from .errors import ConfigError, SolveFailed, TrackError
+from .guess import initial_guess
+from .interfaces import BuildContext, Track
+from .model import VehicleModel
+from .plugins import PluginSet
+from .results import Parameter, Result, Series, SolverStats, TrackData
+from .solve import Progress, Solver, steering_homotopy
+from .tracks import open_track
+
+
+def build_model(cfg: RunConfig) -> VehicleModel:
+    """Instantiate the tyre, powertrain and devices of ``cfg`` and compose the vehicle model."""
+    amap = PolynomialAeroMap.load(cfg.aero_map) if cfg.aero_map else None
+    ctx = BuildContext(vehicle=cfg.vehicle, aero_map=amap, base_dir=cfg.base_dir)
+    problems = []
+
+    def make(comp, where):
+        try:
+            return comp.cls(name=comp.name, config=comp.config, context=ctx)
+        except (ValueError, TypeError) as exc:
+            problems.append(f"{cfg.source}: {where}: {exc}")
+        except ConfigError as exc:
+            problems.extend(exc.problems)
+        return None
+
+    tyre = make(cfg.tyre, "tyre")
+    powertrain = make(cfg.powertrain, "powertrain")
+    devices = [make(d, f"devices[{i}] ({d.name})") for i, d in enumerate(cfg.devices)]
+    # component specs are validated when read; read them now so that bad bounds are reported here
+    for comp, where in [(powertrain, "powertrain"), *[(d, f"devices ({d.name})") for d in devices if d]]:
+        if comp is None:
+            continue
+        try:
+            comp.controls()
+            comp.parameters()
+        except (ValueError, TypeError) as exc:
+            problems.append(f"{cfg.source}: {where}: {exc}")
+    if problems:
+        raise ConfigError(problems, source=cfg.source)
+    nominal = amap.nominal if amap is not None else AeroCoefficients()
+    try:
+        return VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
+    except ValueError as exc:
+        raise ConfigError(f"{cfg.source}: {exc}", source=cfg.source) from None
+
+
+def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
+    t = cfg.track
+    track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors)
+    if cfg.grid.step > track.length / 10:
+        raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
+                          f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)
+    return track
+
+
+def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
+    model = build_model(cfg)
+    track = load_track(cfg, plugins)
+    try:
+        return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme))
+    except ValueError as exc:
+        raise TrackError(str(exc)) from None
+
+
+def _sample_trajectory(prob: NLPProblem, w_phys: np.ndarray):
+    """States, controls, algebraics and outputs at the collocation points, ordered along the lap."""
+    lay, model = prob.layout, prob.model
+    parts = lay.unpack(w_phys)
+    N, d = lay.N, lay.d
+    xc = parts["xc"].transpose(1, 2, 0).reshape(lay.nx, N * d)  # interval-major: (k, j)
+    zc = parts["z"].transpose(1, 2, 0).reshape(lay.nz, N * d)
+    uc = np.repeat(parts["u"], d, axis=1)
+    s = prob.s_colloc.T.reshape(-1)
+    kap = prob.kappa_colloc.T.reshape(-1)
+    res = prob.point.function.map(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :],
+                                          kap[None, :])
+    outs = np.array(res[4])
+    sf = np.array(res[1]).reshape(N, d)
+    # time: exact quadrature of S_f inside each interval (Eq. 32), cumulative over the lap
+    col = prob.collocation
+    t_int = prob.h * sf @ col.B  # interval durations
+    t_start = np.concatenate([[0.0], np.cumsum(t_int)])
+    t = (t_start[:-1, None] + prob.h * sf @ col.A.T).reshape(-1)
+    traj: dict[str, Series] = {}
+    groups: dict[str, list[str]] = {"states": [], "controls": [], "algebraics": [], "outputs": []}
+    for i, sp in enumerate(model.states):
+        traj[sp.name] = Series(values=xc[i], unit=sp.unit, description=sp.description)
+        groups["states"].append(sp.name)
+    for i, sp in enumerate(model.controls):
+        traj[sp.name] = Series(values=uc[i], unit=sp.unit, description=sp.description)
+        groups["controls"].append(sp.name)
+    for i, sp in enumerate(model.algebraics):
+        traj[sp.name] = Series(values=zc[i], unit=sp.unit, description=sp.description)
+        groups["algebraics"].append(sp.name)
+    for i, o in enumerate(prob.point.outputs):
+        traj[o.name] = Series(values=outs[i], unit=o.unit, description=o.description)
+        groups["outputs"].append(o.name)
+    laptime = float(t_start[-1])
+    mesh = {"s": prob.s_mesh.copy()}
+    for i, sp in enumerate(model.states):
+        mesh[sp.name] = np.concatenate([parts["x"][i], parts["x"][i][:1]])
+    return s, t, laptime, traj, {k: tuple(v) for k, v in groups.items()}, mesh, parts["p"]
+
+
+def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, sectors: tuple[float, ...]):
+    if not sectors:
+        return (laptime,)
+    ss = np.concatenate([[0.0], s, [length]])
+    tt = np.concatenate([[0.0], t, [laptime]])
+    marks = np.interp(np.array(sectors), ss, tt)
+    edges = np.concatenate([[0.0], marks, [laptime]])
+    return tuple(float(x) for x in np.diff(edges))
+
+
+def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
+        progress: Callable[[Progress], None] | None = None, on_stage: Callable[[str], None] | None = None,
+        max_iter: int | None = None, max_wall_time: float | None = None,
+        init: Result | None = None) -> Result:
+    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails."""
+    t_run = time.perf_counter()
+    wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
+    deadline = time.time() + wall_limit if wall_limit else None
+    if on_stage:
+        on_stage("building the problem")
+    prob = build_problem(cfg, plugins)
+    scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
+    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline)
+    if on_stage:
+        on_stage("initial guess")
+    lam_x = lam_g = None
+    if init is not None:
+        from .warmstart import warm_start_vector
+
+        w, lam_x, lam_g = warm_start_vector(prob, init)
+    else:
+        w = initial_guess(prob)
+    build_time = time.perf_counter() - t_run
+    stages = []
+    histories = []
+    plan = steering_homotopy(prob) if init is None else [("solve", {})]
+    lbx, ubx = prob.lbx, prob.ubx
+    for name, relaxed in plan:
+        lbg, ubg = prob.lbg.copy(), prob.ubg.copy()
+        for ctrl, rate in relaxed.items():
+            prob.set_rate_limit(lbg, ubg, ctrl, rate)
+        if on_stage:
+            on_stage(name)
+        w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+                                                  lam_x0=lam_x, lam_g0=lam_g, max_iter=max_iter)
+        stages.append(rec)
+        histories.append(hist)
+        if not rec.success and name != plan[-1][0]:
+            break  # do not tighten a problem whose relaxed version failed
+    final = stages[-1]
+    success = final.success and len(stages) == len(plan)
+    w_phys = w * prob.scale
+    s, t, laptime, traj, groups, mesh, pvals = _sample_trajectory(prob, w_phys)
+    f_total, _ = solver.evaluator.f_g(w)
+    lap_quad = float(np.sum(prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values))
+    inf = solver.primal_infeasibility(w, prob.lbg, prob.ubg)
+    wall = time.perf_counter() - t_run
+    hist = {k: np.concatenate([h[k] for h in histories]) for k in histories[0]} if histories else {}
+    stats = SolverStats(return_status=final.return_status, success=success,
+                        iterations=sum(st.iterations for st in stages), wall_time=wall, build_time=build_time,
+                        solve_time=sum(st.wall_time for st in stages), objective=float(f_total),
+                        regularisation=float(f_total - lap_quad), n_variables=prob.n_w, n_constraints=prob.n_g,
+                        stages=tuple(stages), primal_infeasibility=inf, linear_solver=scfg.linear_solver,
+                        history=hist)
+    params = tuple(Parameter(name=p.name, value=float(v), unit=p.unit, optimised=p.optimise, lower=p.lower,
+                             upper=p.upper, description=p.description)
+                   for p, v in zip(prob.model.parameters, pvals))
+    track = _track_data(prob)
+    result = Result(
+        config_text=cfg.text, config_source=cfg.source,
+        created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        aerokit_version=_version(), command=command,
+        plugins=tuple({"name": p.name, "distribution": p.distribution, "version": p.version}
+                      for p in plugins.plugins),
+        components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
+                         for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
+        grid={"step": prob.h, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
+              "intervals": prob.layout.N},
+        laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
+        parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
+        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale})
+    if not success:
+        raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
+                          f"(stage {final.name}); largest constraint violation {inf:.3g}", result=result)
+    return result
+
+
+def _track_data(prob: NLPProblem) -> TrackData:
+    tr = prob_track(prob)
+    s = np.linspace(0.0, tr.length, max(int(tr.length / 2.0), 16), endpoint=False)
+    x, y = tr.position(s)
+    return TrackData(name=tr.name, origin=getattr(tr, "origin", ""), length=tr.length, s=s, x=x, y=y,
+                     heading=tr.heading(s), kappa=tr.curvature(s), width_left=tr.width_left(s),
+                     width_right=tr.width_right(s), sectors=tuple(tr.sectors))
+
+
+def prob_track(prob: NLPProblem) -> Track:
+    return prob.track
+
+
+def _version() -> str:
+    from aerokit import __version__
+
+    return __version__

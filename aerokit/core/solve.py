@@ -1,0 +1,173 @@
+"""Solving the NLP with IPOPT: options, the steering-rate homotopy, progress and interruption."""
+
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time
+from collections.abc import Callable
+
+import attrs
+import casadi as ca
+import numpy as np
+
+from .assembler import NLPProblem
+from .config import SolverConfig
+from .results import SolveStage
+from .structured import mx_functions
+
+
+@attrs.frozen(kw_only=True)
+class Progress:
+    """What the progress callback receives after every IPOPT iteration."""
+
+    stage: str
+    iteration: int
+    objective: float
+    infeasibility: float
+    elapsed: float
+
+
+class Interrupted(Exception):
+    """The user stopped the solve (Ctrl-C)."""
+
+
+class _IterationCallback(ca.Callback):
+    def __init__(self, name: str, nlp_sizes: tuple[int, int], prob: NLPProblem, report, should_stop):
+        ca.Callback.__init__(self)
+        self.nx, self.ng = nlp_sizes
+        self.prob = prob
+        self.report = report
+        self.should_stop = should_stop
+        self.iteration = -1
+        self.lbg = prob.lbg
+        self.ubg = prob.ubg
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = ca.nlpsol_out(i)
+        if n == "f":
+            return ca.Sparsity.scalar()
+        if n in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if n in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.iteration += 1
+        names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
+        d = dict(zip(names, arg))
+        g = np.asarray(d["g"]).reshape(-1)
+        inf = float(np.max(np.maximum(self.lbg - g, 0) + np.maximum(g - self.ubg, 0), initial=0.0))
+        self.report(self.iteration, float(d["f"]), inf)
+        return [1 if self.should_stop() else 0]
+
+
+class Solver:
+    """IPOPT on a transcribed problem; built once, solved as often as needed (cold or warm)."""
+
+    def __init__(self, prob: NLPProblem, cfg: SolverConfig, *, verbose: bool = False,
+                 progress: Callable[[Progress], None] | None = None, deadline: float | None = None):
+        self.prob = prob
+        self.cfg = cfg
+        self.verbose = verbose
+        self.progress = progress
+        self.deadline = deadline
+        t0 = time.perf_counter()
+        self.evaluator = prob.structured.evaluator(compile_code=cfg.compile)
+        self.nlp, self.derivatives = mx_functions(self.evaluator)
+        self.build_time = time.perf_counter() - t0
+        self._stop = threading.Event()
+        self._stage = ""
+        self._t_stage = 0.0
+
+    def _options(self, warm: bool, max_iter: int) -> dict:
+        c = self.cfg
+        ip = {"tol": c.tol, "constr_viol_tol": c.constr_viol_tol, "max_iter": max_iter,
+              "linear_solver": c.linear_solver, "print_level": 5 if self.verbose else 0,
+              "mu_strategy": c.mu_strategy, "sb": "yes"}
+        if warm:
+            ip.update({"warm_start_init_point": "yes", "mu_strategy": "monotone", "mu_init": 1e-3,
+                       "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
+                       "warm_start_slack_bound_push": 1e-6})
+        if self.deadline is not None:
+            ip["max_wall_time"] = max(self.deadline - time.time(), 1.0)
+        ip.update(c.options)
+        return ip
+
+    def _report(self, iteration, objective, infeasibility):
+        if self.progress is not None:
+            self.progress(Progress(stage=self._stage, iteration=iteration, objective=objective,
+                                   infeasibility=infeasibility, elapsed=time.perf_counter() - self._t_stage))
+
+    def solve(self, *, stage: str, w0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray,
+              ubg: np.ndarray, lam_x0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
+              max_iter: int | None = None):
+        """Run IPOPT once. Returns (x, lam_x, lam_g, SolveStage, history)."""
+        warm = lam_x0 is not None
+        opts = {"ipopt": self._options(warm, self.cfg.max_iter if max_iter is None else max_iter),
+                "print_time": False, "calc_lam_p": False, **self.derivatives}
+        cb = _IterationCallback(f"{stage}_progress", (self.prob.n_w, self.prob.n_g), self.prob, self._report,
+                                self._stop.is_set)
+        cb.lbg, cb.ubg = lbg, ubg
+        opts["iteration_callback"] = cb
+        solver = ca.nlpsol(f"aerokit_{stage}", "ipopt", self.nlp, opts)
+        args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        if warm:
+            args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
+        self._stage = stage
+        self._t_stage = time.perf_counter()
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGINT, lambda *_: self._stop.set())
+        try:
+            sol = solver(**args)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
+        wall = time.perf_counter() - self._t_stage
+        st = solver.stats()
+        if self._stop.is_set():
+            raise Interrupted(f"stopped by the user during {stage} after {st.get('iter_count', 0)} iterations")
+        status = st.get("return_status", "unknown")
+        it = st.get("iterations", {})
+        history = {k: np.asarray(it.get(k, []), float) for k in ("obj", "inf_pr", "inf_du", "mu")}
+        stage_rec = SolveStage(name=stage, return_status=status, success=bool(st.get("success", False)),
+                               iterations=int(st.get("iter_count", 0)), wall_time=wall,
+                               objective=float(sol["f"]), options={k: v for k, v in opts["ipopt"].items()
+                                                                   if isinstance(v, (int, float, str))})
+        return (np.asarray(sol["x"]).reshape(-1), np.asarray(sol["lam_x"]).reshape(-1),
+                np.asarray(sol["lam_g"]).reshape(-1), stage_rec, history)
+
+    def primal_infeasibility(self, w: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> float:
+        _, g = self.evaluator.f_g(w)
+        return float(np.max(np.maximum(lbg - g, 0) + np.maximum(g - ubg, 0), initial=0.0))
+
+
+def steering_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
+    """Stages of the solve: with relaxed rate limits first where the model asks for it, then the real ones."""
+    relaxed = {}
+    st = prob.model.vehicle.steering
+    if st.homotopy_rate_limit is not None and "delta" in prob.rate_rows and st.homotopy_rate_limit > st.rate_limit:
+        relaxed["delta"] = st.homotopy_rate_limit
+    if not relaxed:
+        return [("solve", {})]
+    return [("relaxed_rates", relaxed), ("solve", {})]
+
+
+def is_finite(x: float) -> bool:
+    return x is not None and math.isfinite(x)

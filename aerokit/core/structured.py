@@ -1,0 +1,406 @@
+"""A structure-exploiting NLP: stage functions mapped over the grid, with their own derivatives.
+
+The minimum-lap-time NLP is a sum of small nonlinear functions, each applied at many grid
+points to a handful of decision variables (a collocation point's states, controls, algebraics
+and parameters), plus linear constraints (collocation polynomials, continuity) and a quadratic
+regulariser. Letting CasADi differentiate the assembled problem colours the whole Jacobian
+and Hessian (slow to build, slow to evaluate); instead, each stage function's Jacobian and
+Hessian are derived once, symbolically (SX, a few dozen variables), mapped over its instances
+(compiled CasADi Functions), and their nonzeros are scattered into the global sparse matrices
+with precomputed numpy index arrays. Build time is seconds; evaluation is as fast as a fully
+expanded SX problem.
+
+Everything here is generic: stage functions, index arrays and coefficients only.
+"""
+
+from __future__ import annotations
+
+import attrs
+import casadi as ca
+import numpy as np
+
+
+def sparse_dm(nrow: int, ncol: int, rows, cols, vals) -> ca.DM:
+    """A constant sparse matrix from triplets (duplicates are summed)."""
+    rows = np.asarray(rows, dtype=np.int64).ravel()
+    cols = np.asarray(cols, dtype=np.int64).ravel()
+    vals = np.asarray(vals, dtype=float).ravel()
+    if rows.size == 0:
+        return ca.DM(nrow, ncol)
+    key = cols * nrow + rows
+    uniq, inv = np.unique(key, return_inverse=True)
+    summed = np.bincount(inv, weights=vals, minlength=uniq.size)
+    sp = ca.Sparsity.triplet(nrow, ncol, (uniq % nrow).astype(int).tolist(), (uniq // nrow).astype(int).tolist())
+    return ca.DM(sp, summed)
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class StageBlock:
+    """One stage function applied at ``index.shape[0]`` instances.
+
+    :param fn: SX Function (v[n_v], data[n_d]) -> o[n_o], in physical units.
+    :param index: (n_inst, n_v) positions in the decision vector of each instance's inputs.
+    :param data: (n_d, n_inst) numeric data per instance (e.g. distance, curvature).
+    :param g_rows: (n_inst, n_o) constraint row fed by each output, -1 for none.
+    :param g_coef: (n_inst, n_o) factor on the output in that row.
+    :param f_coef: (n_inst, n_o) factor on the output in the objective.
+    """
+
+    name: str
+    fn: ca.Function
+    index: np.ndarray
+    data: np.ndarray
+    g_rows: np.ndarray
+    g_coef: np.ndarray
+    f_coef: np.ndarray
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class StructuredNLP:
+    """g(w) = A w + sum_b R_b o_b(w);  f(w) = sum_b c_b . o_b(w) + |Q w|^2;  w scaled, phys = scale * w."""
+
+    n_w: int
+    n_g: int
+    scale: np.ndarray
+    blocks: tuple[StageBlock, ...]
+    linear: ca.DM  # A (n_g x n_w), on the scaled variables
+    quadratic: ca.DM  # Q (n_q x n_w), on the scaled variables
+
+    def evaluator(self, parallel: str = "serial", compile_code: bool = True) -> "Evaluator":
+        return Evaluator(self, parallel, compile_code)
+
+
+def _triplets(dm: ca.DM) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r, c = dm.sparsity().get_triplet()
+    return np.asarray(r, np.int64), np.asarray(c, np.int64), np.asarray(dm.nonzeros(), float)
+
+
+class _Scatter:
+    """Global sparse pattern assembled from contributions, and where each contribution lands."""
+
+    def __init__(self, nrow: int, ncol: int, parts: list[tuple[np.ndarray, np.ndarray]]):
+        rows = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0, np.int64)
+        cols = np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.int64)
+        key = cols * nrow + rows
+        uniq, inv = np.unique(key, return_inverse=True)
+        self.nnz = uniq.size
+        self.sparsity = ca.Sparsity.triplet(nrow, ncol, (uniq % nrow).astype(int).tolist(),
+                                            (uniq // nrow).astype(int).tolist())
+        self.positions = []
+        start = 0
+        for p in parts:
+            self.positions.append(inv[start: start + p[0].size])
+            start += p[0].size
+
+    def assemble(self, values: list[np.ndarray]) -> ca.DM:
+        pos = np.concatenate(self.positions) if self.positions else np.zeros(0, np.int64)
+        vals = np.concatenate(values) if values else np.zeros(0)
+        return ca.DM(self.sparsity, np.bincount(pos, weights=vals, minlength=self.nnz))
+
+
+def _csc_matvec(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, x: np.ndarray, n: int) -> np.ndarray:
+    return np.bincount(rows, weights=vals * x[cols], minlength=n)
+
+
+class _BlockEval:
+    def __init__(self, b: StageBlock, scale: np.ndarray, parallel: str, compile_code: bool):
+        from .compiled import compile_function
+
+        self.b = b
+        n_inst, n_v = b.index.shape
+        self.n_inst, self.n_v = n_inst, n_v
+        self.n_o = b.fn.size1_out(0)
+        v = ca.SX.sym("v", n_v)
+        dsym = ca.SX.sym("d", b.fn.size1_in(1))
+        o = b.fn(v, dsym)
+        jac = ca.jacobian(o, v)
+        m = ca.SX.sym("m", self.n_o)
+        hess = ca.triu(ca.hessian(ca.dot(m, o), v)[0])
+        # derivative functions return their nonzeros as a dense column (fast to hand to numpy)
+        f_fn = ca.Function(f"aerokit_{b.name}_f", [v, dsym], [o])
+        j_fn = ca.Function(f"aerokit_{b.name}_jac", [v, dsym], [ca.vertcat(*jac.nonzeros())])
+        h_fn = ca.Function(f"aerokit_{b.name}_hess", [v, dsym, m], [ca.vertcat(*hess.nonzeros())])
+        self.F = compile_function(f_fn, enabled=compile_code).map(n_inst, parallel)
+        self.J = compile_function(j_fn, enabled=compile_code).map(n_inst, parallel)
+        self.H = compile_function(h_fn, enabled=compile_code).map(n_inst, parallel)
+        self.data = ca.DM(b.data)
+        self.vscale = scale[b.index]  # (n_inst, n_v)
+        # Jacobian nonzeros of one instance, and their place in the global matrix
+        jr, jc = (np.asarray(a, np.int64) for a in jac.sparsity().get_triplet())
+        inst = np.repeat(np.arange(n_inst), jr.size)
+        jr_all, jc_all = np.tile(jr, n_inst), np.tile(jc, n_inst)
+        grow = b.g_rows[inst, jr_all]
+        keep = grow >= 0
+        self.j_keep = keep
+        self.j_rows = grow[keep]
+        self.j_cols = b.index[inst, jc_all][keep]
+        self.j_coef = (b.g_coef[inst, jr_all] * scale[b.index[inst, jc_all]])[keep]
+        # objective gradient: f_coef * J, summed into columns
+        fc = b.f_coef[inst, jr_all]
+        fkeep = fc != 0
+        self.gf_keep = fkeep
+        self.gf_cols = b.index[inst, jc_all][fkeep]
+        self.gf_coef = (fc * scale[b.index[inst, jc_all]])[fkeep]
+        # Hessian nonzeros (upper triangle of each instance) mapped to the global upper triangle
+        hr, hc = (np.asarray(a, np.int64) for a in hess.sparsity().get_triplet())
+        inst_h = np.repeat(np.arange(n_inst), hr.size)
+        ga = b.index[inst_h, np.tile(hr, n_inst)]
+        gb = b.index[inst_h, np.tile(hc, n_inst)]
+        self.h_rows = np.minimum(ga, gb)
+        self.h_cols = np.maximum(ga, gb)
+        self.h_coef = scale[ga] * scale[gb]
+        # routing of outputs (instance-major flattening) to constraint rows and the objective
+        flat_rows = b.g_rows.reshape(-1)
+        self.g_mask = flat_rows >= 0
+        self.g_row_flat = flat_rows[self.g_mask]
+        self.g_coef_flat = b.g_coef.reshape(-1)[self.g_mask]
+        self.f_coef_flat = b.f_coef.reshape(-1)
+        self.lam_rows = np.where(b.g_rows >= 0, b.g_rows, 0)
+        self.lam_coef = np.where(b.g_rows >= 0, b.g_coef, 0.0)
+
+    def inputs(self, w: np.ndarray) -> np.ndarray:
+        return (w[self.b.index] * self.vscale).T  # (n_v, n_inst)
+
+    def outputs(self, V: np.ndarray) -> np.ndarray:
+        return np.asarray(self.F(V, self.data))  # (n_o, n_inst)
+
+    def jac_nz(self, V: np.ndarray) -> np.ndarray:
+        return np.asarray(self.J(V, self.data)).reshape(-1, order="F")
+
+    def hess_nz(self, V: np.ndarray, M: np.ndarray) -> np.ndarray:
+        return np.asarray(self.H(V, self.data, M)).reshape(-1, order="F")
+
+
+class Evaluator:
+    """Numeric f, g, grad f, Jacobian and Hessian of a StructuredNLP (numpy in, numpy/DM out)."""
+
+    def __init__(self, nlp: StructuredNLP, parallel: str = "serial", compile_code: bool = True):
+        self.nlp = nlp
+        self.blocks = [_BlockEval(b, nlp.scale, parallel, compile_code) for b in nlp.blocks]
+        self.a_rows, self.a_cols, self.a_vals = _triplets(nlp.linear)
+        self.q_rows, self.q_cols, self.q_v = _triplets(nlp.quadratic)
+        self.n_q = nlp.quadratic.size1()
+        QtQ = ca.mtimes(nlp.quadratic.T, nlp.quadratic)
+        qr, qc, qv = _triplets(ca.triu(QtQ))
+        self.qtq_hess = 2 * qv
+        self.t_rows, self.t_cols, self.t_vals = _triplets(QtQ)
+        self.jac = _Scatter(nlp.n_g, nlp.n_w, [(self.a_rows, self.a_cols)] + [(be.j_rows, be.j_cols) for be in self.blocks])
+        self.hess = _Scatter(nlp.n_w, nlp.n_w, [(qr, qc)] + [(be.h_rows, be.h_cols) for be in self.blocks])
+        self._cache_w: np.ndarray | None = None
+        self._cache: dict = {}
+        self.n_calls = {"f_g": 0, "grad_f": 0, "jac_g": 0, "hess_lag": 0}
+
+    def _state(self, w: np.ndarray):
+        if self._cache_w is None or not np.array_equal(w, self._cache_w):
+            self._cache_w = w.copy()
+            self._cache = {"V": [be.inputs(w) for be in self.blocks]}
+        return self._cache
+
+    def _jac_nz(self, st):
+        if "J" not in st:
+            st["J"] = [be.jac_nz(V) for be, V in zip(self.blocks, st["V"])]
+        return st["J"]
+
+    def f_g(self, w: np.ndarray) -> tuple[float, np.ndarray]:
+        self.n_calls["f_g"] += 1
+        st = self._state(w)
+        if "fg" in st:
+            return st["fg"]
+        qw = _csc_matvec(self.q_rows, self.q_cols, self.q_v, w, self.n_q)
+        f = float(qw @ qw)
+        g = _csc_matvec(self.a_rows, self.a_cols, self.a_vals, w, self.nlp.n_g)
+        for be, V in zip(self.blocks, st["V"]):
+            flat = be.outputs(V).reshape(-1, order="F")  # instance-major: (o0,i0), (o1,i0), ...
+            f += float(be.f_coef_flat @ flat)
+            g += np.bincount(be.g_row_flat, weights=be.g_coef_flat * flat[be.g_mask], minlength=g.size)
+        st["fg"] = (f, g)
+        return f, g
+
+    def grad_f(self, w: np.ndarray) -> np.ndarray:
+        self.n_calls["grad_f"] += 1
+        st = self._state(w)
+        grad = 2 * _csc_matvec(self.t_rows, self.t_cols, self.t_vals, w, self.nlp.n_w)
+        for be, jn in zip(self.blocks, self._jac_nz(st)):
+            grad += np.bincount(be.gf_cols, weights=be.gf_coef * jn[be.gf_keep], minlength=grad.size)
+        return grad
+
+    def jac_g(self, w: np.ndarray) -> ca.DM:
+        self.n_calls["jac_g"] += 1
+        st = self._state(w)
+        vals = [self.a_vals] + [be.j_coef * jn[be.j_keep] for be, jn in zip(self.blocks, self._jac_nz(st))]
+        return self.jac.assemble(vals)
+
+    def hess_lag(self, w: np.ndarray, lam_f: float, lam_g: np.ndarray) -> ca.DM:
+        self.n_calls["hess_lag"] += 1
+        st = self._state(w)
+        vals = [lam_f * self.qtq_hess]
+        for be, V in zip(self.blocks, st["V"]):
+            M = be.lam_coef * lam_g[be.lam_rows] + lam_f * be.b.f_coef  # (n_inst, n_o)
+            vals.append(be.h_coef * be.hess_nz(V, M.T))
+        return self.hess.assemble(vals)
+
+
+class _CB(ca.Callback):
+    """A casadi Callback around one evaluator method (kept alive by the Solver that owns it)."""
+
+    def __init__(self, name: str, n_in: list[ca.Sparsity], n_out: list[ca.Sparsity], fun, names_in, names_out,
+                 reverse=None):
+        ca.Callback.__init__(self)
+        self._sp_in, self._sp_out, self._fun = n_in, n_out, fun
+        self._names_in, self._names_out = names_in, names_out
+        self._reverse = reverse
+        self._rev_fns = []
+        self.construct(name, {"enable_fd": False})
+
+    def has_reverse(self, nadj):
+        return self._reverse is not None
+
+    def get_reverse(self, nadj, name, inames, onames, opts):
+        # inputs: nominal inputs, nominal outputs, adjoint seeds; outputs: adjoint sensitivities
+        sp_in = [*self._sp_in, *self._sp_out,
+                 *[ca.Sparsity.dense(s.size1(), nadj) for s in self._sp_out]]
+        sp_out = [ca.Sparsity.dense(s.size1(), nadj) for s in self._sp_in]
+        rev = self._reverse
+
+        def fun(*arg):
+            n_in, n_out = len(self._sp_in), len(self._sp_out)
+            ins = [np.asarray(a) for a in arg[:n_in]]
+            seeds = [np.asarray(a).reshape(self._sp_out[i].size1(), nadj) for i, a in enumerate(arg[n_in + n_out:])]
+            return rev(ins, seeds)
+
+        cb = _CB(name, sp_in, sp_out, fun, list(inames), list(onames))
+        self._rev_fns.append(cb)
+        return cb
+
+    def get_n_in(self):
+        return len(self._sp_in)
+
+    def get_n_out(self):
+        return len(self._sp_out)
+
+    def get_sparsity_in(self, i):
+        return self._sp_in[i]
+
+    def get_sparsity_out(self, i):
+        return self._sp_out[i]
+
+    def get_name_in(self, i):
+        return self._names_in[i]
+
+    def get_name_out(self, i):
+        return self._names_out[i]
+
+    def eval(self, arg):
+        return self._fun(*[np.asarray(a).reshape(-1) if a.is_dense() and a.size2() == 1 else a for a in arg])
+
+
+def casadi_functions(ev: Evaluator):
+    """nlp dict and the grad_f / jac_g / hess_lag Functions for nlpsol, backed by ``ev``.
+
+    Returns (nlp, options, keepalive); keep ``keepalive`` referenced while the solver lives.
+    """
+    n_w, n_g = ev.nlp.n_w, ev.nlp.n_g
+    dx, dp, d1, dg = ca.Sparsity.dense(n_w, 1), ca.Sparsity.dense(0, 1), ca.Sparsity.dense(1, 1), \
+        ca.Sparsity.dense(n_g, 1)
+
+    def fg(x, p):
+        f, g = ev.f_g(x)
+        return [f, g]
+
+    def grad(x, p):
+        f, _ = ev.f_g(x)
+        return [f, ev.grad_f(x)]
+
+    def jac(x, p):
+        _, g = ev.f_g(x)
+        return [g, ev.jac_g(x)]
+
+    def hess(x, p, lf, lg):
+        return [ev.hess_lag(x, float(lf[0]), lg)]
+
+    def fg_reverse(ins, seeds):
+        x = ins[0].reshape(-1)
+        adj_f, adj_g = seeds
+        grad = ev.grad_f(x)
+        jac = ev.jac_g(x)
+        adj_x = grad[:, None] * adj_f + np.asarray(ca.mtimes(jac.T, ca.DM(adj_g)))
+        return [adj_x, np.zeros((0, adj_f.shape[1]))]
+
+    cb_fg = _CB("nlp_fg", [dx, dp], [d1, dg], fg, ["x", "p"], ["f", "g"], reverse=fg_reverse)
+    cb_grad = _CB("nlp_grad_f", [dx, dp], [d1, dx], grad, ["x", "p"], ["f", "grad_f_x"])
+    cb_jac = _CB("nlp_jac_g", [dx, dp], [dg, ev.jac.sparsity], jac, ["x", "p"], ["g", "jac_g_x"])
+    cb_hess = _CB("nlp_hess_l", [dx, dp, d1, dg], [ev.hess.sparsity], hess, ["x", "p", "lam_f", "lam_g"],
+                  ["triu_hess_gamma_x_x"])
+    x = ca.MX.sym("x", n_w)
+    p = ca.MX.sym("p", 0)
+    f, g = cb_fg(x, p)
+    nlp = {"x": x, "p": p, "f": f, "g": g}
+    return nlp, {"grad_f": cb_grad, "jac_g": cb_jac, "hess_lag": cb_hess}, (cb_fg, cb_grad, cb_jac, cb_hess)
+
+
+def mx_functions(ev: Evaluator):
+    """MX-native nlp dict and grad_f / jac_g / hess_lag Functions built from ``ev``'s pieces.
+
+    Everything is evaluated in CasADi's C++ virtual machine (compiled stage functions where
+    available); the global matrices are filled by constant sparse scatter matrices acting on
+    the stage functions' nonzeros. Returns (nlp, options).
+    """
+    nlp_s = ev.nlp
+    n_w, n_g = nlp_s.n_w, nlp_s.n_g
+    w = ca.MX.sym("x", n_w)
+    p = ca.MX.sym("p", 0)
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", n_g)
+    A, Q = nlp_s.linear, nlp_s.quadratic
+    QtQ = ca.mtimes(Q.T, Q)
+    f = ca.sumsqr(ca.mtimes(Q, w))
+    g = ca.mtimes(A, w)
+    grad = 2 * ca.mtimes(QtQ, w)
+    jac_parts = [ca.DM(ev.a_vals)]  # A's values, at the first positions of the Jacobian scatter
+    jac_pos = [ev.jac.positions[0]]
+    hess_parts = [lam_f * ca.DM(ev.qtq_hess)]
+    hess_pos = [ev.hess.positions[0]]
+    for i, be in enumerate(ev.blocks):
+        b = be.b
+        n_inst, n_v = b.index.shape
+        flat = b.index.reshape(-1)  # instance-major = column-major (n_v x n_inst)
+        V = ca.reshape(w[flat.tolist()] * ca.DM(nlp_s.scale[flat]), n_v, n_inst)
+        D = ca.DM(b.data)
+        O = b.fn.map(n_inst)(V, D)  # SX map: differentiable, for nlp_f / nlp_g
+        o_vec = ca.vec(O)
+        routed = b.g_rows.reshape(-1) >= 0
+        n_o = be.n_o
+        R = sparse_dm(n_g, n_o * n_inst, b.g_rows.reshape(-1)[routed], np.arange(n_o * n_inst)[routed],
+                      b.g_coef.reshape(-1)[routed])
+        cf = ca.DM(b.f_coef.reshape(-1))
+        g = g + ca.mtimes(R, o_vec)
+        f = f + ca.dot(cf, o_vec)
+        jvec = ca.vec(be.J(V, D))
+        nj = jvec.size1()
+        Pj = sparse_dm(int(be.j_keep.sum()), nj, np.arange(int(be.j_keep.sum())), np.nonzero(be.j_keep)[0], be.j_coef)
+        jac_parts.append(ca.mtimes(Pj, jvec))
+        jac_pos.append(ev.jac.positions[1 + i])
+        Pg = sparse_dm(n_w, nj, be.gf_cols, np.nonzero(be.gf_keep)[0], be.gf_coef)
+        grad = grad + ca.mtimes(Pg, jvec)
+        M = ca.reshape(ca.mtimes(R.T, lam_g) + lam_f * cf, n_o, n_inst)
+        hvec = ca.vec(be.H(V, D, M))
+        hess_parts.append(ca.DM(be.h_coef) * hvec)
+        hess_pos.append(ev.hess.positions[1 + i])
+
+    def fill(scatter: _Scatter, parts, positions):
+        pos = np.concatenate(positions)
+        vals = ca.vertcat(*parts)
+        P = sparse_dm(scatter.nnz, pos.size, pos, np.arange(pos.size), np.ones(pos.size))
+        out = ca.MX(scatter.sparsity)
+        out.nz[:] = ca.mtimes(P, vals)
+        return out
+
+    jac = fill(ev.jac, jac_parts, jac_pos)
+    hess = fill(ev.hess, hess_parts, hess_pos)
+    grad = ca.densify(grad)  # nlpsol copies the gradient's nonzeros as a dense vector
+    nlp = ca.Function("nlp", [w, p], [f, g], ["x", "p"], ["f", "g"])
+    fns = {"grad_f": ca.Function("nlp_grad_f", [w, p], [f, grad], ["x", "p"], ["f", "grad_f_x"]),
+           "jac_g": ca.Function("nlp_jac_g", [w, p], [g, jac], ["x", "p"], ["g", "jac_g_x"]),
+           "hess_lag": ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [hess], ["x", "p", "lam_f", "lam_g"],
+                                   ["triu_hess_gamma_x_x"])}
+    return nlp, fns

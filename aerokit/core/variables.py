@@ -1,0 +1,103 @@
+"""Declarations of optimisation variables, design parameters and constraints.
+
+Components (devices, tyres, powertrains and the chassis) describe what they add to the optimal
+control problem with these records; the assembler turns them into NLP variables, bounds,
+scaling, rate-limit constraints and regularisation terms. They hold numbers only, no CasADi.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import attrs
+from attrs import validators as v
+
+
+def _finite_or_inf(instance, attribute, value):
+    if value is None or math.isnan(value):
+        raise ValueError(f"{attribute.name} must be a number (got {value!r})")
+
+
+@attrs.frozen(kw_only=True)
+class VarSpec:
+    """One scalar variable of the optimal control problem (a state, control or algebraic).
+
+    ``lower``/``upper`` are hard bounds in ``unit``; ``scale`` is its typical magnitude (the NLP
+    works with value/scale); ``rate_limit`` (``unit`` per second, None = unlimited) bounds how
+    fast a control may change; ``regularisation`` = (r0, r1, r2) are the weights of Eq. (43)
+    applied to value/``reg_unit`` and its first and second derivatives over distance.
+    """
+
+    name: str = attrs.field(validator=v.matches_re(r"^[A-Za-z_][A-Za-z0-9_.]*$"))
+    unit: str
+    lower: float = attrs.field(default=-math.inf, converter=float, validator=_finite_or_inf)
+    upper: float = attrs.field(default=math.inf, converter=float, validator=_finite_or_inf)
+    scale: float = attrs.field(default=1.0, converter=float, validator=v.gt(0.0))
+    initial: float = attrs.field(default=0.0, converter=float)
+    rate_limit: float | None = attrs.field(default=None)
+    regularisation: tuple[float, float, float] = attrs.field(default=(0.0, 0.0, 0.0), converter=tuple)
+    reg_unit: float = attrs.field(default=1.0, converter=float, validator=v.gt(0.0))
+    description: str = ""
+
+    @rate_limit.validator
+    def _check_rate(self, attribute, value):
+        if value is not None and not value > 0:
+            raise ValueError(f"rate limit of {self.name} must be > 0 (got {value})")
+
+    def __attrs_post_init__(self):
+        if not self.lower <= self.upper:
+            raise ValueError(f"bounds of {self.name} are inverted: lower {self.lower} > upper {self.upper}")
+        if len(self.regularisation) != 3 or any(w < 0 for w in self.regularisation):
+            raise ValueError(f"regularisation of {self.name} must be three weights >= 0 (r0, r1, r2)")
+
+    def prefixed(self, prefix: str) -> "VarSpec":
+        return attrs.evolve(self, name=f"{prefix}.{self.name}")
+
+
+@attrs.frozen(kw_only=True)
+class ParamSpec:
+    """A design parameter: constant over the lap, either fixed at ``value`` or optimised in bounds.
+
+    When ``optimise`` is true, ``value`` is the initial guess and ``lower``/``upper`` the bounds.
+    """
+
+    name: str = attrs.field(validator=v.matches_re(r"^[A-Za-z_][A-Za-z0-9_.]*$"))
+    unit: str
+    value: float = attrs.field(converter=float)
+    optimise: bool = False
+    lower: float = attrs.field(default=-math.inf, converter=float)
+    upper: float = attrs.field(default=math.inf, converter=float)
+    scale: float = attrs.field(default=1.0, converter=float, validator=v.gt(0.0))
+    description: str = ""
+
+    def __attrs_post_init__(self):
+        if not self.lower <= self.upper:
+            raise ValueError(f"bounds of {self.name} are inverted: lower {self.lower} > upper {self.upper}")
+
+    def prefixed(self, prefix: str) -> "ParamSpec":
+        return attrs.evolve(self, name=f"{prefix}.{self.name}")
+
+
+@attrs.frozen(kw_only=True)
+class Constraint:
+    """A path constraint lower <= expr <= upper enforced at every collocation point.
+
+    ``expr`` is a CasADi expression; ``scale`` divides it (and its bounds) in the NLP.
+    """
+
+    name: str
+    expr: Any
+    lower: float = -math.inf
+    upper: float = 0.0
+    scale: float = 1.0
+
+
+@attrs.frozen(kw_only=True)
+class Output:
+    """A named quantity a component reports at every collocation point (written to results)."""
+
+    name: str
+    expr: Any
+    unit: str
+    description: str = ""

@@ -1,0 +1,148 @@
+"""Circuits of aerokit's own making, built from straights and arcs (no download needed).
+
+Names it opens:
+
+- ``quickstart``: a 1.2 km club circuit (hairpin, fast sweeper, chicane), 12 m wide.
+- ``circle-R``: a circle of radius R metres, e.g. ``circle-60`` (12 m wide), for steady cornering.
+- ``oval-L-R``: two straights of L metres joined by half circles of radius R, e.g. ``oval-1500-60``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from aerokit import Track, TrackInfo, TrackSource, hookimpl
+from aerokit.core.track import CentrelineTrack
+
+# (kind, length or radius, turn in degrees (left +)); "auto_x"/"auto_y" straights close the loop
+QUICKSTART = [
+    ("auto_x", 0.0, 0.0),        # main straight, east
+    ("arc", 30.0, 90.0),         # turn 1, left
+    ("straight", 150.0, 0.0),
+    ("arc", 70.0, 90.0),         # fast left sweeper
+    ("straight", 140.0, 0.0),
+    ("arc", 20.0, -45.0),        # chicane, right
+    ("arc", 20.0, 45.0),         # chicane, left
+    ("straight", 110.0, 0.0),
+    ("arc", 40.0, 90.0),
+    ("auto_y", 0.0, 0.0),        # back straight, south
+    ("arc", 45.0, 90.0),         # last corner onto the main straight
+]
+
+
+def _walk(segments, spacing: float = 2.0):
+    """Points along the segments, starting at the origin heading east."""
+    pts = [np.zeros(2)]
+    heading = 0.0
+    pos = np.zeros(2)
+    for kind, size, turn in segments:
+        if kind == "straight":
+            n = max(int(math.ceil(size / spacing)), 1)
+            for i in range(1, n + 1):
+                pts.append(pos + size * i / n * np.array([math.cos(heading), math.sin(heading)]))
+            pos = pts[-1]
+        else:
+            ang = math.radians(turn)
+            n = max(int(math.ceil(abs(ang) * size / spacing)), 2)
+            sign = 1.0 if ang > 0 else -1.0
+            centre = pos + size * np.array([-math.sin(heading), math.cos(heading)]) * sign
+            start = heading - sign * math.pi / 2
+            for i in range(1, n + 1):
+                a = start + ang * i / n
+                pts.append(centre + size * np.array([math.cos(a), math.sin(a)]))
+            heading += ang
+            pos = pts[-1]
+    return np.array(pts), heading
+
+
+def build(segments, width: float) -> np.ndarray:
+    """Close the loop by sizing the two 'auto' straights, then return the points (last != first)."""
+    fixed = [s for s in segments if not s[0].startswith("auto")]
+    _, total_turn = _walk(fixed)
+    if not math.isclose(total_turn, 2 * math.pi, abs_tol=1e-9):
+        raise ValueError("generated track segments must turn by 360 degrees in total")
+    # displacement of everything except the auto straights, walked in order with zero-length autos
+    heading = 0.0
+    disp = np.zeros(2)
+    dirs = {}
+    for kind, size, turn in segments:
+        if kind.startswith("auto"):
+            dirs[kind] = np.array([math.cos(heading), math.sin(heading)])
+        elif kind == "straight":
+            disp += size * np.array([math.cos(heading), math.sin(heading)])
+        else:
+            ang = math.radians(turn)
+            sign = 1.0 if ang > 0 else -1.0
+            chord_dir = heading + ang / 2
+            chord = 2 * size * abs(math.sin(ang / 2))
+            disp += chord * np.array([math.cos(chord_dir), math.sin(chord_dir)])
+            heading += ang
+    M = np.column_stack([dirs["auto_x"], dirs["auto_y"]])
+    lengths = np.linalg.solve(M, -disp)
+    if np.any(lengths <= 10.0):
+        raise ValueError("generated track does not close with positive straights")
+    segs = []
+    for kind, size, turn in segments:
+        if kind == "auto_x":
+            segs.append(("straight", float(lengths[0]), 0.0))
+        elif kind == "auto_y":
+            segs.append(("straight", float(lengths[1]), 0.0))
+        else:
+            segs.append((kind, size, turn))
+    pts, _ = _walk(segs)
+    return pts[:-1]
+
+
+def oval(straight: float, radius: float) -> list:
+    return [("straight", straight, 0.0), ("arc", radius, 180.0), ("straight", straight, 0.0), ("arc", radius, 180.0)]
+
+
+class GeneratedTracks(TrackSource):
+    summary = "circuits generated from straights and arcs: quickstart, circle-R, oval-L-R"
+    WIDTH = 12.0
+
+    def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
+        return [TrackInfo(name="quickstart", source="generated", location="built in (1.2 km club circuit)"),
+                TrackInfo(name="circle-R", source="generated", location="built in (circle of radius R m)"),
+                TrackInfo(name="oval-L-R", source="generated", location="built in (straights L m, half circles R m)")]
+
+    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
+        name = ref.strip().lower()
+        half = self.WIDTH / 2
+        if name == "quickstart":
+            pts = build(QUICKSTART, self.WIDTH)
+            sectors = ()
+        elif m := re.fullmatch(r"circle-(\d+(?:\.\d+)?)", name):
+            r = float(m.group(1))
+            if r < 5:
+                return None
+            n = max(int(2 * math.pi * r / 2.0), 64)
+            a = np.linspace(0, 2 * math.pi, n, endpoint=False)
+            pts = np.column_stack([r * np.sin(a), r * (1 - np.cos(a))])
+            sectors = ()
+        elif m := re.fullmatch(r"oval-(\d+(?:\.\d+)?)-(\d+(?:\.\d+)?)", name):
+            length, r = float(m.group(1)), float(m.group(2))
+            if r < 5 or length <= 0:
+                return None
+            pts, _ = _walk(oval(length, r))
+            pts = pts[:-1]
+            sectors = ()
+        else:
+            return None
+        n = len(pts)
+        return CentrelineTrack(name=name, xy=pts, width_right=np.full(n, half), width_left=np.full(n, half),
+                               smoothing=smoothing, sectors=sectors, origin=f"generated:{name}")
+
+    def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
+        return ["generated tracks: quickstart, circle-R (e.g. circle-60), oval-L-R (e.g. oval-1500-60)"]
+
+
+@hookimpl
+def aerokit_register_tracks(registry):
+    """Register the ``generated`` track source."""
+    registry.add_track_source("generated", GeneratedTracks())

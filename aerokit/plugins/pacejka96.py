@@ -1,0 +1,81 @@
+"""Pacejka '96 pure-slip tyre with load-dependent friction (paper Eqs. 11-14, Table 3)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import attrs
+import casadi as ca
+
+from aerokit import Tyre, hookimpl
+from aerokit.config import field, gt
+
+
+@attrs.frozen(kw_only=True)
+class Pacejka96Config:
+    Fz0: float = field(unit="N", doc="nominal load F_z0", validator=gt(0.0))
+    mu0: float = field(unit="-", doc="friction coefficient at the nominal load", validator=gt(0.0))
+    PD2: float = field(unit="-", doc="variation of friction with load")
+    Bx: float = field(unit="-", doc="stiffness factor, longitudinal", validator=gt(0.0))
+    Cx: float = field(unit="-", doc="shape factor, longitudinal", validator=gt(1.0))
+    Ex: float = field(unit="-", doc="curvature factor, longitudinal")
+    By: float = field(unit="1/rad", doc="stiffness factor, lateral", validator=gt(0.0))
+    Cy: float = field(unit="-", doc="shape factor, lateral", validator=gt(1.0))
+    Ey: float = field(unit="-", doc="curvature factor, lateral")
+
+    def __attrs_post_init__(self):
+        if self.Ex > 1 or self.Ey > 1:
+            raise ValueError("curvature factors Ex and Ey must be <= 1 (the curve would fold over)")
+
+
+def magic_formula(B: float, C: float, E: float, D: Any, x: Any) -> Any:
+    """Eqs. (11)-(12): D sin(C atan(Bx - E(Bx - atan(Bx))))."""
+    bx = B * x
+    return D * ca.sin(C * ca.atan(bx - E * (bx - ca.atan(bx))))
+
+
+def peak_input(B: float, C: float, E: float) -> float:
+    """Slip at which the magic formula peaks: C atan(phi) = pi/2 (Newton on phi(x) = tan(pi/2C))."""
+    target = math.tan(math.pi / (2 * C))
+    x = target / B
+    for _ in range(50):
+        bx = B * x
+        phi = bx - E * (bx - math.atan(bx))
+        dphi = B * (1 - E) + E * B / (1 + bx * bx)
+        step = (phi - target) / dphi
+        x -= step
+        if abs(step) < 1e-14:
+            break
+    return x
+
+
+class Pacejka96(Tyre):
+    """Pacejka '96 with D = mu(Fz) Fz; combined slip limited by the friction circle of Eq. (40)."""
+
+    Config = Pacejka96Config
+    summary = "Pacejka '96 pure-slip tyre, load-dependent friction, friction-circle grip limit"
+
+    def friction(self, fz: Any) -> Any:
+        c = self.config
+        return c.mu0 + c.PD2 * (fz - c.Fz0) / c.Fz0  # Eq. (14)
+
+    def forces(self, slip_ratio: Any, slip_angle: Any, fz: Any) -> tuple[Any, Any]:
+        c = self.config
+        d = self.friction(fz) * fz  # Eq. (13)
+        fx = magic_formula(c.Bx, c.Cx, c.Ex, d, slip_ratio)  # Eq. (11)
+        fy = magic_formula(c.By, c.Cy, c.Ey, d, slip_angle)  # Eq. (12)
+        return fx, fy
+
+    def nominal_load(self) -> float:
+        return self.config.Fz0
+
+    def peak_slip(self) -> tuple[float, float]:
+        c = self.config
+        return peak_input(c.Bx, c.Cx, c.Ex), peak_input(c.By, c.Cy, c.Ey)
+
+
+@hookimpl
+def aerokit_register_tyres(registry):
+    """Register the ``pacejka96`` tyre."""
+    registry.add_tyre("pacejka96", Pacejka96)
