@@ -22,7 +22,7 @@ _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
 def _consoles():
-    return Console(), Console(stderr=True)
+    return Console(), Console(stderr=True, soft_wrap=True)
 
 
 def _fail(err: Console, exc: Exception) -> None:

@@ -294,7 +294,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
             rows.append(base); cols.append(lay.xc(r, kidx, ii)); vals.append(np.full(nx, -col.D[r + 1]))
     A = sparse_dm(n_g, lay.size, np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
 
-    # --- regularisation (Eq. 43): sum_k h (r_m d^m y / ds^m)^2, periodic finite differences ---------
+    # --- regularisation (Eq. 43): sum_k (r_m d^m y / ds^m)^2, periodic finite differences per metre --
     qrows, qcols, qvals = [], [], []
     qn = 0
     series = [(c, [(lay.u(k_all, i), np.ones(N))]) for i, c in enumerate(model.controls)]
@@ -306,7 +306,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
             if wgt == 0:
                 continue
             stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
-            factor = math.sqrt(h) * wgt / h ** m / spec.reg_unit
+            factor = wgt / h ** m / spec.reg_unit
             for shift, sc in stencil:
                 for cols_k, w_k in terms:
                     src = np.roll(cols_k, -shift)

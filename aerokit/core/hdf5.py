@@ -89,17 +89,17 @@ def _write(f: h5py.File, r: Result) -> None:
     a["laptime_s"] = r.laptime
     a["success"] = bool(r.success)
     _ds(f, "config_toml", r.config_text)
-    pg = f.create_group("plugins")
+    pg = f.create_group("plugins", track_order=True)
     for key in ("name", "distribution", "version"):
         _ds(pg, key, [p[key] for p in r.plugins] or [""])
-    cg = f.create_group("components")
+    cg = f.create_group("components", track_order=True)
     for key in ("kind", "name", "plugin"):
         _ds(cg, key, [c[key] for c in r.components] or [""])
-    gg = f.create_group("grid")
+    gg = f.create_group("grid", track_order=True)
     for k, v in r.grid.items():
         gg.attrs[k] = v
     # track
-    tg = f.create_group("track")
+    tg = f.create_group("track", track_order=True)
     tg.attrs.update({"name": r.track.name, "origin": r.track.origin, "length": r.track.length})
     ts = _ds(tg, "s", r.track.s, "m", "distance along the centre line")
     ts.make_scale("s")
@@ -111,18 +111,18 @@ def _write(f: h5py.File, r: Result) -> None:
         d.dims[0].attach_scale(ts)
     _ds(tg, "sectors", np.asarray(r.track.sectors, float), "m", "sector boundaries")
     # solution
-    sg = f.create_group("solution")
+    sg = f.create_group("solution", track_order=True)
     ss = _ds(sg, "s", r.s, "m", "distance along the centre line (collocation points)")
     ss.make_scale("s")
     dt = _ds(sg, "t", r.t, "s", "time")
     dt.dims[0].attach_scale(ss)
     for group, names in r.groups.items():
-        g = sg.create_group(group)
+        g = sg.create_group(group, track_order=True)
         for name in names:
             ser = r.trajectory[name]
             d = _ds(g, name, ser.values, ser.unit, ser.description)
             d.dims[0].attach_scale(ss)
-    mg = sg.create_group("mesh")
+    mg = sg.create_group("mesh", track_order=True)
     ms = _ds(mg, "s", r.mesh["s"], "m", "mesh distances (closed: last = lap length)")
     ms.make_scale("s")
     units = {n: r.trajectory[n].unit for n in r.groups.get("states", ())}
@@ -132,28 +132,28 @@ def _write(f: h5py.File, r: Result) -> None:
             d.dims[0].attach_scale(ms)
     _ds(sg, "sector_times", np.asarray(r.sector_times, float), "s", "sector times")
     # parameters
-    pg = f.create_group("parameters")
+    pg = f.create_group("parameters", track_order=True)
     for p in r.parameters:
         d = _ds(pg, p.name, p.value, p.unit, p.description)
         d.attrs.update({"optimised": p.optimised, "lower": p.lower, "upper": p.upper})
     # solver
-    vg = f.create_group("solver")
+    vg = f.create_group("solver", track_order=True)
     st = r.solver
     vg.attrs.update({"return_status": st.return_status, "success": st.success, "iterations": st.iterations,
                      "wall_time_s": st.wall_time, "build_time_s": st.build_time, "solve_time_s": st.solve_time,
                      "objective": st.objective, "regularisation": st.regularisation,
                      "n_variables": st.n_variables, "n_constraints": st.n_constraints,
                      "primal_infeasibility": st.primal_infeasibility, "linear_solver": st.linear_solver})
-    stg = vg.create_group("stages")
+    stg = vg.create_group("stages", track_order=True)
     for i, stage in enumerate(st.stages):
-        g = stg.create_group(f"{i:02d}_{stage.name}")
+        g = stg.create_group(f"{i:02d}_{stage.name}", track_order=True)
         g.attrs.update({"name": stage.name, "return_status": stage.return_status, "success": stage.success,
                         "iterations": stage.iterations, "wall_time_s": stage.wall_time,
                         "objective": stage.objective, "options_json": json.dumps(stage.options, sort_keys=True)})
-    hg = vg.create_group("history")
+    hg = vg.create_group("history", track_order=True)
     for k, v in st.history.items():
         _ds(hg, k, v)
-    wg = f.create_group("warm_start")
+    wg = f.create_group("warm_start", track_order=True)
     for k, v in r.warm_start.items():
         if v is not None:
             _ds(wg, k, v)

@@ -1,0 +1,93 @@
+"""The command line as a user types it: exit codes, messages, files."""
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from aerokit.cli import cli
+from tests.conftest import CONFIGS, wings, write_config
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+def test_help_explains(runner):
+    res = runner.invoke(cli, ["--help"])
+    assert res.exit_code == 0
+    assert "aerokit run configs/quickstart.toml" in res.output
+    res = runner.invoke(cli, ["run", "--help"])
+    assert res.exit_code == 0 and "--overwrite" in res.output and "exit code is 3" in res.output
+
+
+def test_plugins_json_lists_builtins_with_distribution(runner):
+    res = runner.invoke(cli, ["plugins", "--json"])
+    assert res.exit_code == 0
+    data = json.loads(res.output)
+    comps = {(c["kind"], c["name"]): c for c in data["components"]}
+    for key in [("device", "static_wing"), ("tyre", "pacejka96"), ("powertrain", "electric_4wd"),
+                ("track", "csv_track"), ("track", "generated")]:
+        assert comps[key]["distribution"] == "aerokit"
+        assert comps[key]["version"]
+    hooks = {p["name"]: p["hooks"] for p in data["plugins"]}
+    assert hooks["pacejka96"] == ["aerokit_register_tyres"]
+
+
+def test_plugins_table(runner):
+    res = runner.invoke(cli, ["plugins"])
+    assert res.exit_code == 0 and "pacejka96" in res.output
+
+
+def test_tracks_lists_generated(runner):
+    res = runner.invoke(cli, ["tracks", "--json"])
+    assert res.exit_code == 0
+    names = {t["name"] for t in json.loads(res.output)["tracks"]}
+    assert "quickstart" in names
+
+
+def test_config_error_exit_2_names_file_and_key(runner, tmp_path):
+    path = write_config(tmp_path, '[vehicle]\nmass = -3\n[track]\nname = "quickstart"\n' + wings())
+    out = tmp_path / "out.h5"
+    res = runner.invoke(cli, ["run", str(path), "-o", str(out)])
+    assert res.exit_code == 2
+    assert "vehicle.mass: must be > 0 (got -3" in res.output
+    assert "Traceback" not in res.output
+    assert not out.exists()
+
+
+def test_missing_track_says_where_it_looked(runner, tmp_path, monkeypatch):
+    monkeypatch.setenv("AEROKIT_TRACK_PATH", str(tmp_path))
+    path = write_config(tmp_path, '[track]\nname = "Atlantis"\n' + wings())
+    res = runner.invoke(cli, ["run", str(path), "-o", str(tmp_path / "o.h5")])
+    assert res.exit_code == 2
+    assert "track 'Atlantis' not found" in res.output and str(tmp_path) in res.output
+    assert "AEROKIT_TRACK_PATH" in res.output
+
+
+def test_check_prints_problem_size(runner):
+    res = runner.invoke(cli, ["check", str(CONFIGS / "quickstart.toml")])
+    assert res.exit_code == 0, res.output
+    assert "intervals" in res.output and "variables" in res.output
+
+
+def test_run_show_and_refuse_overwrite(runner, tmp_path):
+    path = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 25.0\n' + wings())
+    out = tmp_path / "q.h5"
+    res = runner.invoke(cli, ["run", str(path), "-o", str(out), "-q"])
+    assert res.exit_code == 0, res.output
+    assert "lap time" in res.output and out.exists()
+    res = runner.invoke(cli, ["show", str(out), "--json"])
+    assert res.exit_code == 0
+    data = json.loads(res.output)
+    assert data["success"] and 20 < data["laptime_s"] < 60
+    res = runner.invoke(cli, ["run", str(path), "-o", str(out), "-q"])
+    assert res.exit_code == 2 and "already exists" in res.output
+
+
+def test_show_bad_file(runner, tmp_path):
+    bad = tmp_path / "bad.h5"
+    bad.write_bytes(b"not hdf5")
+    res = runner.invoke(cli, ["show", str(bad)])
+    assert res.exit_code == 2 and "not a readable HDF5 file" in res.output

@@ -1,0 +1,109 @@
+"""Configuration errors name the file, the key path and what is allowed, all at once."""
+
+import pytest
+
+from aerokit.core.config import load_config
+from aerokit.core.errors import ConfigError
+from tests.conftest import CONFIGS, CAR, wings, write_config
+
+
+def _problems(path, registry):
+    with pytest.raises(ConfigError) as info:
+        load_config(path, registry)
+    return info.value.problems, str(info.value)
+
+
+def test_shipped_configs_load(plugins):
+    for path in [CONFIGS / "quickstart.toml", CONFIGS / "paper" / "c1.toml"]:
+        cfg = load_config(path, plugins.registry)
+        assert cfg.vehicle.mass == 1565.0
+        assert cfg.tyre.plugin == "pacejka96"
+        assert [d.name for d in cfg.devices] == ["front_wing", "rear_wing"]
+        assert cfg.grid.step == 10.0 and cfg.grid.degree == 3
+        assert cfg.solver.tol == 1e-6 and cfg.solver.constr_viol_tol == 1e-4
+
+
+def test_table_1_and_3_values_come_from_the_car_file(plugins):
+    cfg = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
+    v, t = cfg.vehicle, cfg.tyre.config
+    assert (v.wheelbase, v.track_width, v.h_cog, v.roll_stiffness, v.h_rw) == (2.786, 1.520, 0.5, 1.146e5, 1.28)
+    assert (t.Fz0, t.mu0, t.PD2, t.Bx, t.Cx, t.Ex, t.By, t.Cy, t.Ey) == (4905, 1.41, -0.6, 6, 2.3, 0.9, 6, 2.5, 0.5)
+    assert cfg.powertrain.config.gear_ratio == 7.252
+    assert cfg.vehicle.steering.rate_limit == 0.1
+
+
+def test_unknown_keys_and_bad_values_are_all_reported_with_file_and_path(tmp_path, plugins):
+    path = write_config(tmp_path, """
+[vehicle]
+masss = 1500
+[grid]
+step = -1
+degree = "three"
+[track]
+name = "quickstart"
+""" + wings())
+    problems, text = _problems(path, plugins.registry)
+    assert any("run.toml: vehicle.masss: unknown key; allowed keys here:" in p and "mass" in p for p in problems)
+    assert any("run.toml: grid.step: must be between 0.5 and 100" in p and "(got -1" in p for p in problems)
+    assert any("grid.degree: must be an integer" in p for p in problems)
+    assert len(problems) == 3
+    assert "3 problems" in text
+
+
+def test_problems_from_the_extended_file_name_that_file(tmp_path, plugins):
+    base = tmp_path / "car.toml"
+    base.write_text(CAR.read_text().replace("mass = 1565.0", "mass = -5.0"))
+    base.write_text(base.read_text().replace('"../aero/', f'"{(CONFIGS / "aero").as_posix()}/'))
+    run = tmp_path / "run.toml"
+    run.write_text('extends = "car.toml"\n[track]\nname = "quickstart"\n' + wings())
+    problems, _ = _problems(run, plugins.registry)
+    assert any(p.startswith(f"{base.resolve()}: vehicle.mass: must be > 0") for p in problems), problems
+
+
+def test_design_parameter_bounds(tmp_path, plugins):
+    path = write_config(tmp_path, '[track]\nname = "quickstart"\n' + wings(
+        "{ optimise = true, min = 8.0, max = 2.0, value = 5.0 }", "{ optimise = true, min = 0.0, max = 30.0 }")
+        + "\n[powertrain]\ntorque_split = 1.5\n")
+    problems, _ = _problems(path, plugins.registry)
+    assert any("devices[0].angle: bounds are inverted: min 8 > max 2" in p for p in problems)
+    assert any("powertrain.torque_split.value: must be between 0 and 1" in p for p in problems)
+
+
+def test_unknown_plugin_lists_available(tmp_path, plugins):
+    path = write_config(tmp_path, '[track]\nname = "quickstart"\n[tyre]\nplugin = "magic"\n' + wings())
+    problems, _ = _problems(path, plugins.registry)
+    assert any("tyre.plugin: unknown tyre plugin 'magic'; available: pacejka96" in p for p in problems)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("", "the file is empty"),
+    ("this is = = not toml", "not valid TOML"),
+])
+def test_empty_or_invalid_files(tmp_path, plugins, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    problems, _ = _problems(path, plugins.registry)
+    assert any(message in p and "bad.toml" in p for p in problems)
+
+
+def test_missing_file(tmp_path, plugins):
+    problems, _ = _problems(tmp_path / "nope.toml", plugins.registry)
+    assert any("nope.toml: file not found" in p for p in problems)
+
+
+def test_missing_required_field_says_what_it_is(tmp_path, plugins):
+    body = CAR.read_text().replace("wheel_radius = 0.314           # m, R_w\n", "")
+    body = body.replace('"../aero/', f'"{(CONFIGS / "aero").as_posix()}/')
+    path = tmp_path / "car.toml"
+    path.write_text(body + '\n[track]\nname = "quickstart"\n' + wings())
+    problems, _ = _problems(path, plugins.registry)
+    assert any("vehicle.wheel_radius: missing (required, wheel radius R_w, in m)" in p for p in problems)
+
+
+def test_resolved_config_is_kept_as_toml(plugins):
+    import tomllib
+
+    cfg = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
+    data = tomllib.loads(cfg.text)
+    assert data["vehicle"]["mass"] == 1565.0
+    assert data["devices"][1]["elements"] == ["RW"]

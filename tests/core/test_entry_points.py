@@ -1,0 +1,86 @@
+"""Built-ins are found through the same entry points as third-party plugins."""
+
+from importlib.metadata import entry_points
+
+import pytest
+
+from aerokit.core.errors import PluginError
+from aerokit.core.plugins import ENTRY_POINT_GROUP, make_plugin_manager
+
+BUILTINS = {"static_wing", "pacejka96", "electric_4wd", "csv_track", "generated_tracks"}
+
+
+def test_builtins_are_entry_points_of_aerokit():
+    eps = {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+    assert BUILTINS <= set(eps)
+    for name in BUILTINS:
+        assert eps[name].dist.metadata["Name"] == "aerokit"
+        assert eps[name].value.startswith("aerokit.plugins.")
+
+
+def test_every_builtin_registers_and_records_its_distribution(plugins):
+    reg = plugins.registry
+    assert reg.names("device") == ["static_wing"]
+    assert reg.names("tyre") == ["pacejka96"]
+    assert reg.names("powertrain") == ["electric_4wd"]
+    assert set(reg.names("track")) == {"csv_track", "generated"}
+    for e in reg.entries():
+        assert e.distribution == "aerokit"
+        assert e.version
+    assert not plugins.failures
+
+
+def test_a_fresh_manager_each_call():
+    a, b = make_plugin_manager(), make_plugin_manager()
+    assert a.manager is not b.manager and a.registry is not b.registry
+
+
+def test_disabling_a_plugin(monkeypatch):
+    ps = make_plugin_manager(disabled=["static_wing"])
+    assert "static_wing" not in ps.registry.names("device")
+    monkeypatch.setenv("AEROKIT_DISABLE_PLUGINS", "pacejka96")
+    ps = make_plugin_manager()
+    assert "pacejka96" not in ps.registry.names("tyre")
+
+
+def test_unknown_plugin_lists_the_available_ones(plugins):
+    with pytest.raises(PluginError, match=r"unknown device plugin 'nope'; available: static_wing"):
+        plugins.registry.get("device", "nope")
+
+
+def test_two_plugins_claiming_one_name_is_an_error_naming_both():
+    from aerokit import hookimpl
+    from aerokit.plugins.static_wing import StaticWing
+
+    class Twin:
+        @hookimpl
+        def aerokit_register_devices(self, registry):
+            registry.add_device("static_wing", StaticWing)
+
+    with pytest.raises(PluginError, match=r"two plugins claim the device name 'static_wing'.*static_wing.*twin"):
+        make_plugin_manager(extra=[("twin", Twin())])
+
+
+def test_a_hook_aerokit_does_not_define_is_refused():
+    from aerokit import hookimpl
+
+    class Typo:
+        @hookimpl
+        def aerokit_register_device(self, registry):  # missing "s"
+            pass
+
+    with pytest.raises(PluginError, match="does not define"):
+        make_plugin_manager(extra=[("typo", Typo())], use_entry_points=False)
+
+
+def test_a_failing_registration_is_isolated():
+    from aerokit import hookimpl
+
+    class Broken:
+        @hookimpl
+        def aerokit_register_tyres(self, registry):
+            raise RuntimeError("boom")
+
+    ps = make_plugin_manager(extra=[("broken", Broken())])
+    assert any(f.name == "broken" and "boom" in f.error for f in ps.failures)
+    assert "pacejka96" in ps.registry.names("tyre")

@@ -1,0 +1,80 @@
+"""Result files: round trip, documented layout, refusal of foreign, newer or damaged files."""
+
+import h5py
+import numpy as np
+import pytest
+
+import aerokit
+from aerokit.core.errors import ResultFileError
+from aerokit.core.hdf5 import ENCODING_TYPE, write_result
+
+
+def test_round_trip(tmp_path, quick_result):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    back = aerokit.read_result(path)
+    assert back.laptime == quick_result.laptime
+    assert back.success and back.solver.return_status == "Solve_Succeeded"
+    assert back.config_text == quick_result.config_text
+    for name, ser in quick_result.trajectory.items():
+        assert np.array_equal(back[name], ser.values), name
+        assert back.trajectory[name].unit == ser.unit
+    assert [p.name for p in back.parameters] == [p.name for p in quick_result.parameters]
+    assert back.parameter("rear_wing.angle").value == quick_result.parameter("rear_wing.angle").value
+    assert back.plugins == quick_result.plugins
+    assert back.solver.stages == quick_result.solver.stages
+    assert back.summary() == quick_result.summary()
+
+
+def test_layout_has_units_scales_and_schema(tmp_path, quick_result):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    with h5py.File(path, "r") as f:
+        assert f.attrs["encoding-type"] == ENCODING_TYPE
+        assert f.attrs["encoding-version"] == "1.0"
+        assert "content-sha256" in f.attrs
+        for group in ("states", "controls", "algebraics", "outputs"):
+            for name, d in f["solution"][group].items():
+                assert "units" in d.attrs and "long_name" in d.attrs, name
+                assert d.dims[0][0].name == "/solution/s"
+        for w in ("fl", "fr", "rl", "rr"):
+            assert f["solution/outputs"][f"Fz_{w}"].attrs["units"] == "N"
+        assert f["solution/states/vx"].attrs["units"] == "m/s"
+        assert f["parameters/brake_balance"].attrs["optimised"]
+        assert set(f["plugins/name"].asstr()[()]) >= {"static_wing", "pacejka96", "electric_4wd"}
+        assert f["solver"].attrs["iterations"] == quick_result.solver.iterations
+
+
+def test_never_silently_overwrites(tmp_path, quick_result):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    with pytest.raises(ResultFileError, match="already exists"):
+        write_result(quick_result, path)
+    write_result(quick_result, path, overwrite=True)
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+def test_refuses_newer_and_foreign_files(tmp_path, quick_result):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        f.attrs["encoding-version"] = "2.0"
+    with pytest.raises(ResultFileError, match="version 2.0 is not supported"):
+        aerokit.read_result(path)
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f.create_dataset("x", data=[1, 2])
+    with pytest.raises(ResultFileError, match="not an aerokit result"):
+        aerokit.read_result(other)
+
+
+def test_detects_modification_and_truncation(tmp_path, quick_result):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        f["solution/states/vx"][0] = 1.0
+    with pytest.raises(ResultFileError, match="checksum mismatch"):
+        aerokit.read_result(path)
+    good = write_result(quick_result, tmp_path / "g.h5")
+    data = good.read_bytes()
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ResultFileError, match="truncated or corrupted|damaged|checksum"):
+        aerokit.read_result(cut)
+    with pytest.raises(ResultFileError, match="no such result file"):
+        aerokit.read_result(tmp_path / "missing.h5")

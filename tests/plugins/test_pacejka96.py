@@ -1,0 +1,67 @@
+"""Pacejka '96 (Eqs. 11-14) against hand-checkable numbers."""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from aerokit.core.config import load_config
+from aerokit.plugins.pacejka96 import Pacejka96, peak_input
+from tests.conftest import CONFIGS
+
+
+@pytest.fixture
+def tyre(plugins):
+    cfg = load_config(CONFIGS / "quickstart.toml", plugins.registry)
+    return Pacejka96(name="tyre", config=cfg.tyre.config, context=None)
+
+
+def _forces(tyre, sr, sa, fz):
+    fx, fy = tyre.forces(ca.DM(sr), ca.DM(sa), ca.DM(fz))
+    return float(fx), float(fy)
+
+
+def test_friction_is_mu0_at_the_nominal_load_and_falls_with_load(tyre):
+    assert float(tyre.friction(4905.0)) == pytest.approx(1.41)
+    # Eq. (14): mu = 1.41 - 0.6 (Fz - 4905) / 4905
+    assert float(tyre.friction(2 * 4905.0)) == pytest.approx(1.41 - 0.6)
+    assert float(tyre.friction(3000.0)) == pytest.approx(1.41 + 0.6 * 1905 / 4905)
+
+
+@pytest.mark.parametrize("fz", [2000.0, 4905.0, 8000.0])
+def test_peak_force_is_mu_times_load_at_the_peak_slip(tyre, fz):
+    sr_peak, sa_peak = tyre.peak_slip()
+    mu = float(tyre.friction(fz))
+    fx, _ = _forces(tyre, sr_peak, 0.0, fz)
+    _, fy = _forces(tyre, 0.0, sa_peak, fz)
+    assert fx == pytest.approx(mu * fz, rel=1e-9)
+    assert fy == pytest.approx(mu * fz, rel=1e-9)
+    # and it is the maximum: nearby slips give less
+    for ds in (-0.02, 0.02):
+        assert _forces(tyre, sr_peak + ds, 0.0, fz)[0] < fx
+        assert _forces(tyre, 0.0, sa_peak + ds, fz)[1] < fy
+
+
+def test_peak_slip_by_hand():
+    # C atan(phi) = pi/2 with phi = Bx - E(Bx - atan Bx): for B=6, C=2.5, E=0.5, phi = tan(pi/5)
+    x = peak_input(6.0, 2.5, 0.5)
+    bx = 6 * x
+    assert bx - 0.5 * (bx - math.atan(bx)) == pytest.approx(math.tan(math.pi / 5))
+
+
+def test_forces_are_odd_and_zero_at_zero_slip(tyre):
+    assert _forces(tyre, 0.0, 0.0, 4000.0) == (0.0, 0.0)
+    for s in (0.03, 0.1, 0.3):
+        assert _forces(tyre, -s, -s, 4000.0) == pytest.approx(tuple(-f for f in _forces(tyre, s, s, 4000.0)))
+
+
+def test_friction_circle_is_eq_40_without_division(tyre):
+    fx, fy, fz = ca.SX.sym("fx"), ca.SX.sym("fy"), ca.SX.sym("fz")
+    (c,) = tyre.grip_constraints(fx, fy, fz)
+    f = ca.Function("g", [fx, fy, fz], [c.expr / c.scale])
+    for args in [(3000.0, 4000.0, 4000.0), (0.0, 100.0, 6000.0)]:
+        mu = float(tyre.friction(args[2]))
+        eq40 = (args[0] ** 2 + args[1] ** 2) / args[2] ** 2 - mu ** 2
+        assert np.sign(float(f(*args))) == np.sign(eq40)
+        assert float(f(*args)) == pytest.approx(eq40 * args[2] ** 2 / 4905.0 ** 2)
