@@ -273,6 +273,8 @@ def check(config, disabled):
 
 
 def main():
+    import os
+
     from aerokit.core.plugins import make_plugin_manager
 
     try:
@@ -280,4 +282,13 @@ def main():
         ps.manager.hook.aerokit_add_commands(cli=cli)
     except Exception:  # a broken plugin must not break the CLI; `aerokit plugins` reports it
         pass
-    cli()
+    try:
+        cli(standalone_mode=True)
+    except Exception as exc:  # an aerokit bug: say so plainly, keep the traceback for AEROKIT_DEBUG=1
+        if os.environ.get("AEROKIT_DEBUG"):
+            raise
+        Console(stderr=True, soft_wrap=True).print(
+            f"[bold red]internal error[/] ({type(exc).__name__}): {escape(str(exc))}\n"
+            "This is a bug in aerokit or a plugin, not in your input. Rerun with AEROKIT_DEBUG=1 for the "
+            "traceback and please report it.")
+        sys.exit(1)

@@ -215,17 +215,34 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     r_coll = add_rows("collocation", d * N * nx)  # row r_coll + (j*N + k)*nx + i
     r_cont = add_rows("continuity", N * nx)  # row r_cont + k*nx + i
     r_alg = add_rows("load_transfer", d * N * nz)
-    r_path = add_rows("path", d * N * ng)
+    # a path constraint that depends only on controls and parameters (e.g. Te * Tb) is the same at
+    # every collocation point of an interval: enforce it once per interval, not d times
+    x_s, u_s, z_s, p_s, d_s = (ca.SX.sym(n, k) for n, k in (("x", nx), ("u", nu), ("z", nz), ("p", n_par), ("d", 2)))
+    g_s = point.function(x_s, u_s, z_s, p_s, d_s[0], d_s[1])[3]
+    varying = np.array([ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
+    routed_path = np.array([[varying[c] or j == 0 for c in range(ng)] for j in range(d)], bool)  # (d, ng)
+    n_path = int(routed_path.sum()) * N
+    r_path = add_rows("path", n_path)
     rated = [i for i, c in enumerate(model.controls) if c.rate_limit is not None]
     r_rate = add_rows("rate_limits", N * len(rated))  # row r_rate + m*N + k
     n_g = row
     lbg = np.zeros(n_g)
     ubg = np.zeros(n_g)
+    # path rows, instance by instance (j-major, then interval, then constraint), only where routed
+    path_rows = np.full((d, N, ng), -1, dtype=np.int64)
+    count = r_path
+    for j in range(d):
+        cols = np.nonzero(routed_path[j])[0]
+        block = count + np.arange(N * cols.size).reshape(N, cols.size)
+        path_rows[j][:, cols] = block
+        count += N * cols.size
     if ng:
         clo = np.array([c.lower / c.scale for c in point.constraints])
         chi = np.array([c.upper / c.scale for c in point.constraints])
-        lbg[r_path: r_path + d * N * ng] = np.tile(clo, d * N)
-        ubg[r_path: r_path + d * N * ng] = np.tile(chi, d * N)
+        for j in range(d):
+            for c in np.nonzero(routed_path[j])[0]:
+                lbg[path_rows[j, :, c]] = clo[c]
+                ubg[path_rows[j, :, c]] = chi[c]
     rate_rows = {}
     for m, i in enumerate(rated):
         c = model.controls[i]
@@ -254,7 +271,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     inst = (jj * N + kk)[:, None]
     g_rows = np.concatenate([r_coll + inst * nx + np.arange(nx)[None, :], np.full((d * N, 1), -1),
                              r_alg + inst * nz + np.arange(nz)[None, :],
-                             r_path + inst * ng + np.arange(ng)[None, :]], axis=1)
+                             path_rows[jj, kk, :]], axis=1)
     g_coef = np.concatenate([np.broadcast_to(h / xs, (d * N, nx)), np.zeros((d * N, 1)),
                              np.ones((d * N, nz + ng))], axis=1)
     lap_w = h * col.B[:, None] * np.ones((1, N))  # (d, N)

@@ -19,9 +19,13 @@ import attrs
 from .errors import ConfigError
 
 
-def field(*, unit: str = "-", doc: str = "", validator=None, default=attrs.NOTHING, range=None, **kw):
-    """An attrs field carrying ``unit`` and ``doc`` metadata (and ``range`` for a :class:`Param`)."""
-    metadata = {"unit": unit, "doc": doc}
+def field(*, unit: str = "-", doc: str = "", validator=None, default=attrs.NOTHING, range=None,
+          scalar_ok: bool = False, **kw):
+    """An attrs field carrying ``unit`` and ``doc`` metadata (and ``range`` for a :class:`Param`).
+
+    ``scalar_ok``: a list-valued field also accepts a single number.
+    """
+    metadata = {"unit": unit, "doc": doc, "scalar_ok": scalar_ok}
     if range is not None:
         metadata["range"] = range
     return attrs.field(default=default, validator=validator, metadata=metadata, kw_only=True, **kw)
@@ -206,6 +210,8 @@ def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: 
             return attrs.NOTHING
         return value
     if origin in (tuple, list):
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and meta.get("scalar_ok"):
+            value = [value]
         if not isinstance(value, (list, tuple)):
             problems.append(f"{path}: must be a list (got {value!r})")
             return attrs.NOTHING

@@ -36,7 +36,9 @@ def _bisect(fun, lo: np.ndarray, hi: np.ndarray, iters: int = 40) -> np.ndarray:
 class _Car:
     """Evaluates the model's vertical loads, aero forces and tyre limits for batches of points."""
 
-    def __init__(self, prob: NLPProblem, params: np.ndarray, controls: np.ndarray):
+    def __init__(self, prob: NLPProblem, params: np.ndarray, controls: np.ndarray, compile_code: bool = True):
+        from .compiled import compile_function
+
         self.prob = prob
         self.model = model = prob.model
         self.v = model.vehicle
@@ -44,7 +46,7 @@ class _Car:
         self.controls = controls
         names = [o.name for o in prob.point.outputs]
         self.idx = {nm: i for i, nm in enumerate(names)}
-        self.fn = prob.point.function
+        self.fn = compile_function(prob.point.function, enabled=compile_code)
         self.x0 = np.array([s.initial for s in model.states], float)
         fz = ca.SX.sym("fz")
         self.mu_fn = ca.Function("mu", [fz], [model.tyre.friction(fz)])
@@ -114,16 +116,16 @@ class _Car:
         return usage, brake, np.minimum(drive_grip, drive_pt), resist, fz, fy
 
 
-def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterations: int = 3):
+def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterations: int = 2):
     """Quasi-steady periodic speed and longitudinal acceleration on a uniform periodic grid ``s``."""
     v, m = car.v, car.v.mass
     n = s.size
     ds = np.diff(np.concatenate([s, [length]]))
-    speeds = np.linspace(2.0, 120.0, 60)
+    speeds = np.linspace(2.0, 120.0, 40)
     # the speed at which the powertrain stops pulling bounds everything
     t_drive = car.pt.max_drive_torque(speeds / v.wheel_radius, car.pvals)
     v_top = float(speeds[np.argmax(t_drive <= 0)]) * 0.995 if np.any(t_drive <= 0) else speeds[-1]
-    speeds = np.linspace(2.0, v_top, 60)
+    speeds = np.linspace(2.0, v_top, 40)
     ak = np.abs(kappa)
     ax = np.zeros(n)
     vel = np.full(n, v_top)
@@ -174,7 +176,7 @@ def _invert(fun, target: np.ndarray, peak: float) -> np.ndarray:
     return 0.5 * (lo + hi)
 
 
-def initial_guess(prob: NLPProblem) -> np.ndarray:
+def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     """A scaled decision vector to start IPOPT from."""
     model = prob.model
     lay = prob.layout
@@ -184,10 +186,10 @@ def initial_guess(prob: NLPProblem) -> np.ndarray:
     L = N * h
     params = np.array([p.value for p in model.parameters], float)
     u_init = np.array([c.initial for c in model.controls], float)
-    car = _Car(prob, params, u_init)
+    car = _Car(prob, params, u_init, compile_code)
 
     # speed profile on a fine periodic grid
-    s_f = np.linspace(0.0, L, max(int(L / min(h / 4, 2.5)), 64), endpoint=False)
+    s_f = np.linspace(0.0, L, max(int(L / min(h / 2, 5.0)), 64), endpoint=False)
     s_all = np.concatenate([prob.s_colloc.T.reshape(-1)])
     k_all = prob.kappa_colloc.T.reshape(-1)
     kap_f = np.interp(s_f, s_all, k_all, period=L)

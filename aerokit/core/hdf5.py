@@ -149,7 +149,8 @@ def _write(f: h5py.File, r: Result) -> None:
         g = stg.create_group(f"{i:02d}_{stage.name}", track_order=True)
         g.attrs.update({"name": stage.name, "return_status": stage.return_status, "success": stage.success,
                         "iterations": stage.iterations, "wall_time_s": stage.wall_time,
-                        "objective": stage.objective, "options_json": json.dumps(stage.options, sort_keys=True)})
+                        "objective": stage.objective, "function_time_s": stage.function_time,
+                        "options_json": json.dumps(stage.options, sort_keys=True)})
     hg = vg.create_group("history", track_order=True)
     for k, v in st.history.items():
         _ds(hg, k, v)
@@ -239,6 +240,7 @@ def _read(f: h5py.File) -> Result:
         stages.append(SolveStage(name=_attr(g, "name"), return_status=_attr(g, "return_status"),
                                  success=bool(_attr(g, "success")), iterations=int(_attr(g, "iterations")),
                                  wall_time=float(_attr(g, "wall_time_s")), objective=float(_attr(g, "objective")),
+                                 function_time=float(_attr(g, "function_time_s", 0.0)),
                                  options=json.loads(_attr(g, "options_json", "{}"))))
     stats = SolverStats(return_status=_attr(vg, "return_status"), success=bool(_attr(vg, "success")),
                         iterations=int(_attr(vg, "iterations")), wall_time=float(_attr(vg, "wall_time_s")),

@@ -38,6 +38,7 @@ class SolveStage:
     iterations: int
     wall_time: float
     objective: float
+    function_time: float = 0.0  # of wall_time: evaluating the NLP functions and derivatives
     options: dict = attrs.field(factory=dict)
 
 

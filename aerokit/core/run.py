@@ -7,7 +7,6 @@ import time
 from collections.abc import Callable
 
 import attrs
-import casadi as ca
 import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
@@ -148,7 +147,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
 
         w, lam_x, lam_g = warm_start_vector(prob, init)
     else:
-        w = initial_guess(prob)
+        w = initial_guess(prob, compile_code=scfg.compile)
     build_time = time.perf_counter() - t_run
     stages = []
     histories = []
@@ -205,16 +204,12 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
 
 
 def _track_data(prob: NLPProblem) -> TrackData:
-    tr = prob_track(prob)
+    tr = prob.track
     s = np.linspace(0.0, tr.length, max(int(tr.length / 2.0), 16), endpoint=False)
     x, y = tr.position(s)
     return TrackData(name=tr.name, origin=getattr(tr, "origin", ""), length=tr.length, s=s, x=x, y=y,
                      heading=tr.heading(s), kappa=tr.curvature(s), width_left=tr.width_left(s),
                      width_right=tr.width_right(s), sectors=tuple(tr.sectors))
-
-
-def prob_track(prob: NLPProblem) -> Track:
-    return prob.track
 
 
 def _version() -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import signal
 import threading
 import time
@@ -99,9 +100,9 @@ class Solver:
         c = self.cfg
         ip = {"tol": c.tol, "constr_viol_tol": c.constr_viol_tol, "max_iter": max_iter,
               "linear_solver": c.linear_solver, "print_level": 5 if self.verbose else 0,
-              "mu_strategy": c.mu_strategy, "sb": "yes"}
+              "mu_strategy": c.mu_strategy, "mu_init": c.mu_init, "sb": "yes"}
         if warm:
-            ip.update({"warm_start_init_point": "yes", "mu_strategy": "monotone", "mu_init": 1e-3,
+            ip.update({"warm_start_init_point": "yes", "mu_strategy": "monotone", "mu_init": c.warm_mu_init,
                        "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
                        "warm_start_slack_bound_push": 1e-6})
         if self.deadline is not None:
@@ -121,11 +122,12 @@ class Solver:
         warm = lam_x0 is not None
         opts = {"ipopt": self._options(warm, self.cfg.max_iter if max_iter is None else max_iter),
                 "print_time": False, "calc_lam_p": False, **self.derivatives}
-        cb = _IterationCallback(f"{stage}_progress", (self.prob.n_w, self.prob.n_g), self.prob, self._report,
+        safe = re.sub(r"[^A-Za-z0-9]+", "_", stage).strip("_") or "stage"
+        cb = _IterationCallback(f"progress_{safe}", (self.prob.n_w, self.prob.n_g), self.prob, self._report,
                                 self._stop.is_set)
         cb.lbg, cb.ubg = lbg, ubg
         opts["iteration_callback"] = cb
-        solver = ca.nlpsol(f"aerokit_{stage}", "ipopt", self.nlp, opts)
+        solver = ca.nlpsol(f"aerokit_{safe}", "ipopt", self.nlp, opts)
         args = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
         if warm:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
@@ -148,7 +150,9 @@ class Solver:
         history = {k: np.asarray(it.get(k, []), float) for k in ("obj", "inf_pr", "inf_du", "mu")}
         stage_rec = SolveStage(name=stage, return_status=status, success=bool(st.get("success", False)),
                                iterations=int(st.get("iter_count", 0)), wall_time=wall,
-                               objective=float(sol["f"]), options={k: v for k, v in opts["ipopt"].items()
+                               objective=float(sol["f"]),
+                               function_time=float(sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))),
+                               options={k: v for k, v in opts["ipopt"].items()
                                                                    if isinstance(v, (int, float, str))})
         return (np.asarray(sol["x"]).reshape(-1), np.asarray(sol["lam_x"]).reshape(-1),
                 np.asarray(sol["lam_g"]).reshape(-1), stage_rec, history)
@@ -159,14 +163,19 @@ class Solver:
 
 
 def steering_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
-    """Stages of the solve: with relaxed rate limits first where the model asks for it, then the real ones."""
-    relaxed = {}
+    """Stages of a cold solve: relaxed steering-rate limits first (in order), then the real ones.
+
+    A cold start at the paper's 0.1 rad/s does not converge from the quasi-steady guess; each
+    relaxed solve is the warm start of the next (see docs/modelling-choices.md).
+    """
     st = prob.model.vehicle.steering
-    if st.homotopy_rate_limit is not None and "delta" in prob.rate_rows and st.homotopy_rate_limit > st.rate_limit:
-        relaxed["delta"] = st.homotopy_rate_limit
-    if not relaxed:
-        return [("solve", {})]
-    return [("relaxed_rates", relaxed), ("solve", {})]
+    stages: list[tuple[str, dict[str, float | None]]] = []
+    if "delta" in prob.rate_rows:
+        for rate in st.homotopy_rate_limit:
+            if rate > st.rate_limit:
+                stages.append((f"steering_rate_{rate:g}", {"delta": rate}))
+    stages.append(("solve", {}))
+    return stages
 
 
 def is_finite(x: float) -> bool:

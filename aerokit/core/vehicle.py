@@ -22,9 +22,9 @@ class SteeringConfig:
     rate_limit: float = field(unit="rad/s", doc="largest steering rate (Table 5: 0.1)", validator=gt(0.0))
     regularisation: tuple[float, ...] = field(unit="-", doc="weights r0, r1, r2 of Eq. (43) (Table 5: 0, 10, 15)",
                                               validator=weights3, default=(0.0, 10.0, 15.0))
-    homotopy_rate_limit: float | None = field(
-        unit="rad/s", default=1.0,
-        doc="solve first with this relaxed steering rate limit, then with rate_limit (none to skip)")
+    homotopy_rate_limit: tuple[float, ...] = field(scalar_ok=True,
+        unit="rad/s", default=(1.0,), converter=lambda x: (x,) if isinstance(x, (int, float)) else tuple(x),
+        doc="relaxed steering rate limits solved first, in order, each warm-starting the next ([] to skip)")
 
 
 @attrs.frozen(kw_only=True)

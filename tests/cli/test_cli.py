@@ -91,3 +91,17 @@ def test_show_bad_file(runner, tmp_path):
     bad.write_bytes(b"not hdf5")
     res = runner.invoke(cli, ["show", str(bad)])
     assert res.exit_code == 2 and "not a readable HDF5 file" in res.output
+
+
+def test_solver_failure_exit_3_still_writes_the_marked_result(runner, tmp_path):
+    path = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 25.0\n' + wings())
+    out = tmp_path / "fail.h5"
+    res = runner.invoke(cli, ["run", str(path), "-o", str(out), "-q", "--max-iter", "3"])
+    assert res.exit_code == 3
+    assert "did not converge" in res.output and "Maximum_Iterations_Exceeded" in res.output
+    import aerokit
+
+    r = aerokit.read_result(out)
+    assert not r.success and r.solver.return_status == "Maximum_Iterations_Exceeded"
+    res = runner.invoke(cli, ["show", str(out)])
+    assert "NOT converged" in res.output and "not a valid lap time" in res.output

@@ -7,7 +7,8 @@ import pytest
 from aerokit.core.errors import PluginError
 from aerokit.core.plugins import ENTRY_POINT_GROUP, make_plugin_manager
 
-BUILTINS = {"static_wing", "pacejka96", "electric_4wd", "csv_track", "generated_tracks"}
+BUILTINS = {"static_wing", "split_front_wing", "tilt_rear_wing", "pacejka96", "electric_4wd", "csv_track",
+            "generated_tracks"}
 
 
 def test_builtins_are_entry_points_of_aerokit():
@@ -20,7 +21,7 @@ def test_builtins_are_entry_points_of_aerokit():
 
 def test_every_builtin_registers_and_records_its_distribution(plugins):
     reg = plugins.registry
-    assert reg.names("device") == ["static_wing"]
+    assert reg.names("device") == ["split_front_wing", "static_wing", "tilt_rear_wing"]
     assert reg.names("tyre") == ["pacejka96"]
     assert reg.names("powertrain") == ["electric_4wd"]
     assert set(reg.names("track")) == {"csv_track", "generated"}
@@ -44,7 +45,7 @@ def test_disabling_a_plugin(monkeypatch):
 
 
 def test_unknown_plugin_lists_the_available_ones(plugins):
-    with pytest.raises(PluginError, match=r"unknown device plugin 'nope'; available: static_wing"):
+    with pytest.raises(PluginError, match=r"unknown device plugin 'nope'; available: split_front_wing, static_wing, tilt_rear_wing"):
         plugins.registry.get("device", "nope")
 
 

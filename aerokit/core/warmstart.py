@@ -1,0 +1,49 @@
+"""Starting a solve from a previous result (``aerokit run --init``).
+
+Same problem structure (same grid and variables): the previous decision vector and multipliers
+are used as they are. Otherwise states, controls and algebraics are interpolated over distance
+(as a fraction of the lap, so a different track length works too) and the solve starts cold
+from that primal point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assembler import NLPProblem
+from .errors import ResultFileError
+from .results import Result
+
+
+def warm_start_vector(prob: NLPProblem, init: Result):
+    """(w0 scaled, lam_x0 or None, lam_g0 or None) for ``prob`` from ``init``."""
+    ws = init.warm_start
+    w = ws.get("w")
+    if w is not None and w.size == prob.n_w and ws.get("lam_g") is not None and ws["lam_g"].size == prob.n_g:
+        return (np.clip(w / prob.scale, prob.lbx, prob.ubx), ws["lam_x"], ws["lam_g"])
+    model, lay = prob.model, prob.layout
+    L_old, L_new = init.track.length, prob.layout.N * prob.h
+    s_old = init.s / L_old
+
+    def interp(name, s_new, fallback):
+        if name not in init.trajectory:
+            return np.full(np.shape(s_new), fallback)
+        return np.interp(s_new / L_new, s_old, init.trajectory[name].values, period=1.0)
+
+    N, d = lay.N, lay.d
+    xm = np.vstack([interp(v.name, prob.s_mesh[:N], v.initial) for v in model.states])
+    xc = np.stack([np.vstack([interp(v.name, prob.s_colloc[j], v.initial) for v in model.states])
+                   for j in range(d)])
+    zc = np.stack([np.vstack([interp(a.name, prob.s_colloc[j], 0.0) for a in model.algebraics]) for j in range(d)])
+    mids = (np.arange(N) + 0.5) * prob.h
+    u = np.vstack([interp(c.name, mids, c.initial) for c in model.controls])
+    old = {p.name: p.value for p in init.parameters}
+    p = np.array([old.get(q.name, q.value) for q in model.parameters], float)
+    for i, q in enumerate(model.parameters):
+        if not q.optimise:
+            p[i] = q.value
+    missing = [v.name for v in model.states if v.name not in init.trajectory]
+    if len(missing) == len(model.states):
+        raise ResultFileError("the --init result shares no states with this problem")
+    w_phys = lay.pack(xm, xc, zc, u, p)
+    return np.clip(w_phys / prob.scale, prob.lbx, prob.ubx), None, None
