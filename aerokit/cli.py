@@ -191,6 +191,87 @@ def show(result, as_json):
 
 
 @cli.command(context_settings=_CONTEXT)
+@click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
+                metavar="CONFIG.toml...")
+@click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=Path("results"),
+              show_default=True, metavar="DIR", help="folder for one result file per configuration")
+@click.option("--overwrite", is_flag=True, help="replace existing result files")
+@click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
+@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("-q", "--quiet", is_flag=True, help="no progress display")
+def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
+    """Solve several configurations and compare them (the study's Tables 6 and 7).
+
+    Every configuration is validated before the first solve. Each later configuration starts
+    from the fastest converged result so far (unless --no-warm-start); the first is the
+    baseline of the deltas.
+
+    \b
+    Example:
+      aerokit study configs/paper/c1.toml configs/paper/c2.toml configs/paper/c3.toml \\
+                    configs/paper/c4.toml -o results/
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from aerokit.core.study import comparison, run_study
+        from aerokit.report import comparison_tables
+
+        ps = _plugins(disabled, err)
+        with _progress(err, quiet or as_json) as prog:
+            def started(cfg, init):
+                msg = f"{cfg}" + (f" (from {init})" if init else "")
+                prog.stage(msg)
+                if not (quiet or as_json):
+                    err.print(f"solving {escape(msg)}")
+
+            entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
+                                on_start=started, progress=prog.update)
+        done = [(Path(e.config).stem, e.result) for e in entries if e.result is not None]
+        data = comparison(done)
+        data["runs"] = [{"config": e.config, "output": str(e.output) if e.result is not None else None,
+                         "error": e.error, "warm_started_from": e.warm_started_from,
+                         "wall_time_s": e.result.solver.wall_time if e.result else None,
+                         "iterations": e.result.solver.iterations if e.result else None} for e in entries]
+        if as_json:
+            click.echo(json.dumps(data, indent=2))
+        else:
+            out.print(comparison_tables(data))
+            for e in entries:
+                if e.error:
+                    err.print(f"[bold red]{escape(e.config)}:[/] {escape(e.error)}")
+        if any(e.error for e in entries):
+            sys.exit(3)
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("results", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
+                metavar="RESULT.h5...")
+@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
+def compare(results, as_json):
+    """Compare result files (Tables 6 and 7 of the study); the first is the baseline."""
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from aerokit.core.hdf5 import read_result
+        from aerokit.core.study import comparison
+        from aerokit.report import comparison_tables
+
+        data = comparison([(p.stem, read_result(p)) for p in results])
+        if as_json:
+            click.echo(json.dumps(data, indent=2))
+        else:
+            out.print(comparison_tables(data))
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
 @click.option("--json", "as_json", is_flag=True, help="print as JSON")
 @click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
 def plugins(as_json, disabled):

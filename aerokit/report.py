@@ -55,3 +55,34 @@ def plugin_table(plugin_set) -> Table:
 def speed_stats(result: Result) -> dict[str, float]:
     v = result.trajectory["vx"].values
     return {"max_kmh": float(np.max(v) * 3.6), "min_kmh": float(np.min(v) * 3.6)}
+
+
+def comparison_tables(data: dict) -> Group:
+    """The study's Table 6 (lap and sector times, deltas) and Table 7 (setup) from comparison()."""
+    t6 = data["table6"]
+    devices = sorted({d for row in t6 for d in row["devices"]})
+    n_sec = max((len(row["sector_times_s"]) for row in t6), default=1)
+    tab6 = Table(title="lap times (Table 6)", title_justify="left")
+    tab6.add_column("configuration")
+    for d in devices:
+        tab6.add_column(f"{d} (deg)")
+    if n_sec > 1:
+        for i in range(n_sec):
+            tab6.add_column(f"sector {i + 1} (s)", justify="right")
+    for col in ("lap time (s)", "delta (s)", "delta (%)"):
+        tab6.add_column(col, justify="right")
+    for i, row in enumerate(t6):
+        cells = [row["configuration"] + ("" if row["success"] else " [red](not converged)[/]")]
+        cells += [row["devices"].get(d, "-") for d in devices]
+        if n_sec > 1:
+            cells += [f"{t:.3f}" for t in row["sector_times_s"]] + [""] * (n_sec - len(row["sector_times_s"]))
+        cells += [f"{row['laptime_s']:.3f}", "-" if i == 0 else f"{row['delta_s']:.3f}",
+                  "-" if i == 0 else f"{row['delta_percent']:.2f}"]
+        tab6.add_row(*cells)
+    tab7 = Table(title="optimised setup (Table 7)", title_justify="left")
+    for col in ("configuration", "brake balance (-)", "torque split (-)", "roll-stiffness split (-)"):
+        tab7.add_column(col, justify="left" if col == "configuration" else "right")
+    for row in data["table7"]:
+        tab7.add_row(row["configuration"], *[("-" if row[k] is None else f"{row[k]:.3f}")
+                                             for k in ("brake_balance", "torque_split", "roll_stiffness_split")])
+    return Group(tab6, Text(""), tab7)

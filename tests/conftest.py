@@ -72,3 +72,19 @@ def shared_tracks() -> Path | None:
             return Path(p)
     cand = ROOT.parent / "shared" / "tracks"
     return cand if (cand / "Catalunya.csv").is_file() else None
+
+
+C4_DEVICES = """
+[[devices]]
+name = "front_wing"
+plugin = "split_front_wing"
+left = "active"
+right = "active"
+initial = 10.0
+
+[[devices]]
+name = "rear_wing"
+plugin = "tilt_rear_wing"
+aoa = "active"
+tilt = "active"
+"""

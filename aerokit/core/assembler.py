@@ -158,7 +158,7 @@ def _rate_function(model: VehicleModel, rated: list[int]) -> ca.Function:
     return ca.Function("rate", [v, data], [ca.vertcat(*rates)])
 
 
-def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem:
+def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integral: bool = False) -> NLPProblem:
     """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``."""
     col = Collocation.create(grid.degree, grid.scheme)
     N = max(int(round(track.length / grid.step)), 4)
@@ -323,7 +323,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
             if wgt == 0:
                 continue
             stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
-            factor = wgt / h ** m / spec.reg_unit
+            factor = (math.sqrt(h) if reg_integral else 1.0) * wgt / h ** m / spec.reg_unit
             for shift, sc in stencil:
                 for cols_k, w_k in terms:
                     src = np.roll(cols_k, -shift)
