@@ -353,6 +353,58 @@ def check(config, disabled):
         _fail(err, exc)
 
 
+@cli.group(context_settings=_CONTEXT)
+def aero():
+    """Aero maps: fit Eq. (25) polynomials to CFD samples."""
+
+
+@aero.command("fit", context_settings=_CONTEXT)
+@click.argument("samples", type=click.Path(path_type=Path, dir_okay=False, exists=True), metavar="SAMPLES.csv")
+@click.option("--order", type=click.IntRange(1, 9), default=2, show_default=True, help="polynomial order N")
+@click.option("--element", default="NEW", show_default=True, help="element name in the map")
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="MAP.toml",
+              help="write the element as TOML (to add to an aero-map file)")
+@click.option("--json", "as_json", is_flag=True, help="print the fit as JSON")
+def aero_fit(samples, order, element, output, as_json):
+    """Least-squares fit of each force component's increment over the angle (no constant term).
+
+    SAMPLES.csv has a header 'angle' (deg) and columns among CL_front, CL_rear, CL_left,
+    CL_right, CD, CS_front, CS_rear, each the increment at that angle. Prints the coefficients
+    P(1..N) and the fit residuals; -o writes an [elements.NAME] table for an aero-map file.
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from rich.table import Table
+
+        from aerokit.core.aerofit import element_toml, fit, read_samples
+
+        angle, values = read_samples(samples)
+        fits = fit(angle, values, order)
+        text = element_toml(element, angle, fits)
+        if as_json:
+            click.echo(json.dumps({"element": element, "range": [float(angle.min()), float(angle.max())],
+                                   "fits": [{"component": f.component, "coefficients": list(f.coefficients),
+                                             "rms": f.rms, "max_abs": f.max_abs, "r2": f.r2} for f in fits]},
+                                  indent=2))
+        else:
+            tbl = Table(title=f"fit of {samples.name}: order {order}, {angle.size} samples")
+            for col in ("component", "P(1..N)", "rms residual", "max residual", "R^2"):
+                tbl.add_column(col)
+            for f in fits:
+                tbl.add_row(f.component, ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
+                            f"{f.max_abs:.2e}", f"{f.r2:.5f}")
+            out.print(tbl)
+            out.print(escape(text))
+        if output:
+            if output.exists():
+                raise click.UsageError(f"{output} already exists")
+            output.write_text(text)
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
 def main():
     import os
 

@@ -22,6 +22,10 @@ from .solve import Progress, Solver, steering_homotopy
 from .tracks import open_track
 
 
+#: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
+NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
+
+
 def build_model(cfg: RunConfig) -> VehicleModel:
     """Instantiate the tyre, powertrain and devices of ``cfg`` and compose the vehicle model."""
     amap = PolynomialAeroMap.load(cfg.aero_map) if cfg.aero_map else None
@@ -159,14 +163,26 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
             prob.set_rate_limit(lbg, ubg, ctrl, rate)
         if on_stage:
             on_stage(name)
-        w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
-                                                  lam_x0=lam_x, lam_g0=lam_g, max_iter=max_iter)
+        w_in, lx_in, lg_in = w, lam_x, lam_g
+        w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+                                                  lam_x0=lx_in, lam_g0=lg_in, max_iter=max_iter)
         stages.append(rec)
         histories.append(hist)
+        if not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
+            # fallback: the same stage once more from where it started, with a different barrier start
+            retry = {"mu_init": 1e-5} if lx_in is not None else {"mu_init": 1e-1}
+            if on_stage:
+                on_stage(f"{name} (retry)")
+            w2, lx2, lg2, rec2, hist2 = solver.solve(stage=f"{name}_retry", w0=w_in, lbx=lbx, ubx=ubx, lbg=lbg,
+                                                     ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, extra_options=retry)
+            stages.append(rec2)
+            histories.append(hist2)
+            if rec2.success:
+                w, lam_x, lam_g, rec = w2, lx2, lg2, rec2
         if not rec.success and name != plan[-1][0]:
             break  # do not tighten a problem whose relaxed version failed
     final = stages[-1]
-    success = final.success and len(stages) == len(plan)
+    success = final.success and {s.name.removesuffix("_retry") for s in stages} == {n for n, _ in plan}
     w_phys = w * prob.scale
     s, t, laptime, traj, groups, mesh, pvals = _sample_trajectory(prob, w_phys)
     f_total, _ = solver.evaluator.f_g(w)

@@ -117,10 +117,12 @@ class Solver:
 
     def solve(self, *, stage: str, w0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray,
               ubg: np.ndarray, lam_x0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
-              max_iter: int | None = None):
+              max_iter: int | None = None, extra_options: dict | None = None):
         """Run IPOPT once. Returns (x, lam_x, lam_g, SolveStage, history)."""
         warm = lam_x0 is not None
-        opts = {"ipopt": self._options(warm, self.cfg.max_iter if max_iter is None else max_iter),
+        ipopt = self._options(warm, self.cfg.max_iter if max_iter is None else max_iter)
+        ipopt.update(extra_options or {})
+        opts = {"ipopt": ipopt,
                 "print_time": False, "calc_lam_p": False, **self.derivatives}
         safe = re.sub(r"[^A-Za-z0-9]+", "_", stage).strip("_") or "stage"
         cb = _IterationCallback(f"progress_{safe}", (self.prob.n_w, self.prob.n_g), self.prob, self._report,
