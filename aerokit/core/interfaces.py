@@ -122,6 +122,10 @@ class Tyre(Component):
         return (Constraint(name="grip", expr=(fx ** 2 + fy ** 2 - (mu * fz) ** 2), upper=0.0,
                            scale=self.nominal_load() ** 2),)
 
+    def slip_constraints(self, slip_ratio: Any, slip_angle: Any, fz: Any) -> Sequence[Constraint]:
+        """Limits on the slips themselves (e.g. staying below the peak of the force curve). Default: none."""
+        return ()
+
     def nominal_load(self) -> float:
         """A typical vertical load (N) used to scale the tyre's constraints."""
         return 5000.0

@@ -240,8 +240,10 @@ class VehicleModel:
 
         # --- path constraints: (37)-(40) and the components' own ---------------------------------
         cons: list[Constraint] = []
-        for w, fxi, fyi, load in zip(WHEELS, fx, fy, fz):
+        for w, fxi, fyi, load, sr, sa in zip(WHEELS, fx, fy, fz, kappa_s, alpha):
             for c in self.tyre.grip_constraints(fxi, fyi, load):  # Eq. (40)
+                cons.append(attrs.evolve(c, name=f"{c.name}_{w}"))
+            for c in self.tyre.slip_constraints(sr, sa, load):
                 cons.append(attrs.evolve(c, name=f"{c.name}_{w}"))
             cons.append(Constraint(name=f"min_load_{w}", expr=load, lower=v.min_wheel_load, upper=math.inf,
                                    scale=self.tyre.nominal_load()))

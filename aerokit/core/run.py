@@ -18,7 +18,7 @@ from .interfaces import BuildContext, Track
 from .model import VehicleModel
 from .plugins import PluginSet
 from .results import Parameter, Result, Series, SolverStats, TrackData
-from .solve import Progress, Solver, steering_homotopy
+from .solve import Progress, Solver, fallback_homotopy, steering_homotopy
 from .tracks import open_track
 
 
@@ -153,36 +153,47 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     else:
         w = initial_guess(prob, compile_code=scfg.compile)
     build_time = time.perf_counter() - t_run
-    stages = []
-    histories = []
-    plan = steering_homotopy(prob) if init is None else [("solve", {})]
-    lbx, ubx = prob.lbx, prob.ubx
-    for name, relaxed in plan:
-        lbg, ubg = prob.lbg.copy(), prob.ubg.copy()
-        for ctrl, rate in relaxed.items():
-            prob.set_rate_limit(lbg, ubg, ctrl, rate)
-        if on_stage:
-            on_stage(name)
-        w_in, lx_in, lg_in = w, lam_x, lam_g
-        w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
-                                                  lam_x0=lx_in, lam_g0=lg_in, max_iter=max_iter)
-        stages.append(rec)
-        histories.append(hist)
-        if not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
-            # fallback: the same stage once more from where it started, with a different barrier start
-            retry = {"mu_init": 1e-5} if lx_in is not None else {"mu_init": 1e-1}
+    stages, histories = [], []
+
+    def solve_plan(plan, w, lam_x, lam_g, tag=""):
+        """Run the stages of ``plan`` in order; each failed stage is retried once. Returns (w, lx, lg, ok)."""
+        for name, relaxed in plan:
+            name = tag + name
+            lbg, ubg = prob.lbg.copy(), prob.ubg.copy()
+            for ctrl, rate in relaxed.items():
+                prob.set_rate_limit(lbg, ubg, ctrl, rate)
             if on_stage:
-                on_stage(f"{name} (retry)")
-            w2, lx2, lg2, rec2, hist2 = solver.solve(stage=f"{name}_retry", w0=w_in, lbx=lbx, ubx=ubx, lbg=lbg,
-                                                     ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, extra_options=retry)
-            stages.append(rec2)
-            histories.append(hist2)
-            if rec2.success:
-                w, lam_x, lam_g, rec = w2, lx2, lg2, rec2
-        if not rec.success and name != plan[-1][0]:
-            break  # do not tighten a problem whose relaxed version failed
+                on_stage(name)
+            w_in, lx_in, lg_in = w, lam_x, lam_g
+            w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
+                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=max_iter)
+            stages.append(rec)
+            histories.append(hist)
+            if not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
+                # the same stage once more from where it started, with a different barrier start
+                retry = {"mu_init": 1e-5} if lx_in is not None else {"mu_init": 1e-1}
+                if on_stage:
+                    on_stage(f"{name} (retry)")
+                w2, lx2, lg2, rec2, hist2 = solver.solve(stage=f"{name}_retry", w0=w_in, lbx=prob.lbx, ubx=prob.ubx,
+                                                         lbg=lbg, ubg=ubg, lam_x0=lx_in, lam_g0=lg_in,
+                                                         extra_options=retry)
+                stages.append(rec2)
+                histories.append(hist2)
+                if rec2.success:
+                    w, lam_x, lam_g, rec = w2, lx2, lg2, rec2
+            if not rec.success:
+                return w, lam_x, lam_g, False  # do not tighten a problem whose relaxed version failed
+        return w, lam_x, lam_g, True
+
+    w_start = w
+    plan = steering_homotopy(prob) if init is None else [("solve", {})]
+    w, lam_x, lam_g, success = solve_plan(plan, w, lam_x, lam_g)
+    fallback = fallback_homotopy(prob)
+    if (not success and init is None and len(plan) == 1 and fallback and max_iter is None
+            and stages[-1].return_status not in NO_RETRY):
+        # a direct cold solve failed: take the longer road, relaxed steering-rate limits first
+        w, lam_x, lam_g, success = solve_plan(fallback, w_start, None, None, tag="fallback_")
     final = stages[-1]
-    success = final.success and {s.name.removesuffix("_retry") for s in stages} == {n for n, _ in plan}
     w_phys = w * prob.scale
     s, t, laptime, traj, groups, mesh, pvals = _sample_trajectory(prob, w_phys)
     f_total, _ = solver.evaluator.f_g(w)

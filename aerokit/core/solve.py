@@ -180,5 +180,13 @@ def steering_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | Non
     return stages
 
 
+def fallback_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
+    """Stages tried when a direct cold solve fails: the fallback steering-rate limit first, then the real one."""
+    st = prob.model.vehicle.steering
+    if "delta" not in prob.rate_rows or st.fallback_rate_limit is None or st.fallback_rate_limit <= st.rate_limit:
+        return []
+    return [(f"steering_rate_{st.fallback_rate_limit:g}", {"delta": st.fallback_rate_limit}), ("solve", {})]
+
+
 def is_finite(x: float) -> bool:
     return x is not None and math.isfinite(x)

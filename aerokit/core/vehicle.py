@@ -10,7 +10,7 @@ import math
 
 import attrs
 
-from .configtools import Param, between, field, ge, gt, one_of, weights3
+from .configtools import Param, between, field, ge, gt, one_of, optional, weights3
 
 
 @attrs.frozen(kw_only=True)
@@ -23,8 +23,11 @@ class SteeringConfig:
     regularisation: tuple[float, ...] = field(unit="-", doc="weights r0, r1, r2 of Eq. (43) (Table 5: 0, 10, 15)",
                                               validator=weights3, default=(0.0, 10.0, 15.0))
     homotopy_rate_limit: tuple[float, ...] = field(scalar_ok=True,
-        unit="rad/s", default=(1.0,), converter=lambda x: (x,) if isinstance(x, (int, float)) else tuple(x),
+        unit="rad/s", default=(), converter=lambda x: (x,) if isinstance(x, (int, float)) else tuple(x),
         doc="relaxed steering rate limits solved first, in order, each warm-starting the next ([] to skip)")
+    fallback_rate_limit: float | None = field(
+        unit="rad/s", default=1.0, validator=optional(gt(0.0)),
+        doc="if a direct cold solve fails: solve with this relaxed limit first, then with rate_limit")
 
 
 @attrs.frozen(kw_only=True)

@@ -8,7 +8,7 @@ from typing import Any
 import attrs
 import casadi as ca
 
-from aerokit import Tyre, hookimpl
+from aerokit import Constraint, Tyre, hookimpl
 from aerokit.config import field, gt
 
 
@@ -23,6 +23,8 @@ class Pacejka96Config:
     By: float = field(unit="1/rad", doc="stiffness factor, lateral", validator=gt(0.0))
     Cy: float = field(unit="-", doc="shape factor, lateral", validator=gt(1.0))
     Ey: float = field(unit="-", doc="curvature factor, lateral")
+    limit_slip_to_peak: bool = field(default=False,
+                                     doc="keep slip ratio and slip angle within the peaks of their force curves")
 
     def __attrs_post_init__(self):
         if self.Ex > 1 or self.Ey > 1:
@@ -66,6 +68,13 @@ class Pacejka96(Tyre):
         fx = magic_formula(c.Bx, c.Cx, c.Ex, d, slip_ratio)  # Eq. (11)
         fy = magic_formula(c.By, c.Cy, c.Ey, d, slip_angle)  # Eq. (12)
         return fx, fy
+
+    def slip_constraints(self, slip_ratio: Any, slip_angle: Any, fz: Any):
+        if not self.config.limit_slip_to_peak:
+            return ()
+        s_peak, a_peak = self.peak_slip()
+        return (Constraint(name="slip_ratio_peak", expr=slip_ratio, lower=-s_peak, upper=s_peak, scale=s_peak),
+                Constraint(name="slip_angle_peak", expr=slip_angle, lower=-a_peak, upper=a_peak, scale=a_peak))
 
     def nominal_load(self) -> float:
         return self.config.Fz0

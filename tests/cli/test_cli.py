@@ -32,6 +32,7 @@ def test_plugins_json_lists_builtins_with_distribution(runner):
         assert comps[key]["distribution"] == "aerokit"
         assert comps[key]["version"]
     hooks = {p["name"]: p["hooks"] for p in data["plugins"]}
+    assert hooks["static_wing"] == ["aerokit_register_devices"]
     assert hooks["pacejka96"] == ["aerokit_register_tyres"]
 
 

@@ -21,13 +21,15 @@ def test_builtins_are_entry_points_of_aerokit():
 
 def test_every_builtin_registers_and_records_its_distribution(plugins):
     reg = plugins.registry
-    assert reg.names("device") == ["split_front_wing", "static_wing", "tilt_rear_wing"]
-    assert reg.names("tyre") == ["pacejka96"]
-    assert reg.names("powertrain") == ["electric_4wd"]
-    assert set(reg.names("track")) == {"csv_track", "generated"}
+    own = {e.kind: set() for e in reg.entries()}
     for e in reg.entries():
-        assert e.distribution == "aerokit"
-        assert e.version
+        if e.distribution == "aerokit":
+            own[e.kind].add(e.name)
+            assert e.plugin in BUILTINS and e.version
+    assert own["device"] == {"split_front_wing", "static_wing", "tilt_rear_wing"}
+    assert own["tyre"] == {"pacejka96"}
+    assert own["powertrain"] == {"electric_4wd"}
+    assert own["track"] == {"csv_track", "generated"}
     assert not plugins.failures
 
 
@@ -45,7 +47,8 @@ def test_disabling_a_plugin(monkeypatch):
 
 
 def test_unknown_plugin_lists_the_available_ones(plugins):
-    with pytest.raises(PluginError, match=r"unknown device plugin 'nope'; available: split_front_wing, static_wing, tilt_rear_wing"):
+    with pytest.raises(PluginError, match=r"unknown device plugin 'nope'; available: .*split_front_wing, static_wing, "
+                                          r"tilt_rear_wing"):
         plugins.registry.get("device", "nope")
 
 
