@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -22,36 +21,14 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _md import machine_lines, update_section  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "quickstart": ("configs/quickstart.toml", "quick start: generated 1.2 km circuit, C1 car, 10 m"),
     "c1": ("configs/paper/c1.toml", "C1 (static wings) on Catalunya, 10 m"),
 }
-
-
-def machine() -> dict:
-    import casadi
-    import numpy
-
-    cpu = "?"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    mem = "?"
-    try:
-        kb = int(Path("/proc/meminfo").read_text().split()[1])
-        mem = f"{kb / 1024 ** 2:.0f} GiB"
-    except (OSError, ValueError):
-        pass
-    from aerokit import __version__
-
-    return {"cpu": cpu, "cores": os.cpu_count(), "memory": mem, "python": platform.python_version(),
-            "casadi": casadi.__version__, "numpy": numpy.__version__, "aerokit": __version__,
-            "os": platform.platform(), "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "unset")}
 
 
 def run_once(config: str, tmp: Path, idx: int) -> dict:
@@ -82,15 +59,11 @@ def median(rows, key):
     return statistics.median(vals) if vals else float("nan")
 
 
-def write_markdown(results: dict, info: dict, runs: int) -> str:
-    lines = ["# Benchmarks", "",
-             "Written by `python benchmarks/run_all.py` (do not edit by hand). Each figure is the median of "
-             f"{runs} fresh-process runs of `aerokit run`; individual runs are listed below it. "
-             "The machine is shared and noisy: compare ratios within one table.", "",
-             "## Machine", ""]
-    for k, v in info.items():
-        lines.append(f"- {k}: {v}")
-    lines += ["", "## Solves", "",
+def write_markdown(results: dict, info: list, runs: int) -> str:
+    lines = ["## Solves", "",
+             "Written by `python benchmarks/run_all.py`. Each figure is the median of "
+             f"{runs} fresh-process runs of `aerokit run`; individual runs are listed below it.", "",
+             "Machine:", "", *info, "",
               "| case | wall (s) | build (s) | IPOPT (s) | of which functions (s) | of which linear algebra (s) "
               "| iterations (stages) | variables | constraints | peak RSS (MB) | lap time (s) | status |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -135,7 +108,7 @@ def main():
                 print(f"{name} run {i + 1}/{args.runs}: {json.dumps(row)}", flush=True)
                 rows.append(row)
             results[name] = rows
-    Path(args.output).write_text(write_markdown(results, machine(), args.runs))
+    update_section("solves", write_markdown(results, machine_lines(), args.runs), Path(args.output))
     print(f"wrote {args.output}")
 
 

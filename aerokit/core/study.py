@@ -88,7 +88,8 @@ def comparison(results: Sequence[tuple[str, Result]]) -> dict:
         d = base.laptime - r.laptime
         t6.append({"configuration": label, "devices": device_settings(r), "sector_times_s": list(r.sector_times),
                    "laptime_s": r.laptime, "delta_s": d, "delta_percent": 100 * d / base.laptime,
-                   "success": r.success})
+                   "success": r.success, "iterations": r.solver.iterations, "wall_time_s": r.solver.wall_time,
+                   "status": r.solver.return_status})
         t7.append({"configuration": label,
                    **{k: (r.parameter(k).value if any(p.name == k for p in r.parameters) else None)
                       for k in SETUP_PARAMETERS}})
