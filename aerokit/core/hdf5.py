@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from .atomic import atomic_path
 from .errors import ResultFileError
 from .results import Parameter, Result, Series, SolverStats, SolveStage, TrackData
 
@@ -63,18 +63,10 @@ def _checksum(f: h5py.File) -> str:
 def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -> Path:
     """Write ``result`` to ``path`` atomically. Refuses to replace an existing file unless ``overwrite``."""
     path = Path(path)
-    if path.exists() and not overwrite:
-        raise ResultFileError(f"{path} already exists; choose another name or pass --overwrite")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
+    with atomic_path(path, overwrite=overwrite) as tmp:
         with h5py.File(tmp, "w", track_order=True) as f:
             _write(f, result)
             f.attrs["content-sha256"] = _checksum(f)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path
 
 

@@ -1,0 +1,349 @@
+"""Figures of a result, after Figures 7-12 of the study (matplotlib, imported only when used).
+
+Every function takes :class:`aerokit.core.results.Result` objects (as from
+:func:`aerokit.read_result`) and returns a :class:`matplotlib.figure.Figure`. Figures are built
+without ``pyplot``, so they work under any backend (Agg included), keep no global state and
+are freed with the object; in a notebook a returned figure displays itself.
+
+.. code-block:: python
+
+    import aerokit, aerokit.plots as ap
+    c1, c4 = aerokit.read_result("c1.h5"), aerokit.read_result("c4.h5")
+    ap.speed_traces(c4, baseline=c1).savefig("speed.png")
+    ap.save_figures(c4, "figs/", baseline=c1, fmt="svg")   # all of them
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+
+from aerokit import analysis as an
+from aerokit.core.atomic import atomic_path
+from aerokit.analysis.aeromap import aero_map, combined_map, element_curves
+from aerokit.core.results import Result
+
+FORMATS = ("png", "svg", "pdf")
+BASE_STYLE = {"color": "0.45", "lw": 1.0, "ls": "--"}
+RESULT_COLOUR = "C0"
+DPI = 110
+
+
+def label(result: Result) -> str:
+    """Short name of a result: its config file's stem, else the track name."""
+    return Path(result.config_source).stem if result.config_source else result.track.name
+
+
+def _corners(result: Result, corners):
+    return an.detect_corners(result) if corners is None else list(corners)
+
+
+def _figure(w: float, h: float) -> Figure:
+    return Figure(figsize=(w, h), dpi=DPI, layout="constrained")
+
+
+def _mark_corners(ax, corners, lap: float, sectors: Sequence[float], numbers: bool = True) -> None:
+    """Shade the corners, number them along the top, and draw the sector boundaries."""
+    for c in corners:
+        for a, b in ((c.start, min(c.end, lap)), (0.0, c.end - lap)) if c.end > lap else ((c.start, c.end),):
+            if b > a:
+                ax.axvspan(a, b, color="0.92", zorder=0, lw=0)
+        if numbers:
+            ax.text(c.apex, 1.0, str(c.number), transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                    fontsize=7, color="0.3")
+    for b in sectors:
+        ax.axvline(b, color="0.5", lw=0.8, ls=":")
+
+
+def _distance_axes(fig: Figure, n: int):
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    axes[-1].set_xlabel("distance along the centre line s (m)")
+    return axes
+
+
+def _racing_line(result: Result) -> tuple[np.ndarray, np.ndarray]:
+    tr = result.track
+    L = tr.length
+    heading = np.unwrap(tr.heading)
+    h = np.interp(result.s, tr.s, heading)
+    xc = np.interp(result.s, tr.s, tr.x, period=L)
+    yc = np.interp(result.s, tr.s, tr.y, period=L)
+    n = result["n"]
+    return xc - n * np.sin(h), yc + n * np.cos(h)
+
+
+def track_map(result: Result, *, corners=None, cmap: str = "turbo") -> Figure:
+    """Fig. 9: the racing line on the track map coloured by speed, corners numbered (start and end
+    marked), sector boundaries and the start line drawn."""
+    tr = result.track
+    fig = _figure(8.0, 7.0)
+    ax = fig.subplots()
+    nx, ny = -np.sin(tr.heading), np.cos(tr.heading)
+    for sign, w in ((1.0, tr.width_left), (-1.0, tr.width_right)):
+        ax.plot(np.append(tr.x + sign * w * nx, tr.x[0] + sign * w[0] * nx[0]),
+                np.append(tr.y + sign * w * ny, tr.y[0] + sign * w[0] * ny[0]), color="0.55", lw=0.7)
+    x, y = _racing_line(result)
+    v = an.speed(result) * 3.6
+    pts = np.column_stack([np.append(x, x[0]), np.append(y, y[0])])
+    lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap=cmap, norm=Normalize(v.min(), v.max()), lw=2.2)
+    lc.set_array(v)
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label="speed (km/h)", shrink=0.8)
+    span = max(np.ptp(tr.x), np.ptp(tr.y))
+    L = tr.length
+
+    def at(s):
+        i = np.interp(s % L, tr.s, np.arange(tr.s.size))
+        j = int(round(i)) % tr.s.size
+        return tr.x[j], tr.y[j], nx[j], ny[j], max(tr.width_left[j], tr.width_right[j])
+
+    for c in _corners(result, corners):
+        px, py, qx, qy, _w = at(c.apex)
+        off = (-1.0 if c.direction == "left" else 1.0) * 0.035 * span  # outside of the bend
+        ax.annotate(str(c.number), (px, py), (px + off * qx, py + off * qy), ha="center", va="center",
+                    fontsize=9, fontweight="bold", arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6})
+        for s_mark in (c.start, c.end):
+            mx, my, *_ = at(s_mark)
+            ax.plot(mx, my, marker="o", ms=2.5, color="k", zorder=3)
+    for i, b in enumerate((0.0, *tr.sectors)):
+        px, py, qx, qy, w = at(b)
+        ax.plot([px - 2.5 * w * qx, px + 2.5 * w * qx], [py - 2.5 * w * qy, py + 2.5 * w * qy], color="k", lw=2.0)
+        ax.annotate("start / S1" if i == 0 else f"S{i + 1}", (px, py), (px + 0.03 * span * qx, py + 0.03 * span * qy),
+                    fontsize=8, color="k", ha="center", va="center",
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{label(result)}: racing line on {tr.name}, lap {result.laptime:.3f} s")
+    return fig
+
+
+def _wheel_torque(result: Result) -> np.ndarray:
+    names = [f"torque_{w}" for w in ("fl", "fr", "rl", "rr")]
+    if all(n in result.trajectory for n in names):
+        return sum(result[n] for n in names)
+    return sum(result[n] for n in result.groups.get("controls", ()) if result.trajectory[n].unit == "N m")
+
+
+def speed_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
+    """Fig. 10: speed, Δspeed and Δtime to the baseline, steering angle and total wheel torque over distance."""
+    has_base = baseline is not None
+    fig = _figure(11.0, 10.0 if has_base else 7.5)
+    axes = _distance_axes(fig, 5 if has_base else 3)
+    ref = baseline if has_base else result
+    cs = _corners(ref, corners)
+    lap = ref.track.length
+    runs = [(result, {"color": RESULT_COLOUR, "lw": 1.2}, label(result))]
+    if has_base:
+        runs.append((baseline, BASE_STYLE, f"{label(baseline)} (baseline)"))
+    i = 0
+    for r, style, name in runs:
+        axes[0].plot(r.s, an.speed(r) * 3.6, label=name, **style)
+    axes[0].set_ylabel("speed (km/h)")
+    axes[0].legend(loc="lower right", fontsize=8)
+    if has_base:
+        d = an.delta(result, baseline)
+        axes[1].plot(d.s, d.dspeed * 3.6, color=RESULT_COLOUR, lw=1.0)
+        axes[1].axhline(0.0, color="k", lw=0.6)
+        axes[1].set_ylabel("Δspeed (km/h)")
+        axes[2].plot(d.s, d.dtime, color=RESULT_COLOUR, lw=1.2)
+        axes[2].axhline(0.0, color="k", lw=0.6)
+        axes[2].set_ylabel("Δtime (s)\n(< 0: ahead)")
+        i = 2
+    for r, style, name in runs:
+        axes[i + 1].plot(r.s, np.degrees(r["delta"]), **style)
+        axes[i + 2].plot(r.s, _wheel_torque(r) / 1000.0, **style)
+    axes[i + 1].set_ylabel("steering δ (deg)")
+    axes[i + 2].set_ylabel("wheel torque (kN m)")
+    for k, ax in enumerate(axes):
+        _mark_corners(ax, cs, lap, ref.track.sectors, numbers=(k == 0))
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlim(0.0, lap)
+    title = label(result) + (f" against {label(baseline)}" if has_base else "")
+    fig.suptitle(f"{title} on {result.track.name}")
+    return fig
+
+
+def gg_diagram(result: Result, baseline: Result | None = None, *, unit: str = "g", bins: int = 72) -> Figure:
+    """Fig. 11: GG diagram (lateral against longitudinal acceleration) with the envelope of the
+    result and of the baseline; the legend gives the envelope areas."""
+    fig = _figure(7.0, 6.5)
+    ax = fig.subplots()
+    runs = [(result, RESULT_COLOUR, "-")] + ([(baseline, "0.35", "--")] if baseline is not None else [])
+    areas = {}
+    for r, colour, ls in reversed(runs):
+        pts = an.gg_points(r, unit)
+        env = an.envelope(pts, bins)
+        areas[id(r)] = env.area
+        ax.scatter(pts.ay, pts.ax, s=4, color=colour, alpha=0.35, lw=0)
+        ey, ex = env.closed()
+        name = label(r) + (" (baseline)" if r is baseline else "")
+        ax.plot(ey, ex, color=colour, ls=ls, lw=1.6, label=f"{name}: area {env.area:.3f} {unit}²")
+    if baseline is not None:
+        ch = 100.0 * (areas[id(result)] - areas[id(baseline)]) / areas[id(baseline)]
+        ax.set_title(f"GG diagram: envelope area {ch:+.2f} % against {label(baseline)}")
+    else:
+        ax.set_title(f"GG diagram of {label(result)}")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.axvline(0.0, color="k", lw=0.5)
+    ax.set_xlabel(f"lateral acceleration a_y ({unit}, left +)")
+    ax.set_ylabel(f"longitudinal acceleration a_x ({unit}, forward +)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower center", fontsize=8)
+    return fig
+
+
+def _device_controls(result: Result) -> list[str]:
+    return [n for n in result.groups.get("controls", ()) if "." in n]
+
+
+def aero_controls(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
+    """Fig. 12: each aero control over distance (static devices as constant lines), then the
+    longitudinal (Γx, to the rear) and lateral (Γy, to the right) load transfer."""
+    runs = [(result, {"color": RESULT_COLOUR, "lw": 1.1}, label(result))]
+    if baseline is not None:
+        runs.append((baseline, BASE_STYLE, f"{label(baseline)} (baseline)"))
+    names: list[str] = []
+    for r, _, _ in runs:
+        names += [n for n in _device_controls(r) if n not in names]
+    static = [p.name for p in result.parameters if "." in p.name and p.unit == "deg"]
+    n_aero = max(len(names), 1)
+    fig = _figure(11.0, 2.0 * (n_aero + 2) + 0.6)
+    axes = _distance_axes(fig, n_aero + 2)
+    ref = baseline if baseline is not None else result
+    cs = _corners(ref, corners)
+    for ax, name in zip(axes, names):
+        for r, style, lbl in runs:
+            if name in r.trajectory:
+                ax.plot(r.s, r[name], label=lbl, **style)
+            else:
+                try:
+                    ax.axhline(r.parameter(name).value, label=f"{lbl} (static)", **style)
+                except KeyError:
+                    pass
+        unit = result.trajectory[name].unit if name in result.trajectory else "deg"
+        ax.set_ylabel(f"{name} ({unit})", fontsize=8)
+    if not names:
+        ax = axes[0]
+        for k, pname in enumerate(static):
+            ax.axhline(result.parameter(pname).value, color=f"C{k}", label=f"{pname} (static)")
+        ax.set_ylabel("wing angle (deg)")
+        ax.text(0.01, 0.9, "no active aero controls in this run", transform=ax.transAxes, fontsize=8)
+    axes[0].legend(loc="upper right", fontsize=7)
+    for r, style, lbl in runs:
+        lt = an.load_transfer(r)
+        axes[-2].plot(lt.s, lt.gamma_x / 1000.0, **style)
+        axes[-1].plot(lt.s, lt.gamma_y / 1000.0, **style)
+    axes[-2].set_ylabel("Γx, to the rear (kN)")
+    axes[-1].set_ylabel("Γy, to the right (kN)")
+    for k, ax in enumerate(axes):
+        _mark_corners(ax, cs, ref.track.length, ref.track.sectors, numbers=(k == 0))
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlim(0.0, ref.track.length)
+    fig.suptitle(f"aero controls and load transfer: {label(result)}"
+                 + (f" against {label(baseline)}" if baseline is not None else ""))
+    return fig
+
+
+def aero_elements(result: Result) -> Figure | None:
+    """Fig. 7: every element of the result's aero map, each component's increment over the
+    element's range (None when the run has no aero map)."""
+    amap = aero_map(result)
+    if amap is None or not amap.elements:
+        return None
+    els = list(amap.elements.values())
+    cols = min(len(els), 2)
+    rows = -(-len(els) // cols)
+    fig = _figure(5.0 * cols, 3.4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).reshape(-1)
+    for ax, e in zip(axes, els):
+        angle, curves = element_curves(e)
+        for comp, vals in curves.items():
+            ax.plot(angle, vals, label=f"Δ{comp}")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_title(e.name, fontsize=10)
+        ax.set_xlabel(f"angle ({e.unit})")
+        ax.set_ylabel("coefficient increment (-)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in axes[len(els):]:
+        ax.set_visible(False)
+    fig.suptitle(f"aero map elements (Eq. 25): {Path(amap.source).name}")
+    return fig
+
+
+def aero_combined(result: Result, levels: int = 14) -> Figure | None:
+    """Fig. 8: downforce coefficient, rear share of downforce and drag coefficient of the car over
+    symmetric front and rear wing angles (None when the map has no front and rear wings)."""
+    amap = aero_map(result)
+    cm = combined_map(amap) if amap is not None else None
+    if cm is None:
+        return None
+    fig = _figure(14.0, 4.4)
+    axes = fig.subplots(1, 3)
+    for ax, data, name in zip(axes, (cm.CDF, cm.balance, cm.CD),
+                              ("downforce coefficient -C_L (-)", "rear share of downforce (-)", "drag coefficient C_D (-)")):
+        cf = ax.contourf(cm.front, cm.rear, data, levels=levels, cmap="viridis")
+        ax.contour(cm.front, cm.rear, data, levels=levels, colors="k", linewidths=0.3)
+        fig.colorbar(cf, ax=ax, label=name)
+        ax.set_xlabel(f"front wing angle ({'+'.join(cm.front_names)}, deg)")
+        ax.set_ylabel(f"rear wing angle ({'+'.join(cm.rear_names)}, deg)")
+        ax.set_title(name, fontsize=10)
+    fig.suptitle("symmetric front and rear wing actuation (Eqs. 25-26)")
+    return fig
+
+
+#: figure name -> (function, takes a baseline)
+FIGURES = {
+    "track_map": (track_map, False),
+    "speed": (speed_traces, True),
+    "gg": (gg_diagram, True),
+    "aero_controls": (aero_controls, True),
+    "aero_elements": (aero_elements, False),
+    "aero_combined": (aero_combined, False),
+}
+
+
+def all_figures(result: Result, baseline: Result | None = None) -> dict[str, Figure]:
+    """Every figure of a result (against ``baseline`` where that applies), by name; figures that
+    do not apply (e.g. no aero map) are left out."""
+    cs = an.detect_corners(baseline if baseline is not None else result)
+    out = {}
+    for name, (fn, takes_base) in FIGURES.items():
+        kwargs = {"corners": cs} if name in ("track_map", "speed", "aero_controls") else {}
+        fig = fn(result, baseline, **kwargs) if takes_base else fn(result, **kwargs)
+        if fig is not None:
+            out[name] = fig
+    return out
+
+
+def save_figure(fig: Figure, path: str | Path, fmt: str | None = None) -> Path:
+    """Write ``fig`` atomically (temporary file in the same folder, then renamed)."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".") or "png"
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {', '.join(FORMATS)} (got {fmt!r})")
+    with atomic_path(path, overwrite=True) as tmp:
+        fig.savefig(tmp, format=fmt)
+    return path
+
+
+def save_figures(result: Result, out_dir: str | Path, baseline: Result | None = None, fmt: str = "png",
+                 overwrite: bool = True) -> list[Path]:
+    """Write :func:`all_figures` to ``out_dir`` as ``<name>.<fmt>``; returns the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fig in all_figures(result, baseline).items():
+        path = out / f"{name}.{fmt}"
+        if path.exists() and not overwrite:
+            raise FileExistsError(f"{path} already exists; pass --overwrite")
+        paths.append(save_figure(fig, path, fmt))
+    return paths
