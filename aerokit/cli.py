@@ -60,6 +60,8 @@ def cli():
       aerokit run configs/quickstart.toml            solve the quick-start circuit
       aerokit run configs/paper/c1.toml -o c1.h5     the study's static-wing car on Catalunya
       aerokit show c1.h5                             summary of a result file
+      aerokit plot c4.h5 --baseline c1.h5            figures (Figs. 7-12 of the study)
+      aerokit report c4.h5 --baseline c1.h5 -o r.html  one self-contained HTML report
       aerokit plugins                                installed devices, tyres, powertrains, tracks
       aerokit tracks                                 tracks found on the search path
 
@@ -262,20 +264,129 @@ def compare(results, as_json):
         from aerokit.core.study import comparison
         from aerokit.report import comparison_tables
 
-        data = comparison([(p.stem, read_result(p)) for p in results])
+        from aerokit.report import analysis_comparison, analysis_comparison_tables
+
+        runs = [(p.stem, read_result(p)) for p in results]
+        data = comparison(runs)
+        try:
+            data["analysis"] = analysis_comparison(runs)
+        except ValueError as exc:  # e.g. results on different tracks: tables 6 and 7 still apply
+            data["analysis"] = None
+            err.print(f"[yellow]no corner or GG comparison:[/] {escape(str(exc))}")
         if as_json:
             click.echo(json.dumps(data, indent=2))
         else:
             out.print(comparison_tables(data))
+            if data["analysis"]:
+                out.print(analysis_comparison_tables(data["analysis"]))
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+def _read_all(paths) -> list:
+    """(label, Result) for each path; a missing or damaged file raises ResultFileError naming it."""
+    from aerokit.core.hdf5 import read_result
+
+    return [(p.stem, read_result(p)) for p in paths]
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5")
+@click.option("--baseline", type=click.Path(path_type=Path, dir_okay=False), metavar="B.h5",
+              help="draw the differences against this result (same track)")
+@click.option("--out", "out_dir", type=click.Path(path_type=Path, file_okay=False), metavar="DIR",
+              help="folder for the figures (default: figures/<RESULT name>)")
+@click.option("--format", "fmt", type=click.Choice(["png", "svg", "pdf"]), default="png", show_default=True)
+@click.option("--overwrite", is_flag=True, help="replace figures that already exist in DIR")
+def plot(result, baseline, out_dir, fmt, overwrite):
+    """Write every figure of RESULT.h5 (the study's Figs. 7-12) into DIR.
+
+    Racing line coloured by speed with corners and sectors; speed, Δspeed, Δtime, steering and
+    wheel torque over distance; GG diagram with envelopes; aero controls and load transfer;
+    the aero map's elements and the combined front/rear map. With --baseline the differences
+    are against B.h5.
+
+    \b
+    Example:
+      aerokit plot results/c4.h5 --baseline results/c1.h5 --out figs/ --format svg
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        res = _read_all([result])[0][1]
+        base = _read_all([baseline])[0][1] if baseline else None
+        out_dir = out_dir or Path("figures") / result.stem
+        from aerokit import plots
+
+        if not overwrite:
+            taken = [str(out_dir / f"{n}.{fmt}") for n in plots.FIGURES if (out_dir / f"{n}.{fmt}").exists()]
+            if taken:
+                raise click.UsageError(f"{', '.join(taken)} already exist; choose another --out or pass --overwrite")
+        try:
+            paths = plots.save_figures(res, out_dir, baseline=base, fmt=fmt)
+        except ValueError as exc:  # e.g. results on different tracks
+            raise click.UsageError(str(exc)) from None
+        for p in paths:
+            out.print(f"wrote [bold]{escape(str(p))}[/]")
     except AerokitError as exc:
         _fail(err, exc)
 
 
 @cli.command(context_settings=_CONTEXT)
+@click.argument("results", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
+                metavar="RESULT.h5...")
+@click.option("--baseline", type=click.Path(path_type=Path, dir_okay=False), metavar="B.h5",
+              help="the reference of every difference (default: the first of several results)")
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True,
+              metavar="REPORT.html", help="the report file")
+@click.option("--overwrite", is_flag=True, help="replace REPORT.html if it exists")
+@click.option("--title", help="the report's title")
+def report(results, baseline, output, overwrite, title):
+    """Write one self-contained HTML report of RESULT.h5... (opens offline, images embedded).
+
+    Lap and sector times and the optimised setup (Tables 6 and 7 of the study), the GG envelope,
+    the corner table with the time gained per corner and corner class, solver figures and every
+    figure of `aerokit plot`. Differences are against --baseline, else the first result.
+
+    \b
+    Example:
+      aerokit report results/c2.h5 results/c3.h5 results/c4.h5 --baseline results/c1.h5 -o study.html
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from aerokit.htmlreport import build_report, write_report
+
+        if output.exists() and not overwrite:
+            raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
+        runs = _read_all(results)
+        base = _read_all([baseline])[0] if baseline else None
+        try:
+            html = build_report(runs, base, title=title)
+        except ValueError as exc:  # e.g. results on different tracks
+            raise click.UsageError(str(exc)) from None
+        write_report(html, output, overwrite=overwrite)
+        out.print(f"report written to [bold]{escape(str(output))}[/] ({len(html) / 1e6:.1f} MB)")
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.group(context_settings=_CONTEXT, invoke_without_command=True)
 @click.option("--json", "as_json", is_flag=True, help="print as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
-def plugins(as_json, disabled):
-    """List installed plugins: kind, name, registering plugin, distribution and version."""
+@click.option("--disable-plugin", "--disable", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin (repeatable; or set AEROKIT_DISABLE_PLUGINS=a,b)")
+@click.pass_context
+def plugins(ctx, as_json, disabled):
+    """List installed plugins: the components they register (kind, name, distribution, version),
+    the hooks each plugin implements, and any plugin that failed to load.
+
+    \b
+    aerokit plugins new device NAME    write the skeleton of a new plugin package
+    """
+    if ctx.invoked_subcommand is not None:
+        return
     out, err = _consoles()
     from aerokit.core.errors import AerokitError
 
@@ -297,6 +408,33 @@ def plugins(as_json, disabled):
         out.print(plugin_table(ps))
     except AerokitError as exc:
         _fail(err, exc)
+
+
+@plugins.command("new", context_settings=_CONTEXT)
+@click.argument("kind", type=click.Choice(["device", "tyre"]))
+@click.argument("name")
+@click.option("-d", "--directory", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+              show_default=True, help="folder in which the package folder aerokit-NAME is created")
+def plugins_new(kind, name, directory):
+    """Write a plugin package skeleton: pyproject with an `aerokit` entry point, the component,
+    contract tests (aerokit.testing) and a README.
+
+    \b
+    Example:
+      aerokit plugins new device gurney_flap && pip install -e ./aerokit-gurney-flap
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+    from aerokit.scaffold import new_plugin
+
+    try:
+        files = new_plugin(kind, name, directory)
+    except AerokitError as exc:
+        raise click.UsageError(str(exc)) from None
+    root = files[0].parent
+    for f in files:
+        out.print(f"wrote {escape(str(f))}")
+    out.print(f"next: pip install -e {escape(str(root))} && pytest {escape(str(root / 'tests'))}")
 
 
 @cli.command(context_settings=_CONTEXT)

@@ -40,16 +40,107 @@ def summary(result: Result, title: str | None = None) -> Group:
     for p in result.parameters:
         params.add_row(p.name, _fmt_param(p.value, p.unit), p.unit,
                        f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed")
-    return Group(head, Text(""), params)
+    return Group(head, Text(""), params, Text(""), *analysis_tables(result))
 
 
-def plugin_table(plugin_set) -> Table:
-    tbl = Table(title="aerokit plugins")
-    for col in ("kind", "name", "plugin", "distribution", "version", "description"):
-        tbl.add_column(col)
-    for e in plugin_set.registry.entries():
-        tbl.add_row(e.kind, e.name, e.plugin, e.distribution, e.version, e.summary)
+def analysis_tables(result: Result) -> list:
+    """The corner table and a compact GG summary of one result (empty if the analysis fails)."""
+    from aerokit import analysis as an
+
+    try:
+        rows = an.corner_table(result)
+        gg = an.gg_summary(result)
+    except (KeyError, ValueError) as exc:  # a result without the outputs the analysis needs
+        return [Text(f"no corner or GG analysis: {exc}", style="dim")]
+    gg_line = Text.from_markup(
+        f"[bold]GG[/]: envelope area {gg['area']:.3f} g^2, lateral {gg['pure_lateral']:.2f} g pure / "
+        f"{gg['max_lateral']:.2f} g max, braking {gg['max_braking']:.2f} g, acceleration "
+        f"{gg['max_acceleration']:.2f} g, combined {gg['combined_braking']:.2f} g braking / "
+        f"{gg['combined_acceleration']:.2f} g accelerating")
+    return [corner_rich_table(rows), gg_line]
+
+
+def corner_rich_table(rows: list[dict], title: str = "corners") -> Table:
+    tbl = Table(title=title, title_justify="left")
+    for col in ("corner", "dir", "from (m)", "to (m)", "min radius (m)", "class", "mean speed (km/h)",
+                "min speed (km/h)", "time (s)"):
+        tbl.add_column(col, justify="left" if col in ("dir", "class") else "right")
+    for r in rows:
+        tbl.add_row(str(r["corner"]), r["direction"], f"{r['start_m']:.0f}", f"{r['end_m']:.0f}",
+                    f"{r['min_radius_m']:.0f}", r["class"], f"{r['mean_speed_ms'] * 3.6:.1f}",
+                    f"{r['min_speed_ms'] * 3.6:.1f}", f"{r['time_s']:.3f}")
     return tbl
+
+
+def analysis_comparison(results: list[tuple[str, Result]]) -> dict:
+    """GG rows and per-corner time differences of several results (the first is the baseline), as plain data."""
+    from aerokit import analysis as an
+
+    return {"gg": an.gg_rows(results), "corners": an.corner_comparison(results)}
+
+
+def analysis_comparison_tables(data: dict) -> Group:
+    """Rich tables of :func:`analysis_comparison`: GG envelope per run, time gained per corner and class."""
+    gg = Table(title="GG envelope (change against the first)", title_justify="left")
+    for col in ("configuration", "area (g^2)", "pure lateral (g)", "combined braking (g)",
+                "combined accel. (g)", "max braking (g)"):
+        gg.add_column(col, justify="left" if col == "configuration" else "right")
+    for i, row in enumerate(data["gg"]):
+        ch = row["change_percent"]
+
+        def cell(key, fmt=".3f"):
+            return f"{row[key]:{fmt}}" + ("" if i == 0 else f" ({ch[key]:+.1f} %)")
+
+        gg.add_row(row["configuration"], cell("area"), cell("pure_lateral"), cell("combined_braking"),
+                   cell("combined_acceleration"), cell("max_braking"))
+    cc = data["corners"]
+    names = list(cc.get("by_class", {}))
+    tbl = Table(title=f"time against {cc.get('baseline', 'the first')} per corner "
+                      "(braking, corner and exit; negative: faster)", title_justify="left")
+    for col in ("corner", "dir", "class", "mean speed (km/h)"):
+        tbl.add_column(col, justify="right" if col.startswith(("corner", "mean")) else "left")
+    for n in names:
+        tbl.add_column(f"{n} (s)", justify="right")
+    for r in cc["corners"]:
+        tbl.add_row(str(r["corner"]), r["direction"], r["class"], f"{r['mean_speed_ms'] * 3.6:.1f}",
+                    *[f"{r['dt_segment_s'][n]:+.3f}" for n in names])
+    for key, text in (("low", "low-speed corners"), ("medium", "medium-speed corners"),
+                      ("high", "high-speed corners"), ("within_corners", "of which within the corners"),
+                      ("lap", "lap")):
+        tbl.add_row("", "", f"[bold]{text}[/]", "", *[f"{cc['by_class'][n][key]:+.3f}" for n in names])
+    return Group(gg, Text(""), tbl)
+
+
+def plugin_table(plugin_set) -> Group:
+    """Components by kind, the plugins (distributions) with the hooks they implement, and failures."""
+    comps = Table(title="components", title_justify="left", expand=True)
+    comps.add_column("kind", no_wrap=True)
+    comps.add_column("name", no_wrap=True, style="bold")
+    comps.add_column("distribution", no_wrap=True)
+    comps.add_column("version", no_wrap=True)
+    comps.add_column("description", ratio=1)
+    for e in plugin_set.registry.entries():
+        comps.add_row(e.kind, e.name, e.distribution, e.version, e.summary)
+    plugs = Table(title="plugins (entry points in group 'aerokit')", title_justify="left", expand=True)
+    plugs.add_column("plugin", no_wrap=True, style="bold")
+    plugs.add_column("distribution", no_wrap=True)
+    plugs.add_column("version", no_wrap=True)
+    plugs.add_column("hooks implemented", ratio=1)
+    for p in plugin_set.plugins:
+        plugs.add_row(p.name, p.distribution, p.version, ", ".join(p.hooks))
+    parts = [comps, plugs]
+    if plugin_set.failures:
+        bad = Table(title="plugins that failed to load (the rest work)", title_justify="left", expand=True,
+                    title_style="bold red")
+        for col in ("plugin", "distribution", "version"):
+            bad.add_column(col, no_wrap=True)
+        bad.add_column("error", ratio=1)
+        for f in plugin_set.failures:
+            bad.add_row(f.name, f.distribution, f.version, f.error)
+        parts.append(bad)
+    if plugin_set.disabled:
+        parts.append(Text("disabled: " + ", ".join(plugin_set.disabled), style="dim"))
+    return Group(*parts)
 
 
 def speed_stats(result: Result) -> dict[str, float]:
