@@ -121,11 +121,28 @@ def _read_toml(path: Path, problems: list[str]) -> dict | None:
 def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix: tuple = ()) -> dict:
     """Deep-merge ``over`` into ``base`` (tables merge, everything else replaces).
 
+    The top-level ``devices`` list merges by device name: a device of the same name (and the
+    same plugin, or none given) is merged table-wise, one with another plugin replaces it, and
+    new names are appended. So a file that extends a configuration can add a device to it.
     When ``origins`` is given, record ``origin`` as the file of every key ``over`` sets.
     """
     out = dict(base)
     for key, val in over.items():
         path = prefix + (key,)
+        if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key)):
+            merged = [copy.deepcopy(d) for d in out[key]]
+            for dev in val:
+                i = next((i for i, d in enumerate(merged) if d["name"] == dev["name"]), None)
+                if i is None:
+                    merged.append(copy.deepcopy(dev))
+                elif dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
+                    merged[i] = _merge(merged[i], dev, None, origin)
+                else:
+                    merged[i] = copy.deepcopy(dev)
+            out[key] = merged
+            if origins is not None:
+                origins[path] = origin
+            continue
         if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = _merge(dict(out[key]), val, origins, origin, path)
         else:
@@ -139,6 +156,10 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
                 for sub in _leaf_paths(val, path):
                     origins[sub] = origin
     return out
+
+
+def _named_tables(value) -> bool:
+    return isinstance(value, list) and all(isinstance(d, Mapping) and isinstance(d.get("name"), str) for d in value)
 
 
 def _leaf_paths(table: Mapping, prefix: tuple):

@@ -107,3 +107,32 @@ def test_resolved_config_is_kept_as_toml(plugins):
     data = tomllib.loads(cfg.text)
     assert data["vehicle"]["mass"] == 1565.0
     assert data["devices"][1]["elements"] == ["RW"]
+
+
+def test_extending_a_config_adds_merges_or_replaces_devices_by_name(tmp_path, plugins):
+    c1 = (CONFIGS / "paper" / "c1.toml").as_posix()
+    path = tmp_path / "more.toml"
+    path.write_text(f'''extends = ["{c1}"]
+
+[[devices]]            # same name and plugin: merged (only the bound changes)
+name = "rear_wing"
+angle = {{ optimise = true, min = 2.0, max = 20.0, value = 8.0 }}
+
+[[devices]]            # same name, another plugin: replaced
+name = "front_wing"
+plugin = "split_front_wing"
+left = "active"
+right = "active"
+
+[[devices]]            # a new name: added
+name = "extra"
+plugin = "static_wing"
+elements = ["RW"]
+angle = 0.0
+''')
+    cfg = load_config(path, plugins.registry)
+    by_name = {d.name: d for d in cfg.devices}
+    assert list(by_name) == ["front_wing", "rear_wing", "extra"]
+    assert by_name["front_wing"].plugin == "split_front_wing"
+    assert by_name["rear_wing"].plugin == "static_wing" and by_name["rear_wing"].config.elements == ("RW",)
+    assert (by_name["rear_wing"].config.angle.min, by_name["rear_wing"].config.angle.max) == (2.0, 20.0)

@@ -1,0 +1,105 @@
+"""Every track on the search path, solved from aerokit's own initial guess with no per-track tuning.
+
+    python benchmarks/all_tracks.py [--configs c1,c4] [--jobs 2] [--tracks Austin,Sepang] [--step 10]
+
+For each track and configuration, a config is written that extends configs/paper/<config>.toml
+with only the track changed (and its sectors dropped), and `aerokit run` solves it in a fresh
+process. The table (track, length, lap time, iterations, wall time, status, path taken: the
+solve stages, including any fallback) goes to the "all_tracks" section of BENCHMARKS.md.
+Needs AEROKIT_TRACK_PATH (or ../shared/tracks beside the repository).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _md import machine_lines, update_section  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def csv_tracks() -> list[str]:
+    out = subprocess.run([sys.executable, "-m", "aerokit", "tracks", "--json"], capture_output=True, text=True,
+                         check=True, cwd=ROOT).stdout
+    return sorted(t["name"] for t in json.loads(out)["tracks"] if t["source"] == "csv_track")
+
+
+def solve(track: str, config: str, tmp: Path, step: float, max_wall: float) -> dict:
+    from aerokit import read_result
+
+    cfg = tmp / f"{config}-{track}.toml"
+    cfg.write_text(f'extends = ["{(ROOT / "configs" / "paper" / f"{config}.toml").as_posix()}"]\n\n'
+                   f'[track]\nname = "{track}"\nsectors = []\n\n[grid]\nstep = {step}\n')
+    out = tmp / f"{config}-{track}.h5"
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q",
+                           "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
+    wall = time.perf_counter() - t0
+    row = {"track": track, "config": config, "wall_s": wall, "exit_code": proc.returncode}
+    if not out.exists():
+        row.update(status="no result", error=proc.stderr.strip().splitlines()[-1][:160] if proc.stderr else "")
+        return row
+    r = read_result(out)
+    st = r.solver
+    row.update(status=st.return_status, success=st.success, iterations=st.iterations, laptime_s=r.laptime,
+               length_m=float(r.track.length), path=" > ".join(f"{s.name}({s.iterations})" for s in st.stages),
+               n_variables=st.n_variables)
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--configs", default="c1,c4")
+    ap.add_argument("--tracks", default="", help="comma-separated names (default: every CSV track)")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--step", type=float, default=10.0)
+    ap.add_argument("--max-wall-time", type=float, default=1200.0)
+    args = ap.parse_args()
+    os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
+    tracks = args.tracks.split(",") if args.tracks else csv_tracks()
+    jobs = [(t, c) for c in args.configs.split(",") for t in tracks]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
+        futures = [pool.submit(solve, t, c, Path(tmp), args.step, args.max_wall_time) for t, c in jobs]
+        for fut in futures:
+            row = fut.result()
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    lines = ["## Every track (C1 and C4 from aerokit's own initial guess)", "",
+             f"Written by `python benchmarks/all_tracks.py --configs {args.configs} --jobs {args.jobs}`: each track "
+             f"of the search path at {args.step:g} m, the paper configuration with only the track changed; "
+             f"{args.jobs} solves ran at a time on this machine, so wall times include that contention.", "",
+             "| config | tracks | converged | iterations median / worst | wall median / worst (s) |",
+             "|---|---|---|---|---|"]
+    for c in args.configs.split(","):
+        rs = [r for r in rows if r["config"] == c]
+        ok = [r for r in rs if r.get("success")]
+        its = [r["iterations"] for r in rs if "iterations" in r]
+        walls = [r["wall_s"] for r in rs]
+        lines.append(f"| {c} | {len(rs)} | {len(ok)} | {statistics.median(its) if its else '-'} / "
+                     f"{max(its) if its else '-'} | {statistics.median(walls):.0f} / {max(walls):.0f} |")
+    lines += ["", "| track | config | length (m) | lap time (s) | iterations | wall (s) | status | path (stages) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "iterations" in r:
+            lines.append(f"| {r['track']} | {r['config']} | {r['length_m']:.0f} | {r['laptime_s']:.3f} | "
+                         f"{r['iterations']} | {r['wall_s']:.0f} | {r['status']} | {r['path']} |")
+        else:
+            lines.append(f"| {r['track']} | {r['config']} | | | | {r['wall_s']:.0f} | {r['status']} | "
+                         f"{r.get('error', '')} |")
+    lines += ["", "Machine:", "", *machine_lines()]
+    update_section("all_tracks", "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
