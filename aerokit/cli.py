@@ -324,11 +324,14 @@ def plot(result, baseline, out_dir, fmt, overwrite):
             if taken:
                 raise click.UsageError(f"{', '.join(taken)} already exist; choose another --out or pass --overwrite")
         try:
-            paths = plots.save_figures(res, out_dir, baseline=base, fmt=fmt)
+            skipped: list[str] = []
+            paths = plots.save_figures(res, out_dir, baseline=base, fmt=fmt, skipped=skipped)
         except ValueError as exc:  # e.g. results on different tracks
             raise click.UsageError(str(exc)) from None
         for p in paths:
             out.print(f"wrote [bold]{escape(str(p))}[/]")
+        for s in skipped:
+            err.print(f"[yellow]warning:[/] not drawn: {escape(s)}")
     except AerokitError as exc:
         _fail(err, exc)
 

@@ -163,7 +163,9 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
              "<h2>Figures</h2>"]
     shown = runs[1:] if base else runs
     for k, (name, r) in enumerate(shown):
-        figs = plots.all_figures(r, base[1] if base else None)
+        skipped: list[str] = []
+        figs = plots.all_figures(r, base[1] if base else None, skipped)
+        parts += [f"<p class=\"note\">Not drawn: {escape(s)}</p>" for s in skipped if k == 0 or "aero_" not in s]
         for fig_name, fig in figs.items():
             if k > 0 and fig_name in ("aero_elements", "aero_combined"):
                 continue  # the aero map is the car's: shown once

@@ -24,8 +24,10 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from aerokit import analysis as an
-from aerokit.core.atomic import atomic_path
 from aerokit.analysis.aeromap import aero_map, combined_map, element_curves
+from aerokit.core.aero import COMPONENTS
+from aerokit.core.atomic import atomic_path
+from aerokit.core.errors import ResultFileError
 from aerokit.core.results import Result
 
 FORMATS = ("png", "svg", "pdf")
@@ -204,6 +206,16 @@ def _device_controls(result: Result) -> list[str]:
     return [n for n in result.groups.get("controls", ()) if "." in n]
 
 
+def _static_counterpart(result: Result, control: str):
+    """The static design parameter of ``result`` that plays the part of another run's aero
+    control: the same name, else the device's only angle parameter (e.g. a static rear wing's
+    ``rear_wing.angle`` for an active ``rear_wing.aoa``)."""
+    device = control.split(".", 1)[0]
+    cands = [p for p in result.parameters if p.name == control]
+    cands = cands or [p for p in result.parameters if p.name.startswith(device + ".") and p.unit == "deg"]
+    return cands[0] if len(cands) == 1 else None
+
+
 def aero_controls(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
     """Fig. 12: each aero control over distance (static devices as constant lines), then the
     longitudinal (Γx, to the rear) and lateral (Γy, to the right) load transfer."""
@@ -223,11 +235,8 @@ def aero_controls(result: Result, baseline: Result | None = None, *, corners=Non
         for r, style, lbl in runs:
             if name in r.trajectory:
                 ax.plot(r.s, r[name], label=lbl, **style)
-            else:
-                try:
-                    ax.axhline(r.parameter(name).value, label=f"{lbl} (static)", **style)
-                except KeyError:
-                    pass
+            elif (p := _static_counterpart(r, name)) is not None:
+                ax.axhline(p.value, label=f"{lbl}: {p.name} static", **style)
         unit = result.trajectory[name].unit if name in result.trajectory else "deg"
         ax.set_ylabel(f"{name} ({unit})", fontsize=8)
     if not names:
@@ -266,7 +275,7 @@ def aero_elements(result: Result) -> Figure | None:
     for ax, e in zip(axes, els):
         angle, curves = element_curves(e)
         for comp, vals in curves.items():
-            ax.plot(angle, vals, label=f"Δ{comp}")
+            ax.plot(angle, vals, label=f"Δ{comp}", color=f"C{COMPONENTS.index(comp)}")  # one colour per component
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_title(e.name, fontsize=10)
         ax.set_xlabel(f"angle ({e.unit})")
@@ -311,14 +320,21 @@ FIGURES = {
 }
 
 
-def all_figures(result: Result, baseline: Result | None = None) -> dict[str, Figure]:
-    """Every figure of a result (against ``baseline`` where that applies), by name; figures that
-    do not apply (e.g. no aero map) are left out."""
+def all_figures(result: Result, baseline: Result | None = None, skipped: list[str] | None = None
+                ) -> dict[str, Figure]:
+    """Every figure of a result (against ``baseline`` where that applies), by name. Figures that
+    do not apply (no aero map) are left out; so are the aero-map figures when the map file
+    cannot be read here, with the reason appended to ``skipped``."""
     cs = an.detect_corners(baseline if baseline is not None else result)
     out = {}
     for name, (fn, takes_base) in FIGURES.items():
         kwargs = {"corners": cs} if name in ("track_map", "speed", "aero_controls") else {}
-        fig = fn(result, baseline, **kwargs) if takes_base else fn(result, **kwargs)
+        try:
+            fig = fn(result, baseline, **kwargs) if takes_base else fn(result, **kwargs)
+        except ResultFileError as exc:
+            if skipped is not None:
+                skipped.append(f"{name}: {exc}")
+            continue
         if fig is not None:
             out[name] = fig
     return out
@@ -336,12 +352,12 @@ def save_figure(fig: Figure, path: str | Path, fmt: str | None = None) -> Path:
 
 
 def save_figures(result: Result, out_dir: str | Path, baseline: Result | None = None, fmt: str = "png",
-                 overwrite: bool = True) -> list[Path]:
+                 overwrite: bool = True, skipped: list[str] | None = None) -> list[Path]:
     """Write :func:`all_figures` to ``out_dir`` as ``<name>.<fmt>``; returns the paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, fig in all_figures(result, baseline).items():
+    for name, fig in all_figures(result, baseline, skipped).items():
         path = out / f"{name}.{fmt}"
         if path.exists() and not overwrite:
             raise FileExistsError(f"{path} already exists; pass --overwrite")
