@@ -208,12 +208,18 @@ def _device_controls(result: Result) -> list[str]:
 
 def _static_counterpart(result: Result, control: str):
     """The static design parameter of ``result`` that plays the part of another run's aero
-    control: the same name, else the device's only angle parameter (e.g. a static rear wing's
-    ``rear_wing.angle`` for an active ``rear_wing.aoa``)."""
-    device = control.split(".", 1)[0]
-    cands = [p for p in result.parameters if p.name == control]
-    cands = cands or [p for p in result.parameters if p.name.startswith(device + ".") and p.unit == "deg"]
-    return cands[0] if len(cands) == 1 else None
+    control ``<device>.<name>``: the parameter of the same name, or for an angle of attack
+    (``aoa``, ``angle``, ``angle_left``, ``angle_right``) the device's static ``angle``/``aoa``
+    (a static front wing's ``front_wing.angle`` beside an active ``front_wing.angle_left``).
+    A tilt has no counterpart in a wing that does not tilt."""
+    device, name = control.split(".", 1)
+    base = name.removesuffix("_left").removesuffix("_right")
+    wanted = [control, f"{device}.{base}"] + ([f"{device}.angle", f"{device}.aoa"] if base in ("aoa", "angle") else [])
+    for w in wanted:
+        for p in result.parameters:
+            if p.name == w:
+                return p
+    return None
 
 
 def aero_controls(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:

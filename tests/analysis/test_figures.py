@@ -94,3 +94,11 @@ def test_vector_formats(quick_result, tmp_path, fmt):
     assert (b"<svg" in head or b"<?xml" in head) if fmt == "svg" else head.startswith(b"%PDF")
     with pytest.raises(ValueError, match="format"):
         plots.save_figure(plots.gg_diagram(quick_result), tmp_path / "gg.bmp")
+
+
+def test_static_wing_stands_in_for_an_active_angle_but_not_for_a_tilt(quick_result):
+    from aerokit.plots import _static_counterpart
+
+    assert _static_counterpart(quick_result, "front_wing.angle_left").name == "front_wing.angle"
+    assert _static_counterpart(quick_result, "rear_wing.aoa").name == "rear_wing.angle"
+    assert _static_counterpart(quick_result, "rear_wing.tilt") is None
