@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import time
 from collections.abc import Callable
 
@@ -68,7 +69,37 @@ def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
     if cfg.grid.step > track.length / 10:
         raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
                           f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)
+    check_drivable(track, cfg.vehicle)
     return track
+
+
+def check_drivable(track: Track, vehicle) -> None:
+    """Refuse corners the car cannot drive: an inner edge that folds over (corner radius below the
+    width on its inside, where the curvilinear coordinates of Eqs. (1)-(5) break down), or a radius
+    below the car's tightest turn, wheelbase / tan(max steering), even along the outer edge."""
+    s = np.arange(0.0, track.length, 1.0)
+    kappa = track.curvature(s)
+    wl, wr = track.width_left(s), track.width_right(s)
+    radius = 1.0 / np.maximum(np.abs(kappa), 1e-9)
+    inside = np.where(kappa > 0, wl, wr)
+    outside = np.where(kappa > 0, wr, wl)
+    half = 0.5 * vehicle.width + vehicle.edge_margin
+    fold = radius - (inside - half)
+    origin = getattr(track, "origin", "")
+    where = f"track {track.name}" + (f" ({origin})" if origin else "")
+    if np.min(fold) <= 0.5:
+        i = int(np.argmin(fold))
+        raise TrackError(f"{where}: near s = {s[i]:.0f} m the corner radius ({radius[i]:.1f} m) is smaller than "
+                         f"the usable width on its inside ({inside[i] - half:.1f} m): the inner edge folds over. "
+                         "Narrow the track there, or smooth the centre line (track.smoothing)")
+    tightest = vehicle.wheelbase / math.tan(vehicle.steering.max_angle)
+    widest = radius + outside - half
+    if np.min(widest - tightest) < 0:
+        i = int(np.argmin(widest - tightest))
+        raise TrackError(f"{where}: near s = {s[i]:.0f} m the corner radius is {radius[i]:.1f} m and at most "
+                         f"{widest[i]:.1f} m along the outer edge, below the car's tightest turn "
+                         f"(wheelbase / tan(vehicle.steering.max_angle) = {tightest:.1f} m). Check the track "
+                         "file, smooth it (track.smoothing) or raise vehicle.steering.max_angle")
 
 
 def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:

@@ -72,7 +72,37 @@ def read_centreline(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, lis
         i = int(np.argmax(seg))
         raise TrackError(f"{path}: points {i + 1} and {i + 2} are {seg.max():.0f} m apart; resample the centre "
                          f"line to at most {MAX_SPACING:.0f} m spacing")
+    crossing = first_crossing(xy)
+    if crossing is not None:
+        i, j = crossing
+        raise TrackError(f"{path}: the centre line crosses itself: the segment from point {i + 1} to {i + 2} "
+                         f"crosses the one from point {j + 1} to {j + 2} (near x = {xy[i, 0]:.0f} m, "
+                         f"y = {xy[i, 1]:.0f} m); a circuit must be a simple closed loop (check the point order)")
     return xy, data[:, 2], data[:, 3], notes
+
+
+def first_crossing(xy: np.ndarray, chunk: int = 256) -> tuple[int, int] | None:
+    """The first pair (i, j), i < j, of non-adjacent segments of the closed polyline ``xy`` that cross."""
+    a = xy
+    b = np.roll(xy, -1, axis=0)
+    n = len(xy)
+
+    def orient(p, q, r):
+        return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
+
+    for start in range(0, n, chunk):
+        i = np.arange(start, min(start + chunk, n))[:, None]
+        j = np.arange(n)[None, :]
+        pa, pb, qa, qb = a[i], b[i], a[j], b[j]
+        pa, pb = np.broadcast_to(pa, (i.size, n, 2)), np.broadcast_to(pb, (i.size, n, 2))
+        qa, qb = np.broadcast_to(qa, (i.size, n, 2)), np.broadcast_to(qb, (i.size, n, 2))
+        cross = ((orient(pa, pb, qa) * orient(pa, pb, qb) < 0) & (orient(qa, qb, pa) * orient(qa, qb, pb) < 0))
+        adjacent = (np.abs(i - j) <= 1) | ((i == 0) & (j == n - 1)) | ((j == 0) & (i == n - 1)) | (j <= i)
+        hit = np.argwhere(cross & ~adjacent)
+        if hit.size:
+            k = hit[0]
+            return int(i[k[0], 0]), int(k[1])
+    return None
 
 
 def _candidates(ref: str, search_path: Sequence[Path]) -> list[Path]:

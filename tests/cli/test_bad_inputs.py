@@ -1,0 +1,128 @@
+"""Every bad input gets a message naming the file, the field and what is allowed, and exit code 2.
+
+The table below is also the list of bad inputs documented in docs/bad-inputs.md: each case is
+one config (extending the study's car unless it replaces the whole file) or one track file,
+checked through `aerokit check` exactly as a user would meet it.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from aerokit.cli import cli
+from tests.conftest import CAR, wings
+
+QUICK = '[track]\nname = "quickstart"\n'
+
+
+def _circle_csv(n=200, radius=100.0, width=6.0, *, close=True, mutate=None):
+    a = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    if not close:
+        a = a * 0.8
+    rows = [[radius * math.cos(t), radius * math.sin(t), width, width] for t in a]
+    if mutate:
+        mutate(rows)
+    return "# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + "\n".join(",".join(f"{v}" for v in r) for r in rows) + "\n"
+
+
+def _stadium_csv(radius, width, straight=200.0, spacing=1.0):
+    """Two straights joined by half circles of ``radius`` (m), ``width`` (m) each side."""
+    pts = []
+    for x in np.arange(0.0, straight, spacing):
+        pts.append((x, -radius))
+    for a in np.arange(-math.pi / 2, math.pi / 2, spacing / radius):
+        pts.append((straight + radius * math.cos(a), radius * math.sin(a)))
+    for x in np.arange(straight, 0.0, -spacing):
+        pts.append((x, radius))
+    for a in np.arange(math.pi / 2, 3 * math.pi / 2, spacing / radius):
+        pts.append((radius * math.cos(a), radius * math.sin(a)))
+    return "# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + "\n".join(f"{x},{y},{width},{width}" for x, y in pts) + "\n"
+
+
+def _set(i, j, value):
+    def f(rows):
+        rows[i][j] = value
+    return f
+
+
+def _eight(rows):  # a figure-eight: the centre line crosses itself
+    n = len(rows)
+    for i in range(n):
+        t = 2 * math.pi * i / n
+        rows[i][0], rows[i][1] = 300 * math.sin(t), 150 * math.sin(2 * t)
+
+
+CONFIG_CASES = [
+    # (id, config body after `extends = car`, or None to write `raw` as the whole file; expected fragments)
+    ("negative mass", "[vehicle]\nmass = -100\n" + QUICK + wings(), ["vehicle.mass", "> 0"]),
+    ("torque split outside 0-1", "[powertrain]\ntorque_split = 1.5\n" + QUICK + wings(),
+     ["powertrain.torque_split", "1.5"]),
+    ("wing bounds inverted", QUICK + wings("{ optimise = true, min = 10.0, max = 0.0, value = 5.0 }"),
+     ["devices[0]", "angle", "min"]),
+    ("rate limit zero", "[vehicle.steering]\nrate_limit = 0.0\n" + QUICK + wings(),
+     ["vehicle.steering.rate_limit", "> 0"]),
+    ("unknown key", "[vehicle]\nmasss = 1500\n" + QUICK + wings(), ["vehicle.masss", "unknown key"]),
+    ("wrong type", "[vehicle]\nmass = \"heavy\"\n" + QUICK + wings(), ["vehicle.mass", "number"]),
+    ("unknown plugin", QUICK + '[[devices]]\nname = "x"\nplugin = "jet_engine"\n', ["jet_engine", "static_wing"]),
+    ("unknown tyre plugin", '[tyre]\nplugin = "slick9000"\n' + QUICK + wings(), ["slick9000", "pacejka96"]),
+    ("step over a tenth of the track", '[track]\nname = "circle-50"\n[grid]\nstep = 40.0\n' + wings(), ["grid.step", "tenth"]),
+    ("missing track", '[track]\nname = "Atlantis"\n' + wings(), ["Atlantis", "Looked in"]),
+    ("no track", wings(), ["track"]),
+]
+RAW_CASES = [
+    ("empty file", "", ["empty"]),
+    ("not TOML", "this is = = not toml [", ["not valid TOML"]),
+    ("extends a missing file", 'extends = "nowhere.toml"\n', ["nowhere.toml"]),
+]
+TRACK_CASES = [
+    ("open centre line", _circle_csv(close=False), ["not closed"]),
+    ("NaN row", _circle_csv(mutate=_set(17, 0, "nan")), ["row", "19"]),
+    ("negative width", _circle_csv(mutate=_set(40, 2, -1.0)), ["width", "42"]),
+    ("zero width", _circle_csv(mutate=_set(41, 3, 0.0)), ["width", "43"]),
+    ("wrong columns", "x,y\n1,2\n3,4\n", ["4 columns"]),
+    ("too coarse", _circle_csv(n=12), ["apart", "resample"]),
+    ("self-intersecting", _circle_csv(n=400, mutate=_eight), ["crosses itself"]),
+    ("tighter than the car can turn", _stadium_csv(radius=3.0, width=1.5), ["tightest turn", "max_angle"]),
+    ("inner edge folds over", _stadium_csv(radius=4.0, width=6.0), ["folds over", "s = "]),
+]
+
+
+def _check(path):
+    return CliRunner().invoke(cli, ["check", str(path)])
+
+
+@pytest.mark.parametrize("case, body, expected", CONFIG_CASES, ids=[c[0] for c in CONFIG_CASES])
+def test_bad_config(tmp_path, case, body, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n' + body)
+    res = _check(path)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
+
+
+@pytest.mark.parametrize("case, text, expected", RAW_CASES, ids=[c[0] for c in RAW_CASES])
+def test_bad_file(tmp_path, case, text, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    res = _check(path)
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert str(path) in res.output or "bad.toml" in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
+
+
+@pytest.mark.parametrize("case, csv, expected", TRACK_CASES, ids=[c[0] for c in TRACK_CASES])
+def test_bad_track(tmp_path, case, csv, expected):
+    track = tmp_path / "track.csv"
+    track.write_text(csv)
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n[grid]\nstep = 5.0\n' + wings())
+    res = _check(path)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output and "track.csv" in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
