@@ -89,30 +89,28 @@ TRACK_CASES = [
 ]
 
 
-def _check(path):
-    return CliRunner().invoke(cli, ["check", str(path)])
+def _refused(path, expected, names):
+    """`aerokit check` exits 2 with every expected fragment, a file name, and no traceback."""
+    res = CliRunner().invoke(cli, ["check", str(path)])
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    assert any(n in res.output for n in names), res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
 
 
 @pytest.mark.parametrize("case, body, expected", CONFIG_CASES, ids=[c[0] for c in CONFIG_CASES])
 def test_bad_config(tmp_path, case, body, expected):
     path = tmp_path / "bad.toml"
     path.write_text(f'extends = "{CAR.as_posix()}"\n' + body)
-    res = _check(path)
-    assert res.exit_code == 2, res.output
-    assert "Traceback" not in res.output
-    for frag in expected:
-        assert frag in res.output, (frag, res.output)
+    _refused(path, expected, ["bad.toml", "Atlantis"])
 
 
 @pytest.mark.parametrize("case, text, expected", RAW_CASES, ids=[c[0] for c in RAW_CASES])
 def test_bad_file(tmp_path, case, text, expected):
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    res = _check(path)
-    assert res.exit_code == 2 and "Traceback" not in res.output
-    assert str(path) in res.output or "bad.toml" in res.output
-    for frag in expected:
-        assert frag in res.output, (frag, res.output)
+    _refused(path, expected, ["bad.toml"])
 
 
 @pytest.mark.parametrize("case, csv, expected", TRACK_CASES, ids=[c[0] for c in TRACK_CASES])
@@ -121,8 +119,4 @@ def test_bad_track(tmp_path, case, csv, expected):
     track.write_text(csv)
     path = tmp_path / "run.toml"
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n[grid]\nstep = 5.0\n' + wings())
-    res = _check(path)
-    assert res.exit_code == 2, res.output
-    assert "Traceback" not in res.output and "track.csv" in res.output
-    for frag in expected:
-        assert frag in res.output, (frag, res.output)
+    _refused(path, expected, ["track.csv"])
