@@ -138,7 +138,8 @@ def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: li
     good = True
     for key, x in (("min", p.min), ("max", p.max), ("value", p.value)):
         if x is not None and not allowed[0] <= x <= allowed[1]:
-            problems.append(f"{path}.{key}: must be between {_fmt(allowed[0])} and {_fmt(allowed[1])} {unit} "
+            shown = f" {unit}" if unit and unit != "-" else ""
+            problems.append(f"{path}.{key}: must be between {_fmt(allowed[0])} and {_fmt(allowed[1])}{shown} "
                             f"(got {_fmt(x)})")
             good = False
     if good and not lo <= hi:
