@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from rich.console import Group
 from rich.table import Table
+from rich.markup import escape
 from rich.text import Text
 
 from aerokit.core.results import Result
@@ -32,6 +33,17 @@ def summary(result: Result, title: str | None = None) -> Group:
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
     head.add_row("track", f"{result.track.name} ({result.track.length:.0f} m), step {result.grid.get('step', 0):.2f} m")
+    ch = result.checks
+    if ch:
+        from aerokit.core.checks import Checks
+
+        warnings = Checks(**ch).warnings()
+        line = (f"defect {ch['dynamics_defect']:.2g} ({ch['dynamics_defect_state']}), grip usage "
+                f"{ch['grip_usage']:.3f}, lowest wheel load {ch['min_wheel_load_N']:.0f} N, edge "
+                f"{ch['edge_violation_m']:.3f} m")
+        head.add_row("checks", ("[green]ok[/]: " if not warnings else "[bold yellow]WARNING[/]: ") + line)
+        for w in warnings:
+            head.add_row("", f"[bold yellow]! {escape(w)}[/]")
     params = Table(title="design parameters", title_justify="left")
     params.add_column("parameter")
     params.add_column("value", justify="right")

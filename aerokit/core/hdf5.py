@@ -146,6 +146,9 @@ def _write(f: h5py.File, r: Result) -> None:
     hg = vg.create_group("history", track_order=True)
     for k, v in st.history.items():
         _ds(hg, k, v)
+    cg = f.create_group("checks", track_order=True)
+    for k, v in r.checks.items():
+        cg.attrs[k] = v
     wg = f.create_group("warm_start", track_order=True)
     for k, v in r.warm_start.items():
         if v is not None:
@@ -249,4 +252,5 @@ def _read(f: h5py.File) -> Result:
                   laptime=float(_attr(f, "laptime_s")), sector_times=tuple(float(x) for x in sg["sector_times"][()]),
                   parameters=params, solver=stats, track=track, s=sg["s"][()], t=sg["t"][()], trajectory=traj,
                   groups=groups, mesh=mesh,
-                  warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {})
+                  warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
+                  checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {})

@@ -98,6 +98,7 @@ class Result:
     groups: dict[str, tuple[str, ...]]  # which trajectory names are states, controls, algebraics, outputs
     mesh: dict[str, np.ndarray]  # s and states at the mesh points (N + 1, closed)
     warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
+    checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.checks), plain values
 
     @property
     def success(self) -> bool:
@@ -134,4 +135,5 @@ class Result:
             "min_speed_kmh": float(np.min(v) * 3.6),
             "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimised}
                            for p in self.parameters},
+            "checks": dict(self.checks),
         }

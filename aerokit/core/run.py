@@ -12,6 +12,7 @@ import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
 from .assembler import GridOptions, NLPProblem, assemble
+from .checks import solution_checks
 from .config import RunConfig
 from .errors import ConfigError, SolveFailed, TrackError
 from .guess import initial_guess
@@ -242,6 +243,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
                              upper=p.upper, description=p.description)
                    for p, v in zip(prob.model.parameters, pvals))
     track = _track_data(prob)
+    if on_stage:
+        on_stage("checking the solution between the collocation points")
+    checks = solution_checks(prob, w_phys, s, traj).as_dict()
     result = Result(
         config_text=cfg.text, config_source=cfg.source,
         created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
@@ -254,7 +258,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
-        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale})
+        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks)
     if not success:
         raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
                           f"(stage {final.name}); largest constraint violation {inf:.3g}", result=result)

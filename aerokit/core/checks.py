@@ -1,0 +1,123 @@
+"""Physics guard rails: check a solution against the model between the collocation nodes.
+
+The NLP enforces the dynamics only at the collocation points. After a solve, each interval is
+re-integrated from its mesh state with the optimal (constant) controls by a stiff DAE
+integrator (IDAS; the load-transfer equations (41)-(42) as the algebraic part, the curvature
+interpolated through the interval's collocation points), and the end state is compared with
+the next mesh state: the largest difference, relative to each state's scale, is the
+discretisation defect. Also reported: the highest tyre grip usage (Eq. 40 as a ratio, 1 at the
+limit), the lowest vertical wheel load, and the worst track-edge violation (m).
+"""
+
+from __future__ import annotations
+
+import attrs
+import casadi as ca
+import numpy as np
+
+from .assembler import NLPProblem
+
+#: above these, the run summary warns loudly
+TOLERANCES = {"dynamics_defect": 5e-2, "grip_usage": 1.0 + 1e-3, "edge_violation_m": 1e-3, "min_wheel_load_N": 0.0}
+
+
+@attrs.frozen(kw_only=True)
+class Checks:
+    dynamics_defect: float  # largest |x_end - x_{k+1}| / state scale over all intervals and states
+    dynamics_defect_state: str
+    dynamics_defect_s: float  # m, start of the worst interval
+    integration_failures: int  # intervals the integrator could not finish
+    grip_usage: float  # highest (Fx^2 + Fy^2) / (mu Fz)^2 ... as a ratio, sqrt'd: 1 = at the limit
+    grip_usage_s: float
+    min_wheel_load_N: float
+    min_wheel_load_s: float
+    edge_violation_m: float  # how far the car's centre goes beyond its allowed band (m, > 0: outside)
+    edge_violation_s: float
+
+    def warnings(self) -> list[str]:
+        out = []
+        if self.dynamics_defect > TOLERANCES["dynamics_defect"]:
+            out.append(f"re-integrated dynamics differ from the collocation solution by {self.dynamics_defect:.2g} "
+                       f"(relative, state {self.dynamics_defect_state}) in the interval at s = "
+                       f"{self.dynamics_defect_s:.0f} m: refine the grid (grid.step) there")
+        if self.integration_failures:
+            out.append(f"{self.integration_failures} interval(s) could not be re-integrated")
+        if self.grip_usage > TOLERANCES["grip_usage"]:
+            out.append(f"tyre grip usage reaches {self.grip_usage:.3f} (> 1) at s = {self.grip_usage_s:.0f} m")
+        if self.min_wheel_load_N < TOLERANCES["min_wheel_load_N"]:
+            out.append(f"a wheel load is negative ({self.min_wheel_load_N:.0f} N) at s = {self.min_wheel_load_s:.0f} m")
+        if self.edge_violation_m > TOLERANCES["edge_violation_m"]:
+            out.append(f"the car leaves its track band by {self.edge_violation_m:.3f} m at s = "
+                       f"{self.edge_violation_s:.0f} m")
+        return out
+
+    def as_dict(self) -> dict:
+        return attrs.asdict(self)
+
+
+def _lagrange_basis(nodes: np.ndarray, t):
+    """Symbolic Lagrange basis polynomials through ``nodes`` evaluated at ``t``."""
+    out = []
+    for j, tj in enumerate(nodes):
+        term = 1
+        for m, tm in enumerate(nodes):
+            if m != j:
+                term = term * (t - tm) / (tj - tm)
+        out.append(term)
+    return out
+
+
+def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """End states of every interval integrated from its mesh state; (nx, N) array and failure mask."""
+    lay, model, col = prob.layout, prob.model, prob.collocation
+    parts = lay.unpack(w_phys)
+    nx, nu, nz, npar, d, N = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d, lay.N
+    x = ca.SX.sym("x", nx)
+    z = ca.SX.sym("z", nz)
+    tau = ca.SX.sym("tau")
+    pv = ca.SX.sym("p", nu + npar + d + 1 + 2)  # u, params, kappa at [0, tau_1..d], h, s0
+    u, par = pv[:nu], pv[nu:nu + npar]
+    kap_nodes = pv[nu + npar: nu + npar + d + 1]
+    h, s0 = pv[-2], pv[-1]
+    nodes = np.concatenate([[0.0], col.tau])
+    kappa = sum(b * kap_nodes[j] for j, b in enumerate(_lagrange_basis(nodes, tau)))
+    dxds, _, alg, _, _ = prob.point.function(x, u, z, par, s0 + tau * h, kappa)
+    dae = {"x": x, "z": z, "p": pv, "t": tau, "ode": h * dxds, "alg": alg}
+    integ = ca.integrator("aerokit_reintegrate", "idas", dae, 0.0, 1.0,
+                          {"abstol": 1e-8, "reltol": 1e-8, "calc_ic": True, "max_num_steps": 20000})
+    kap_mesh = prob.track.curvature(prob.s_mesh[:N])
+    ends = np.full((nx, N), np.nan)
+    failed = np.zeros(N, bool)
+    for k in range(N):
+        p_k = np.concatenate([parts["u"][:, k], parts["p"], [kap_mesh[k]], prob.kappa_colloc[:, k],
+                              [prob.h, prob.s_mesh[k]]])
+        try:
+            res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
+            ends[:, k] = np.array(res["xf"]).ravel()
+        except RuntimeError:
+            failed[k] = True
+    return ends, failed
+
+
+def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajectory) -> Checks:
+    """All guard-rail figures of a solution (``s`` and ``trajectory`` at the collocation points)."""
+    lay, model = prob.layout, prob.model
+    parts = lay.unpack(w_phys)
+    ends, failed = reintegrate(prob, w_phys)
+    nxt = np.roll(parts["x"], -1, axis=1)
+    scales = np.array([v.scale for v in model.states])
+    rel = np.abs(ends - nxt) / scales[:, None]
+    rel[:, failed] = 0.0
+    i_state, k_worst = np.unravel_index(int(np.argmax(rel)), rel.shape)
+    usage = np.max([trajectory[f"grip_usage_{w}"].values for w in ("fl", "fr", "rl", "rr")], axis=0)
+    loads = np.min([trajectory[f"Fz_{w}"].values for w in ("fl", "fr", "rl", "rr")], axis=0)
+    n = trajectory["n"].values
+    half = 0.5 * model.vehicle.width + model.vehicle.edge_margin
+    left = prob.track.width_left(s) - half
+    right = prob.track.width_right(s) - half
+    outside = np.maximum(n - left, -right - n)
+    return Checks(dynamics_defect=float(rel[i_state, k_worst]), dynamics_defect_state=model.states[i_state].name,
+                  dynamics_defect_s=float(prob.s_mesh[k_worst]), integration_failures=int(failed.sum()),
+                  grip_usage=float(usage.max()), grip_usage_s=float(s[int(np.argmax(usage))]),
+                  min_wheel_load_N=float(loads.min()), min_wheel_load_s=float(s[int(np.argmin(loads))]),
+                  edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]))
