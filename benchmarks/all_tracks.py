@@ -75,13 +75,23 @@ def main():
             row = fut.result()
             rows.append(row)
             print(json.dumps(row), flush=True)
+    # rows of earlier invocations (e.g. C1 one day, C4 the next) are kept: one table for all
+    store = ROOT / "benchmarks" / "results" / "all_tracks.json"
+    store.parent.mkdir(parents=True, exist_ok=True)
+    kept = json.loads(store.read_text()) if store.exists() else []
+    done = {(r["track"], r["config"]) for r in rows}
+    rows = [r for r in kept if (r["track"], r["config"]) not in done] + rows
+    rows.sort(key=lambda r: (r["config"], r["track"]))
+    store.write_text(json.dumps(rows, indent=1))
+    configs = sorted({r["config"] for r in rows})
     lines = ["## Every track (C1 and C4 from aerokit's own initial guess)", "",
-             f"Written by `python benchmarks/all_tracks.py --configs {args.configs} --jobs {args.jobs}`: each track "
-             f"of the search path at {args.step:g} m, the paper configuration with only the track changed; "
-             f"{args.jobs} solves ran at a time on this machine, so wall times include that contention.", "",
+             "Written by `python benchmarks/all_tracks.py --configs c1,c4` (rows kept in "
+             "benchmarks/results/all_tracks.json across invocations): each track of the search path at "
+             f"{args.step:g} m, the paper configuration with only the track changed, from aerokit's own initial "
+             "guess. Other solves shared the machine's 2 cores, so wall times include contention.", "",
              "| config | tracks | converged | iterations median / worst | wall median / worst (s) |",
              "|---|---|---|---|---|"]
-    for c in args.configs.split(","):
+    for c in configs:
         rs = [r for r in rows if r["config"] == c]
         ok = [r for r in rs if r.get("success")]
         its = [r["iterations"] for r in rs if "iterations" in r]
