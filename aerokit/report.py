@@ -49,9 +49,14 @@ def summary(result: Result, title: str | None = None) -> Group:
     params.add_column("value", justify="right")
     params.add_column("unit")
     params.add_column("")
+    params.add_column("d lap / d value", justify="right")
     for p in result.parameters:
+        at_bound = p.optimised and (abs(p.value - p.lower) < 1e-6 * max(1, abs(p.lower))
+                                    or abs(p.value - p.upper) < 1e-6 * max(1, abs(p.upper)))
+        sens = "" if (p.optimised and not at_bound) or p.sensitivity != p.sensitivity else \
+            f"{p.sensitivity:+.3g} s/{p.unit}" + (" (of the bound)" if at_bound else "")
         params.add_row(p.name, _fmt_param(p.value, p.unit), p.unit,
-                       f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed")
+                       f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed", sens)
     return Group(head, Text(""), params, Text(""), *analysis_tables(result))
 
 

@@ -127,7 +127,8 @@ def _write(f: h5py.File, r: Result) -> None:
     pg = f.create_group("parameters", track_order=True)
     for p in r.parameters:
         d = _ds(pg, p.name, p.value, p.unit, p.description)
-        d.attrs.update({"optimised": p.optimised, "lower": p.lower, "upper": p.upper})
+        d.attrs.update({"optimised": p.optimised, "lower": p.lower, "upper": p.upper,
+                        "sensitivity_s_per_unit": p.sensitivity})
     # solver
     vg = f.create_group("solver", track_order=True)
     st = r.solver
@@ -226,7 +227,8 @@ def _read(f: h5py.File) -> Result:
     mesh = {k: sg["mesh"][k][()] for k in sg["mesh"]}
     params = tuple(Parameter(name=k, value=float(d[()]), unit=_attr(d, "units", "-"), optimised=bool(_attr(d, "optimised")),
                              lower=float(_attr(d, "lower")), upper=float(_attr(d, "upper")),
-                             description=_attr(d, "long_name", ""))
+                             description=_attr(d, "long_name", ""),
+                             sensitivity=float(_attr(d, "sensitivity_s_per_unit", float("nan"))))
                    for k, d in f["parameters"].items())
     vg = f["solver"]
     stages = []

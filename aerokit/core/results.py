@@ -26,6 +26,10 @@ class Parameter:
     lower: float
     upper: float
     description: str = ""
+    #: d(objective)/d(value) at the optimum (s per unit; objective = lap time + regularisation), from
+    #: the bound multiplier: for a fixed parameter, the effect of changing it; for an optimised one at
+    #: a bound, the effect of moving that bound; ~0 for an optimised one inside its bounds
+    sensitivity: float = float("nan")
 
 
 @attrs.frozen(kw_only=True)
@@ -133,7 +137,8 @@ class Result:
             "sector_times_s": list(self.sector_times),
             "max_speed_kmh": float(np.max(v) * 3.6),
             "min_speed_kmh": float(np.min(v) * 3.6),
-            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimised}
+            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimised,
+                                    "sensitivity_s_per_unit": p.sensitivity}
                            for p in self.parameters},
             "checks": dict(self.checks),
         }

@@ -239,9 +239,12 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
                         regularisation=float(f_total - lap_quad), n_variables=prob.n_w, n_constraints=prob.n_g,
                         stages=tuple(stages), primal_infeasibility=inf, linear_solver=scfg.linear_solver,
                         history=hist)
+    # lap-time sensitivities: -lam_x of each parameter's bound (scaled problem), per physical unit
+    p_idx = [prob.layout.p(i) for i in range(len(prob.model.parameters))]
+    sens = [float(-lam_x[j] / prob.scale[j]) if lam_x is not None else float("nan") for j in p_idx]
     params = tuple(Parameter(name=p.name, value=float(v), unit=p.unit, optimised=p.optimise, lower=p.lower,
-                             upper=p.upper, description=p.description)
-                   for p, v in zip(prob.model.parameters, pvals))
+                             upper=p.upper, description=p.description, sensitivity=sv)
+                   for p, v, sv in zip(prob.model.parameters, pvals, sens))
     track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")
