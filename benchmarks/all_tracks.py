@@ -76,7 +76,7 @@ def main():
             rows.append(row)
             print(json.dumps(row), flush=True)
     # rows of earlier invocations (e.g. C1 one day, C4 the next) are kept: one table for all
-    store = ROOT / "benchmarks" / "results" / "all_tracks.json"
+    store = ROOT / "benchmarks" / "data" / "all_tracks.json"
     store.parent.mkdir(parents=True, exist_ok=True)
     kept = json.loads(store.read_text()) if store.exists() else []
     done = {(r["track"], r["config"]) for r in rows}
@@ -86,7 +86,7 @@ def main():
     configs = sorted({r["config"] for r in rows})
     lines = ["## Every track (C1 and C4 from aerokit's own initial guess)", "",
              "Written by `python benchmarks/all_tracks.py --configs c1,c4` (rows kept in "
-             "benchmarks/results/all_tracks.json across invocations): each track of the search path at "
+             "benchmarks/data/all_tracks.json across invocations): each track of the search path at "
              f"{args.step:g} m, the paper configuration with only the track changed, from aerokit's own initial "
              "guess. Other solves shared the machine's 2 cores, so wall times include contention.", "",
              "| config | tracks | converged | iterations median / worst | wall median / worst (s) |",

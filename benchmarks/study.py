@@ -138,6 +138,15 @@ def cmd_sensitivity(args):
             rows.append((name, desc, (c1, c4), wall))
             print(f"{name}: C1 {c1['laptime_s']:.3f} C4 {c4['laptime_s']:.3f} Δ {c4['delta_s']:.3f} ({wall:.0f} s)",
                   flush=True)
+    # keep the rows of earlier invocations (one variant can be re-run alone): benchmarks/data/
+    store = ROOT / "benchmarks" / "data" / "sensitivity.json"
+    store.parent.mkdir(parents=True, exist_ok=True)
+    kept = json.loads(store.read_text()) if store.exists() else []
+    ran = {name for name, *_ in rows}
+    merged = [r for r in kept if r[0] not in ran] + [list(r) for r in rows]
+    merged.sort(key=lambda r: list(VARIANTS).index(r[0]) if r[0] in VARIANTS else len(VARIANTS))
+    store.write_text(json.dumps(merged, indent=1))
+    rows = [tuple(r) for r in merged]
     lines = ["## Sensitivity of the C4 gain to open modelling choices", "",
              f"Written by `python benchmarks/study.py sensitivity`: C1 and C4 on Catalunya (C4 warm-started from C1, "
              "as `aerokit study` does), one setting changed per row. Paper: Δ = 0.915 s (0.76 %).", "",
