@@ -193,6 +193,75 @@ def show(result, as_json):
 
 
 @cli.command(context_settings=_CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("--steps", default="20,10,5", show_default=True, metavar="S1,S2,...",
+              help="grid steps in metres (solved coarse to fine, each from the previous solution)")
+@click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False),
+              default=Path("results/convergence"), show_default=True, metavar="DIR",
+              help="folder for one result file per step (CONFIG-<step>m.h5)")
+@click.option("--overwrite", is_flag=True, help="replace existing result files")
+@click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("-q", "--quiet", is_flag=True, help="no progress display")
+def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
+    """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
+    converges. The finest step is the reference.
+
+    \b
+    Example:
+      aerokit convergence configs/quickstart.toml --steps 20,10,5,2.5
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        from rich.table import Table
+
+        from aerokit.core.config import load_config
+        from aerokit.core.convergence import convergence_table, run_convergence
+
+        try:
+            step_list = [float(x) for x in steps.split(",") if x.strip()]
+        except ValueError:
+            raise click.BadParameter(f"{steps!r}: give grid steps in metres separated by commas, e.g. 20,10,5",
+                                     param_hint="--steps") from None
+        ps = _plugins(disabled, err)
+        cfg = load_config(config, ps.registry)
+        with _progress(err, quiet or as_json) as prog:
+            def started(step):
+                prog.stage(f"step {step:g} m")
+                if not (quiet or as_json):
+                    err.print(f"solving at {step:g} m")
+
+            points = run_convergence(cfg, step_list, ps, out_dir, overwrite=overwrite, on_start=started,
+                                     progress=prog.update)
+        rows = convergence_table(points)
+        if as_json:
+            click.echo(json.dumps({"config": str(config), "rows": rows}, indent=2))
+        else:
+            tbl = Table(title=f"grid convergence: {escape(str(config))}")
+            for col in ("step m", "N", "vars", "iter", "wall s", "lap s", "vs finest %", "defect", "status"):
+                tbl.add_column(col, justify="right", no_wrap=True)
+            for r in rows:
+                if "laptime_s" not in r:
+                    tbl.add_row(f"{r['step_m']:g}", *[""] * 7, "[red]failed[/]")
+                    continue
+                tbl.add_row(f"{r['step_m']:g}", str(r["intervals"]), str(r["variables"]), str(r["iterations"]),
+                            f"{r['wall_time_s']:.1f}", f"{r['laptime_s']:.3f}",
+                            f"{r.get('laptime_diff_percent', float('nan')):+.4f}",
+                            f"{r['dynamics_defect']:.2g}" if r.get("dynamics_defect") is not None else "",
+                            "[green]ok[/]" if r["success"] else "[red]not converged[/]")
+            out.print(tbl)
+        if any(r.get("error") for r in rows):
+            for r in rows:
+                if r.get("error"):
+                    err.print(f"[bold red]{r['step_m']:g} m:[/] {escape(r['error'])}")
+            sys.exit(3)
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
 @click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
                 metavar="CONFIG.toml...")
 @click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=Path("results"),

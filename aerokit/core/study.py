@@ -8,7 +8,7 @@ from pathlib import Path
 import attrs
 
 from .config import load_config
-from .errors import AerokitError, SolveFailed
+from .errors import AerokitError, ResultFileError, SolveFailed
 from .hdf5 import write_result
 from .plugins import PluginSet
 from .results import Result
@@ -36,7 +36,7 @@ def run_study(configs: Sequence[Path], plugins: PluginSet, out_dir: Path, *, war
     if not overwrite:
         taken = [str(o) for o in outputs if o.exists()]
         if taken:
-            raise AerokitError(f"result files already exist: {', '.join(taken)}; pass --overwrite")
+            raise ResultFileError(f"result files already exist: {', '.join(taken)}; pass --overwrite")
     entries: list[StudyEntry] = []
     for path, cfg, out in zip(configs, cfgs, outputs):
         done = [e for e in entries if e.result is not None and e.result.success]

@@ -1,0 +1,87 @@
+"""Grid study (the paper's Figure 6): one configuration solved at several steps, coarse to fine.
+
+Each finer grid starts from the previous solution interpolated over distance (primal only: a
+different grid is a different problem), so the fine solves cost little more than a warm start.
+The finest grid is the reference: lap time and objective differences are against it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import attrs
+
+from .config import RunConfig
+from .errors import ConfigError, ResultFileError, SolveFailed
+from .hdf5 import write_result
+from .plugins import PluginSet
+from .results import Result
+from .run import run
+
+
+@attrs.frozen(kw_only=True)
+class GridPoint:
+    step: float  # requested, m
+    output: Path
+    result: Result | None
+    error: str | None
+
+
+def grid_config(cfg: RunConfig, step: float) -> RunConfig:
+    """``cfg`` with the grid step replaced (the resolved TOML text records the change)."""
+    grid = attrs.evolve(cfg.grid, step=float(step))
+    data = {**cfg.data, "grid": {**cfg.data.get("grid", {}), "step": float(step)}}
+    text = cfg.text + f"\n# grid.step set to {step:g} m by aerokit convergence\n"
+    return attrs.evolve(cfg, grid=grid, data=data, text=text)
+
+
+def run_convergence(cfg: RunConfig, steps: Sequence[float], plugins: PluginSet, out_dir: Path, *,
+                    overwrite: bool = False, on_start: Callable[[float], None] | None = None,
+                    progress=None) -> list[GridPoint]:
+    steps = sorted({float(s) for s in steps}, reverse=True)  # coarse to fine
+    if not steps or min(steps) <= 0:
+        raise ConfigError("--steps: give one or more positive grid steps in metres, e.g. 20,10,5")
+    stem = Path(cfg.source).stem
+    outputs = [out_dir / f"{stem}-{s:g}m.h5" for s in steps]
+    if not overwrite:
+        taken = [str(o) for o in outputs if o.exists()]
+        if taken:
+            raise ResultFileError(f"result files already exist: {', '.join(taken)}; pass --overwrite")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    points: list[GridPoint] = []
+    init = None
+    for step, out in zip(steps, outputs):
+        if on_start:
+            on_start(step)
+        try:
+            res = run(grid_config(cfg, step), plugins, command=f"aerokit convergence {cfg.source} (step {step:g} m)",
+                      progress=progress, init=init)
+            err = None
+        except SolveFailed as exc:
+            res, err = exc.result, str(exc)
+        if res is not None:
+            write_result(res, out, overwrite=overwrite)
+            if res.success:
+                init = res
+        points.append(GridPoint(step=step, output=out, result=res, error=err))
+    return points
+
+
+def convergence_table(points: Sequence[GridPoint]) -> list[dict]:
+    """Rows: step, intervals, variables, iterations, wall time, lap time and its difference to the finest."""
+    done = [p for p in points if p.result is not None and p.result.success]
+    ref = min(done, key=lambda p: p.step).result if done else None
+    rows = []
+    for p in points:
+        r = p.result
+        row = {"step_m": p.step, "output": str(p.output) if r is not None else None, "error": p.error}
+        if r is not None:
+            row.update(intervals=r.grid.get("intervals"), variables=r.solver.n_variables,
+                       iterations=r.solver.iterations, wall_time_s=r.solver.wall_time, laptime_s=r.laptime,
+                       objective=r.solver.objective, success=r.success,
+                       dynamics_defect=r.checks.get("dynamics_defect"))
+            if ref is not None:
+                row["laptime_diff_percent"] = 100 * (r.laptime - ref.laptime) / ref.laptime
+        rows.append(row)
+    return rows
