@@ -121,7 +121,8 @@ def _read_toml(path: Path, problems: list[str]) -> dict | None:
 def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix: tuple = ()) -> dict:
     """Deep-merge ``over`` into ``base`` (tables merge, everything else replaces).
 
-    The top-level ``devices`` list merges by device name: a device of the same name (and the
+    A ``[tyre]`` or ``[powertrain]`` table naming another plugin replaces the inherited one. The
+    top-level ``devices`` list merges by device name: a device of the same name (and the
     same plugin, or none given) is merged table-wise, one with another plugin replaces it, and
     new names are appended. So a file that extends a configuration can add a device to it.
     When ``origins`` is given, record ``origin`` as the file of every key ``over`` sets.
@@ -142,6 +143,18 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
             out[key] = merged
             if origins is not None:
                 origins[path] = origin
+            continue
+        swapped = (path in (("tyre",), ("powertrain",)) and isinstance(val, Mapping)
+                   and isinstance(out.get(key), Mapping) and "plugin" in val
+                   and val["plugin"] != out[key].get("plugin"))
+        if swapped:  # another plugin: its options replace the old plugin's, they do not merge with them
+            out[key] = copy.deepcopy(dict(val))
+            if origins is not None:
+                for k in [k for k in origins if k[: len(path)] == path]:
+                    del origins[k]
+                origins[path] = origin
+                for sub in _leaf_paths(val, path):
+                    origins[sub] = origin
             continue
         if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = _merge(dict(out[key]), val, origins, origin, path)

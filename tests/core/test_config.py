@@ -136,3 +136,10 @@ angle = 0.0
     assert by_name["front_wing"].plugin == "split_front_wing"
     assert by_name["rear_wing"].plugin == "static_wing" and by_name["rear_wing"].config.elements == ("RW",)
     assert (by_name["rear_wing"].config.angle.min, by_name["rear_wing"].config.angle.max) == (2.0, 20.0)
+
+
+def test_extending_with_another_tyre_plugin_replaces_the_tyre_table(tmp_path, plugins):
+    path = write_config(tmp_path, '[tyre]\nplugin = "pacejka96"\nmu0 = 1.2\n[track]\nname = "quickstart"\n' + wings())
+    cfg = load_config(path, plugins.registry)
+    assert cfg.tyre.config.mu0 == 1.2 and cfg.tyre.config.Bx == 6.0  # same plugin: merged with the car's
+    assert cfg.tyre.config.limit_slip_to_peak is True
