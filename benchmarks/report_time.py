@@ -4,15 +4,14 @@
 
 Each run is a new `aerokit report` process writing into a temporary folder, so the time is what a
 user waits for: start-up, reading the files, the analysis, every figure and the HTML. Target:
-under 10 s for one Catalunya result against a baseline. Prints the result; it does not write
-BENCHMARKS.md.
+under 10 s for one Catalunya result against a baseline. Prints the result and writes the
+"report" section of BENCHMARKS.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import platform
 import shutil
 import statistics
 import subprocess
@@ -20,6 +19,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _md import machine_lines, update_section  # noqa: E402
 
 TARGET_S = 10.0
 
@@ -52,8 +54,13 @@ def main() -> int:
     print(f"aerokit report {what}: median {med:.2f} s over {len(times)} runs "
           f"(min {min(times):.2f}, max {max(times):.2f}); target < {TARGET_S:.0f} s: "
           f"{'met' if med < TARGET_S else 'NOT met'}")
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-          f"{platform.python_version()}")
+    update_section("report", "\n".join([
+        "## HTML report", "",
+        f"Written by `python benchmarks/report_time.py`: `aerokit report {what}` (every figure, the tables, "
+        f"one self-contained HTML file of {size / 1e6:.1f} MB), each run a fresh process.", "",
+        "| runs | median (s) | min (s) | max (s) | target |", "|---|---|---|---|---|",
+        f"| {len(times)} | {med:.2f} | {min(times):.2f} | {max(times):.2f} | < {TARGET_S:.0f} s: "
+        f"{'met' if med < TARGET_S else 'NOT met'} |", "", "Machine:", "", *machine_lines()]))
     return 0
 
 
