@@ -33,6 +33,16 @@ def _fail(err: Console, exc: Exception) -> None:
     sys.exit(code)
 
 
+def _with_repair(cfg, repair: bool):
+    """``cfg`` with track.repair set when --repair was given."""
+    if not repair:
+        return cfg
+    import attrs
+
+    return attrs.evolve(cfg, track=attrs.evolve(cfg.track, repair=True),
+                        text=cfg.text + "\n# track.repair = true (aerokit --repair)\n")
+
+
 def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
     from aerokit.core.plugins import make_plugin_manager
 
@@ -83,7 +93,8 @@ def cli():
               help="start from a previous result of the same problem")
 @click.option("-v", "--verbose", is_flag=True, help="show IPOPT's own output")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display, summary only")
-def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet):
+@click.option("--repair", is_flag=True, help="fix a few bad rows of the track file (each change is reported)")
+def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair):
     """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
 
     Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
@@ -105,7 +116,7 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
         from aerokit.report import summary
 
         ps = _plugins(disabled, err)
-        cfg = load_config(config, ps.registry)
+        cfg = _with_repair(load_config(config, ps.registry), repair)
         output = output or Path("results") / f"{config.stem}.h5"
         if output.exists() and not overwrite:
             raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
@@ -544,7 +555,8 @@ def tracks(as_json):
 @cli.command(context_settings=_CONTEXT)
 @click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
 @click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
-def check(config, disabled):
+@click.option("--repair", is_flag=True, help="fix a few bad rows of the track file and list each change")
+def check(config, disabled, repair):
     """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
     out, err = _consoles()
     from aerokit.core.errors import AerokitError
@@ -554,9 +566,11 @@ def check(config, disabled):
         from aerokit.core.run import build_problem
 
         ps = _plugins(disabled, err)
-        cfg = load_config(config, ps.registry)
+        cfg = _with_repair(load_config(config, ps.registry), repair)
         prob = build_problem(cfg, ps)
         out.print(escape(cfg.text))
+        for note in getattr(prob.track, "repairs", ()):
+            out.print(f"[yellow]repaired[/] {escape(note)}")
         out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.h:.2f} m on {escape(prob.track.name)} "
                   f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")
     except AerokitError as exc:
@@ -616,6 +630,14 @@ def aero_fit(samples, order, element, output, as_json):
 
 
 def main():
+    try:
+        _main()
+    except KeyboardInterrupt:  # Ctrl-C before a solve installed its own handler (start-up, build)
+        Console(stderr=True).print("[yellow]interrupted[/]; no result was written")
+        sys.exit(EXIT_INTERRUPTED)
+
+
+def _main():
     import os
 
     from aerokit.core.plugins import make_plugin_manager

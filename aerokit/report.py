@@ -37,13 +37,15 @@ def summary(result: Result, title: str | None = None) -> Group:
     if ch:
         from aerokit.core.checks import Checks
 
-        warnings = Checks(**ch).warnings()
+        warnings = Checks.from_dict(ch).warnings()
         line = (f"defect {ch['dynamics_defect']:.2g} ({ch['dynamics_defect_state']}), grip usage "
                 f"{ch['grip_usage']:.3f}, lowest wheel load {ch['min_wheel_load_N']:.0f} N, edge "
                 f"{ch['edge_violation_m']:.3f} m")
         head.add_row("checks", ("[green]ok[/]: " if not warnings else "[bold yellow]WARNING[/]: ") + line)
         for w in warnings:
             head.add_row("", f"[bold yellow]! {escape(w)}[/]")
+        if ch.get("track_repairs"):
+            head.add_row("track repairs", f"[yellow]{escape(str(ch['track_repairs']))}[/]")
     params = Table(title="design parameters", title_justify="left")
     params.add_column("parameter")
     params.add_column("value", justify="right")

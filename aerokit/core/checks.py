@@ -54,6 +54,12 @@ class Checks:
     def as_dict(self) -> dict:
         return attrs.asdict(self)
 
+    @classmethod
+    def from_dict(cls, data: dict) -> "Checks":
+        """From a result's ``checks`` (extra entries, e.g. track repairs, are ignored)."""
+        names = {a.name for a in attrs.fields(cls)}
+        return cls(**{k: v for k, v in data.items() if k in names})
+
 
 def _lagrange_basis(nodes: np.ndarray, t):
     """Symbolic Lagrange basis polynomials through ``nodes`` evaluated at ``t``."""

@@ -31,6 +31,8 @@ class TrackConfig:
                              doc="Gaussian width applied to the centre line's heading and widths")
     sectors: tuple[float, ...] | None = field(unit="m", default=None,
                                               doc="sector boundaries along the centre line (default: the track's own)")
+    repair: bool = field(default=False, doc="fix a few bad rows of the track file (dropped or replaced; each "
+                                            "change is reported); `aerokit run --repair` sets it")
 
     def __attrs_post_init__(self):
         if (self.name is None) == (self.path is None):

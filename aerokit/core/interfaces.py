@@ -213,7 +213,11 @@ class TrackSource(abc.ABC):
 
     @abc.abstractmethod
     def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
-        """Open track ``ref`` (a name or a path), or return None if it is not this source's."""
+        """Open track ``ref`` (a name or a path), or return None if it is not this source's.
+
+        A source that can repair bad input accepts a keyword ``repair: bool``; aerokit passes it
+        only when the user asks (``--repair``) and reads what changed from ``track.repairs``.
+        """
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
         """Where this source looked for ``ref`` (for 'track not found' messages)."""

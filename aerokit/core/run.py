@@ -66,7 +66,8 @@ def build_model(cfg: RunConfig) -> VehicleModel:
 
 def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
     t = cfg.track
-    track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors)
+    track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors,
+                       repair=t.repair)
     if cfg.grid.step > track.length / 10:
         raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
                           f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)
@@ -249,6 +250,8 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     if on_stage:
         on_stage("checking the solution between the collocation points")
     checks = solution_checks(prob, w_phys, s, traj).as_dict()
+    if getattr(prob.track, "repairs", ()):
+        checks["track_repairs"] = "; ".join(prob.track.repairs)
     result = Result(
         config_text=cfg.text, config_source=cfg.source,
         created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),

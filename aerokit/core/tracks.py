@@ -26,13 +26,25 @@ def search_path() -> list[Path]:
 
 
 def open_track(registry: Registry, ref: str, *, source: str | None = None, smoothing: float = 5.0,
-               sectors: tuple[float, ...] | None = None) -> Track:
-    """Open track ``ref`` (a name or a file path) with the named source, or with the first that can."""
+               sectors: tuple[float, ...] | None = None, repair: bool = False) -> Track:
+    """Open track ``ref`` (a name or a file path) with the named source, or with the first that can.
+
+    ``repair`` is passed to sources only when asked for; what they changed is ``track.repairs``.
+    """
     paths = search_path()
     entries = [registry.entry("track", source)] if source else registry.entries("track")
     looked: list[str] = []
     for entry in entries:
-        track = entry.obj.open(ref, paths, smoothing=smoothing)
+        if repair:
+            try:
+                track = entry.obj.open(ref, paths, smoothing=smoothing, repair=True)
+            except TypeError:
+                raise TrackError(f"track source {entry.name} cannot repair tracks; fix the track file instead") \
+                    from None
+        else:
+            track = entry.obj.open(ref, paths, smoothing=smoothing)
+        if track is not None and not hasattr(track, "repairs"):
+            track.repairs = ()
         if track is not None:
             if sectors is not None:
                 bad = [s for s in sectors if not 0 < s < track.length]

@@ -17,53 +17,84 @@ from aerokit.core.track import CentrelineTrack
 MAX_SPACING = 25.0  # m between consecutive points; coarser lines cannot describe corners
 
 
-def read_centreline(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """Read and check a centre-line CSV; raise TrackError naming the file, row and fix."""
-    rows = []
+def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """Read and check a centre-line CSV; raise TrackError naming the file, row and fix.
+
+    With ``repair``, a few bad rows are fixed instead (at most a twentieth of them): rows with
+    the wrong number of columns, text or NaN are dropped, a width <= 0 is replaced by its
+    neighbours' mean, a point repeating the previous one is dropped. The fourth return value
+    lists every change. An open, self-crossing or too coarse line is never repaired.
+    """
+    rows: list[list[float]] = []
     problems = []
+    notes: list[str] = []
+    bad_width: list[tuple[int, int, int]] = []  # (row index, column, line number)
     try:
         lines = path.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise TrackError(f"{path}: cannot read the track file: {exc}") from None
+    hint = "" if repair else " (or rerun with --repair to drop or fix a few such rows)"
     for lineno, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith("#"):
             continue
         parts = [p.strip() for p in text.split(",")]
         if len(parts) != 4:
-            problems.append(f"{path}:{lineno}: expected 4 columns x_m, y_m, w_tr_right_m, w_tr_left_m "
-                            f"(got {len(parts)})")
+            msg = f"{path}:{lineno}: expected 4 columns x_m, y_m, w_tr_right_m, w_tr_left_m (got {len(parts)})"
+            (notes.append(f"line {lineno} dropped: {len(parts)} columns") if repair else problems.append(msg))
             continue
         try:
             vals = [float(p) for p in parts]
         except ValueError:
-            if not rows and not problems:
+            if not rows and not problems and not notes:
                 continue  # a header line without '#'
-            problems.append(f"{path}:{lineno}: not a number in {text!r}")
+            msg = f"{path}:{lineno}: not a number in {text!r}"
+            (notes.append(f"line {lineno} dropped: not a number") if repair else problems.append(msg))
             continue
         if not np.all(np.isfinite(vals)):
-            problems.append(f"{path}:{lineno}: NaN or infinite value in {text!r}")
+            msg = f"{path}:{lineno}: NaN or infinite value in {text!r}"
+            (notes.append(f"line {lineno} dropped: NaN or infinite value") if repair else problems.append(msg))
             continue
         if vals[2] <= 0 or vals[3] <= 0:
-            problems.append(f"{path}:{lineno}: track widths must be > 0 m (got right {vals[2]:g}, left {vals[3]:g})")
-            continue
+            if repair:
+                for col in (2, 3):
+                    if vals[col] <= 0:
+                        bad_width.append((len(rows), col, lineno))
+            else:
+                problems.append(f"{path}:{lineno}: track widths must be > 0 m (got right {vals[2]:g}, "
+                                f"left {vals[3]:g})")
+                continue
         rows.append(vals)
         if len(problems) > 20:
             break
     if problems:
         more = "" if len(problems) <= 20 else "\n  ..."
-        raise TrackError("track file has errors:\n  " + "\n  ".join(problems[:20]) + more)
+        raise TrackError("track file has errors" + hint + ":\n  " + "\n  ".join(problems[:20]) + more)
     if len(rows) < 10:
         raise TrackError(f"{path}: only {len(rows)} centre-line points; a closed track needs at least 10")
+    if repair:
+        for i, col, lineno in bad_width:
+            good = [rows[j][col] for j in (i - 1, (i + 1) % len(rows)) if rows[j][col] > 0]
+            if not good:
+                raise TrackError(f"{path}:{lineno}: cannot repair the width: its neighbours are not > 0 either")
+            side = "right" if col == 2 else "left"
+            notes.append(f"line {lineno}: {side} width {rows[i][col]:g} m replaced by {np.mean(good):.2f} m")
+            rows[i][col] = float(np.mean(good))
+        keep = [0] + [i for i in range(1, len(rows)) if rows[i][:2] != rows[i - 1][:2]]
+        if len(keep) < len(rows):
+            notes.append(f"{len(rows) - len(keep)} point(s) repeating the previous one dropped")
+            rows = [rows[i] for i in keep]
+        if len(notes) > max(len(rows) // 20, 1):
+            raise TrackError(f"{path}: {len(notes)} problems is too many to repair (at most a twentieth of the "
+                             "rows); fix the file: " + "; ".join(notes[:5]))
     data = np.array(rows)
     xy = data[:, :2]
     if np.allclose(xy[0], xy[-1]):
         data, xy = data[:-1], xy[:-1]  # the loop was closed explicitly
     seg = np.linalg.norm(np.diff(np.vstack([xy, xy[:1]]), axis=0), axis=1)
-    notes = []
     if np.any(seg < 1e-6):
         i = int(np.argmin(seg)) + 1
-        raise TrackError(f"{path}: points {i} and {i + 1} coincide; remove the duplicate")
+        raise TrackError(f"{path}: points {i} and {i + 1} coincide; remove the duplicate{hint}")
     typical = float(np.median(seg))
     if seg[-1] > 5 * typical and seg[-1] > MAX_SPACING:
         raise TrackError(f"{path}: the centre line is not closed: the last point is {seg[-1]:.0f} m from the "
@@ -127,7 +158,7 @@ class CSVTrackSource(TrackSource):
                     found.append(TrackInfo(name=f.stem, source="csv_track", location=str(f)))
         return found
 
-    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
+    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float, repair: bool = False) -> Track | None:
         path = Path(ref).expanduser()
         if path.suffix.lower() == ".csv" or path.is_file():
             if not path.is_file():
@@ -137,10 +168,12 @@ class CSVTrackSource(TrackSource):
             if not cands:
                 return None
             path = cands[0]
-        xy, wr, wl, _ = read_centreline(path)
+        xy, wr, wl, notes = read_centreline(path, repair=repair)
         sectors = _read_sectors(path)
-        return CentrelineTrack(name=path.stem, xy=xy, width_right=wr, width_left=wl, smoothing=smoothing,
-                               sectors=sectors, origin=str(path.resolve()))
+        track = CentrelineTrack(name=path.stem, xy=xy, width_right=wr, width_left=wl, smoothing=smoothing,
+                                sectors=sectors, origin=str(path.resolve()))
+        track.repairs = tuple(f"{path.name}: {n}" for n in notes)
+        return track
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
         path = Path(ref).expanduser()

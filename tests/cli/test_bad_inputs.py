@@ -120,3 +120,26 @@ def test_bad_track(tmp_path, case, csv, expected):
     path = tmp_path / "run.toml"
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n[grid]\nstep = 5.0\n' + wings())
     _refused(path, expected, ["track.csv"])
+
+
+REPAIRABLE = [c for c in TRACK_CASES if c[0] in ("NaN row", "negative width", "zero width")]
+
+
+@pytest.mark.parametrize("case, csv, expected", REPAIRABLE, ids=[c[0] for c in REPAIRABLE])
+def test_repair_fixes_a_few_bad_rows_and_says_what_changed(tmp_path, case, csv, expected):
+    (tmp_path / "track.csv").write_text(csv)
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n[grid]\nstep = 5.0\n' + wings())
+    refused = CliRunner().invoke(cli, ["check", str(path)])
+    assert refused.exit_code == 2 and "--repair" in refused.output
+    res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
+    assert res.exit_code == 0, res.output
+    assert "repaired" in res.output and "track.csv" in res.output
+
+
+def test_repair_does_not_close_an_open_line(tmp_path):
+    (tmp_path / "track.csv").write_text(_circle_csv(close=False))
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n' + wings())
+    res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
+    assert res.exit_code == 2 and "not closed" in res.output

@@ -24,7 +24,7 @@ def test_checks_are_recorded_and_the_defect_shrinks_with_the_step(tmp_path, sess
     cfg_path = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 10.0\n' + wings())
     fine = run(load_config(cfg_path, session_plugins.registry), session_plugins).checks
     assert fine["dynamics_defect"] < 0.6 * ch["dynamics_defect"]
-    assert not [w for w in Checks(**fine).warnings() if "grip" in w or "edge" in w or "load" in w]
+    assert not [w for w in Checks.from_dict(fine).warnings() if "grip" in w or "edge" in w or "load" in w]
 
 
 def test_a_wrong_mesh_state_is_found_where_it_is(tmp_path, session_plugins, quick_result):
