@@ -64,8 +64,9 @@ class SolverConfig:
                              doc="IPOPT barrier strategy for a cold start")
     mu_init: float = field(unit="-", default=1e-3, validator=gt(0.0),
                            doc="initial barrier parameter of a cold solve (IPOPT's own default is 0.1)")
-    warm_mu_init: float = field(unit="-", default=1e-3, validator=gt(0.0),
-                                doc="initial barrier parameter of a warm-started solve")
+    warm_mu_init: float = field(unit="-", default=1e-6, validator=gt(0.0),
+                                doc="initial barrier parameter of a warm-started solve (primal and dual values "
+                                    "from a result of the same problem)")
     compile: bool = field(unit="-", default=True, doc="compile the model's stage functions with the C compiler")
     options: dict = field(unit="-", factory=dict, doc="extra IPOPT options, passed through unchanged")
 

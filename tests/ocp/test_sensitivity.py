@@ -27,3 +27,15 @@ def test_fixed_rear_wing_sensitivity_matches_finite_difference(tmp_path, session
     assert abs(fd) > 1e-3  # the wing angle matters on this circuit
     assert sens == pytest.approx(fd, rel=0.05)
     print(f"rear wing: reported {sens:.5f} s/deg, finite difference {fd:.5f} s/deg")
+
+
+def test_warm_start_of_a_design_point_needs_far_fewer_iterations(tmp_path, session_plugins):
+    """Same problem, one fixed parameter moved: from the previous primal and dual solution."""
+    base = _solve(tmp_path, session_plugins, 8.0)
+    cold = _solve(tmp_path, session_plugins, 8.5)
+    warm = _solve(tmp_path, session_plugins, 8.5, init=base)
+    assert cold.success and warm.success
+    assert warm.laptime == pytest.approx(cold.laptime, abs=2e-3)
+    # measured: 41 against 78 on this grid; "far fewer" (issue 6: under 40 on Catalunya) is not reached yet
+    assert warm.solver.iterations <= 0.6 * cold.solver.iterations, (warm.solver.iterations, cold.solver.iterations)
+    print(f"design point: cold {cold.solver.iterations} iterations, warm {warm.solver.iterations}")
