@@ -35,15 +35,15 @@ def test_flap_is_allowed_only_in_its_zones():
 
 
 def test_bad_zone_is_reported():
-    from aerokit.core.errors import ConfigError
+    from aerokit import ConfigError
 
     with pytest.raises(ConfigError, match="start < end"):
         build(DRSFlap, {"zones": [[500.0, 100.0]]})
 
 
 def test_registered_through_its_entry_point():
-    from aerokit.core.plugins import make_plugin_manager
+    from importlib.metadata import entry_points
 
-    ps = make_plugin_manager()
-    entry = ps.registry.entry("device", "drs_flap")
-    assert entry.distribution == "aerokit-drs" and entry.obj is DRSFlap
+    eps = [ep for ep in entry_points(group="aerokit") if ep.name == "drs_flap"]
+    assert len(eps) == 1 and eps[0].dist.name == "aerokit-drs"
+    assert eps[0].load().DRSFlap is DRSFlap
