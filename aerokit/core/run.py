@@ -79,7 +79,7 @@ def check_drivable(track: Track, vehicle) -> None:
     """Refuse corners the car cannot drive: an inner edge that folds over (corner radius below the
     width on its inside, where the curvilinear coordinates of Eqs. (1)-(5) break down), or a radius
     below the car's tightest turn, wheelbase / tan(max steering), even along the outer edge."""
-    s = np.arange(0.0, track.length, 1.0)
+    s = np.arange(0.0, track.length, 2.0)  # every 2 m: finer than any corner, cheap on a Fourier centre line
     kappa = track.curvature(s)
     wl, wr = track.width_left(s), track.width_right(s)
     radius = 1.0 / np.maximum(np.abs(kappa), 1e-9)
