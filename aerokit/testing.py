@@ -93,20 +93,25 @@ def _finite_with_derivatives(outputs: list, inputs: list, samples: list[list[flo
     return np.array(vals)
 
 
+def _built_with_specs(cls: type, base: type, table, context):
+    """Build ``cls`` (a ``base`` subclass), check its control and parameter specs; symbols for each."""
+    if not issubclass(cls, base):
+        raise ContractError(f"{cls!r} is not an aerokit.{base.__name__} subclass")
+    obj = build(cls, table, context=context)
+    controls, params = list(obj.controls()), list(obj.parameters())
+    _check_specs(controls, "control")
+    _check_specs(params, "parameter")
+    specs = controls + params
+    return obj, controls, params, specs, {s.name: ca.SX.sym(s.name) for s in specs}
+
+
 def check_device(cls: type, table: Mapping[str, Any] | None = None, *, symmetric: bool = False,
                  context: BuildContext | None = None, n_random: int = 20, seed: int = 0) -> Device:
     """Check a Device subclass built from ``table``. ``symmetric``: claims equal left/right lift, no side force."""
-    if not issubclass(cls, Device):
-        raise ContractError(f"{cls!r} is not an aerokit.Device subclass")
-    dev = build(cls, table, context=context)
-    controls, params = list(dev.controls()), list(dev.parameters())
-    _check_specs(controls, "control")
-    _check_specs(params, "parameter")
+    dev, controls, params, specs, syms = _built_with_specs(cls, Device, table, context)
     for c in controls:
         if c.rate_limit is not None and not c.rate_limit > 0:
             raise ContractError(f"control {c.name!r}: rate limit must be > 0")
-    specs = controls + params
-    syms = {s.name: ca.SX.sym(s.name) for s in specs}
     coeff = dev.aero(dict(syms))
     if not isinstance(coeff, AeroCoefficients):
         raise ContractError(f"aero() must return AeroCoefficients, got {type(coeff).__name__}")
@@ -168,14 +173,7 @@ def check_tyre(cls: type, table: Mapping[str, Any] | None = None, *, loads=(1000
 def check_powertrain(cls: type, table: Mapping[str, Any] | None = None, *, context: BuildContext | None = None,
                      n_random: int = 20, seed: int = 0) -> Powertrain:
     """Check a Powertrain: specs, finite differentiable torques and limits, numeric helpers consistent."""
-    if not issubclass(cls, Powertrain):
-        raise ContractError(f"{cls!r} is not an aerokit.Powertrain subclass")
-    pt = build(cls, table, context=context)
-    controls, params = list(pt.controls()), list(pt.parameters())
-    _check_specs(controls, "control")
-    _check_specs(params, "parameter")
-    specs = controls + params
-    syms = {s.name: ca.SX.sym(s.name) for s in specs}
+    pt, controls, params, specs, syms = _built_with_specs(cls, Powertrain, table, context)
     w = [ca.SX.sym(f"w{i}") for i in range(4)]
     torques = list(pt.wheel_torques(dict(syms)))
     if len(torques) != 4:
