@@ -94,29 +94,37 @@ def cli():
 @click.option("-v", "--verbose", is_flag=True, help="show IPOPT's own output")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display, summary only")
 @click.option("--repair", is_flag=True, help="fix a few bad rows of the track file (each change is reported)")
-def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair):
+@click.option("--sensitivity", "sens_keys", multiple=True, metavar="KEY",
+              help="also report d(lap time)/d(value) of this config value, e.g. tyre.mu0, aero.nominal.CD, "
+                   "vehicle.mass+vehicle.sprung_mass (repeatable; adds to [sensitivities] values)")
+def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair, sens_keys):
     """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
 
     Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
     of the lap time, solver figures and optimised setup. The file is written atomically; if IPOPT
     does not converge it is still written, marked success = false, and the exit code is 3.
 
+    With --sensitivity (or a [sensitivities] table), the summary and the file also give the
+    derivative of the lap time with respect to config values, from the solution's multipliers
+    (no extra solve).
+
     \b
-    Example:
+    Examples:
       aerokit run configs/quickstart.toml -o quick.h5
+      aerokit run configs/quickstart.toml --sensitivity tyre.mu0 --sensitivity aero.nominal.CD
     """
     out, err = _consoles()
     from aerokit.core.errors import AerokitError, SolveFailed
 
     try:
-        from aerokit.core.config import load_config
+        from aerokit.core.config import load_config, with_sensitivities
         from aerokit.core.hdf5 import read_result, write_result
         from aerokit.core.run import run as run_problem
         from aerokit.core.solve import Interrupted
         from aerokit.report import summary
 
         ps = _plugins(disabled, err)
-        cfg = _with_repair(load_config(config, ps.registry), repair)
+        cfg = with_sensitivities(_with_repair(load_config(config, ps.registry), repair), sens_keys, ps.registry)
         output = output or Path("results") / f"{config.stem}.h5"
         if output.exists() and not overwrite:
             raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
@@ -331,15 +339,118 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
 
 
 @cli.command(context_settings=_CONTEXT)
-@click.argument("results", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
-                metavar="RESULT.h5...")
-@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
-def compare(results, as_json):
-    """Compare result files (Tables 6 and 7 of the study); the first is the baseline."""
+@click.argument("sweep_file", type=click.Path(path_type=Path, dir_okay=False), metavar="SWEEP.toml")
+@click.option("--scheduler", metavar="ADDRESS",
+              help="a running Dask scheduler, e.g. tcp://host:8786 (default: a local cluster on this machine)")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+              help="worker processes of the local cluster (one solve each)")
+@click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
+@click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("-q", "--quiet", is_flag=True, help="no progress display")
+def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
+    """Solve a grid of parameter values x configurations x tracks, in parallel.
+
+    SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
+    key path; every combination is a point. Each point writes OUTPUT/points/<id>.h5 (and the
+    <id>.toml it was solved from); OUTPUT/index.csv lists inputs, status and lap time and is
+    rewritten after every point. A rerun skips points already done; a failed point is recorded
+    with its error and the others carry on. Points of one configuration and track start from
+    the first of them once it is solved (warm start).
+
+    \b
+    SWEEP.toml:
+      config = "../configs/quickstart.toml"   # or configs = ["c1.toml", "c4.toml"]
+      tracks = ["quickstart"]                 # optional: replaces each config's [track]
+      output = "results/my-sweep"             # optional (default results/sweep-<file name>)
+      [parameters]
+      "devices.rear_wing.angle" = [4.0, 8.0]  # a fixed rear-wing angle
+      "powertrain.brake_balance" = [0.66, 0.70]
+
+    \b
+    With a remote scheduler, the workers must see the output folder at the same path.
+    Exit code 0 if every point converged, 3 if some did not or failed.
+
+    \b
+    Examples:
+      aerokit sweep configs/sweeps/quickstart-wing-brake.toml
+      aerokit sweep my.toml --scheduler tcp://10.0.0.5:8786
+      aerokit compare results/my-sweep/index.csv     # lap time against the swept values
+    """
     out, err = _consoles()
     from aerokit.core.errors import AerokitError
 
     try:
+        from aerokit.core.sweep import load_sweep, run_sweep
+        from aerokit.report import sweep_table
+
+        spec = load_sweep(sweep_file)
+        ps = _plugins(disabled, err)
+        state = {"done": 0, "failed": 0}
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
+            TimeRemainingColumn
+
+        prog = Progress(TextColumn("[bold]sweep[/]"), BarColumn(), MofNCompleteColumn(),
+                        TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(), TextColumn("ETA"),
+                        TimeRemainingColumn(), console=err, disable=quiet or as_json, transient=False)
+        with prog:
+            task = {}
+
+            def started(n_todo, n_skipped):
+                if n_skipped and not (quiet or as_json):
+                    err.print(f"{n_skipped} point(s) already done in {escape(str(spec.output))}: skipped")
+                task["id"] = prog.add_task("sweep", total=n_todo, failed=0)
+
+            def finished(row):
+                state["done"] += 1
+                if row["status"] != "ok":
+                    state["failed"] += 1
+                    if not (quiet or as_json):
+                        err.print(f"[yellow]point {row['point']}:[/] {row['status']}: {escape(str(row.get('error'))[:300])}")
+                prog.update(task["id"], advance=1, failed=state["failed"])
+
+            outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,
+                                disabled=disabled, on_start=started, on_point=finished)
+        rows = list(outcome.rows)
+        if as_json:
+            click.echo(json.dumps({"index": str(outcome.index), "wall_time_s": outcome.wall_time,
+                                   "skipped": outcome.skipped, "rows": rows}, indent=2, default=str))
+        else:
+            out.print(sweep_table(rows, title=f"sweep {escape(str(sweep_file))}"))
+            n_ok = sum(r["status"] == "ok" for r in rows)
+            out.print(f"{len(rows)} points: {n_ok} ok, {len(rows) - n_ok} not ok, {outcome.skipped} done earlier; "
+                      f"{outcome.wall_time:.1f} s wall; index {escape(str(outcome.index))}")
+        if any(r["status"] != "ok" for r in rows):
+            sys.exit(3)
+    except AerokitError as exc:
+        _fail(err, exc)
+
+
+@cli.command(context_settings=_CONTEXT)
+@click.argument("results", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
+                metavar="RESULT.h5...")
+@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
+def compare(results, as_json):
+    """Compare result files (Tables 6 and 7 of the study); the first is the baseline.
+
+    Given a sweep index (OUTPUT/index.csv of `aerokit sweep`), lists its points instead: the
+    swept values, status and lap time against the best point.
+    """
+    out, err = _consoles()
+    from aerokit.core.errors import AerokitError
+
+    try:
+        if len(results) == 1 and results[0].suffix.lower() == ".csv":
+            from aerokit.core.sweep import index_keys, read_index
+            from aerokit.report import sweep_table
+
+            rows = read_index(results[0])
+            if as_json:
+                click.echo(json.dumps({"index": str(results[0]), "keys": index_keys(rows), "rows": rows},
+                                      indent=2, default=str))
+            else:
+                out.print(sweep_table(rows, title=f"sweep index {escape(str(results[0]))}"))
+            return
         from aerokit.core.hdf5 import read_result
         from aerokit.core.study import comparison
         from aerokit.report import comparison_tables
@@ -371,7 +482,7 @@ def _read_all(paths) -> list:
 
 
 @cli.command(context_settings=_CONTEXT)
-@click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5")
+@click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5|index.csv")
 @click.option("--baseline", type=click.Path(path_type=Path, dir_okay=False), metavar="B.h5",
               help="draw the differences against this result (same track)")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path, file_okay=False), metavar="DIR",
@@ -380,6 +491,8 @@ def _read_all(paths) -> list:
 @click.option("--overwrite", is_flag=True, help="replace figures that already exist in DIR")
 def plot(result, baseline, out_dir, fmt, overwrite):
     """Write every figure of RESULT.h5 (the study's Figs. 7-12) into DIR.
+
+    Given a sweep index (index.csv), draws the lap time against each swept value instead.
 
     Racing line coloured by speed with corners and sectors; speed, Δspeed, Δtime, steering and
     wheel torque over distance; GG diagram with envelopes; aero controls and load transfer;
@@ -394,6 +507,15 @@ def plot(result, baseline, out_dir, fmt, overwrite):
     from aerokit.core.errors import AerokitError
 
     try:
+        if result.suffix.lower() == ".csv":  # a sweep index: lap time against each swept value
+            from aerokit import plots
+            from aerokit.core.sweep import read_index
+
+            out_dir = out_dir or Path("figures") / result.parent.name
+            paths = plots.save_sweep_figures(read_index(result), out_dir, fmt=fmt, overwrite=overwrite)
+            for p in paths:
+                out.print(f"wrote [bold]{escape(str(p))}[/]")
+            return
         res = _read_all([result])[0][1]
         base = _read_all([baseline])[0][1] if baseline else None
         out_dir = out_dir or Path("figures") / result.stem

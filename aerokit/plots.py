@@ -369,3 +369,51 @@ def save_figures(result: Result, out_dir: str | Path, baseline: Result | None = 
             raise FileExistsError(f"{path} already exists; pass --overwrite")
         paths.append(save_figure(fig, path, fmt))
     return paths
+
+
+def sweep_laptime(rows: Sequence[dict], key: str) -> Figure:
+    """Lap time against one swept value; one line per combination of the other swept values."""
+    from aerokit.core.sweep import index_keys
+
+    others = [k for k in index_keys(rows) if k != key]
+    series: dict[tuple, list[tuple[float, float]]] = {}
+    for r in rows:
+        lap = r.get("laptime_s")
+        if r.get("status") != "ok" or not isinstance(lap, (int, float)) or not isinstance(r.get(key), (int, float)):
+            continue
+        tag = (r.get("config"), r.get("track"), *[r.get(k) for k in others])
+        series.setdefault(tag, []).append((float(r[key]), float(lap)))
+    fig = _figure(6.0, 4.0)
+    ax = fig.add_subplot()
+    multi_cfg = len({r.get("config") for r in rows}) > 1
+    multi_trk = len({r.get("track") for r in rows}) > 1
+    for tag, pts in series.items():
+        pts.sort()
+        bits = ([Path(str(tag[0])).stem] if multi_cfg else []) + ([str(tag[1])] if multi_trk else [])
+        bits += [f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in zip(others, tag[2:])]
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=", ".join(bits) or None)
+    ax.set_xlabel(key)
+    ax.set_ylabel("lap time (s)")
+    ax.grid(alpha=0.3)
+    if any(len(t) > 2 or others for t in series) and len(series) > 1:
+        ax.legend(fontsize=7)
+    ax.set_title(f"lap time against {key}")
+    return fig
+
+
+def save_sweep_figures(rows: Sequence[dict], out_dir: str | Path, fmt: str = "png",
+                       overwrite: bool = False) -> list[Path]:
+    """One figure per numeric swept value of a sweep index: ``sweep_<key>.<fmt>``."""
+    from aerokit.core.sweep import index_keys
+
+    keys = [k for k in index_keys(rows) if any(isinstance(r.get(k), (int, float)) for r in rows)]
+    if not keys:
+        raise ResultFileError("this sweep index has no numeric swept values to draw")
+    out = Path(out_dir)
+    paths = []
+    for key in keys:
+        path = out / f"sweep_{key.replace('.', '_')}.{fmt}"
+        if path.exists() and not overwrite:
+            raise ResultFileError(f"{path} already exists; choose another --out or pass --overwrite")
+        paths.append(save_figure(sweep_laptime(rows, key), path, fmt))
+    return paths

@@ -59,7 +59,20 @@ def summary(result: Result, title: str | None = None) -> Group:
             f"{p.sensitivity:+.3g} s/{p.unit}" + (" (of the bound)" if at_bound else "")
         params.add_row(p.name, _fmt_param(p.value, p.unit), p.unit,
                        f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed", sens)
-    return Group(head, Text(""), params, Text(""), *analysis_tables(result))
+    extra = []
+    if result.value_sensitivities:
+        vs = Table(title="sensitivities to config values (at the optimum, no re-solve)", title_justify="left")
+        vs.add_column("value")
+        vs.add_column("at", justify="right")
+        vs.add_column("d lap / d value", justify="right")
+        vs.add_column("for +1 %", justify="right")
+        for v in result.value_sensitivities:
+            if v.error:
+                vs.add_row(v.key, "", "[red]not computed[/]", escape(v.error[:120]))
+                continue
+            vs.add_row(v.key, f"{v.value:.6g}", f"{v.sensitivity:+.4g} s/unit", f"{0.01 * v.value * v.sensitivity:+.4f} s")
+        extra = [vs, Text("")]
+    return Group(head, Text(""), params, Text(""), *extra, *analysis_tables(result))
 
 
 def analysis_tables(result: Result) -> list:
@@ -196,3 +209,43 @@ def comparison_tables(data: dict) -> Group:
         tab7.add_row(row["configuration"], *[("-" if row[k] is None else f"{row[k]:.3f}")
                                              for k in ("brake_balance", "torque_split", "roll_stiffness_split")])
     return Group(tab6, Text(""), tab7)
+
+
+def sweep_table(rows: list[dict], title: str = "sweep") -> Table:
+    """A sweep index as a table: the swept values, status, lap time and its difference to the best point."""
+    from aerokit.core.sweep import index_keys
+
+    keys = index_keys(rows)
+    show_config = len({r["config"] for r in rows}) > 1
+    show_track = len({r["track"] for r in rows}) > 1
+    ok = [r["laptime_s"] for r in rows if r["status"] == "ok" and isinstance(r.get("laptime_s"), (int, float))]
+    best = min(ok) if ok else None
+    tab = Table(title=title, title_justify="left")
+    tab.add_column("point", no_wrap=True)
+    if show_config:
+        tab.add_column("config")
+    if show_track:
+        tab.add_column("track")
+    for k in keys:
+        tab.add_column(k.removeprefix("devices.").replace(".", " ").replace("_", " "), justify="right")
+    for col in ("lap (s)", "vs best (s)", "iter", "wall (s)", "status"):
+        tab.add_column(col, justify="right", no_wrap=True)
+    colour = {"ok": "green", "not_converged": "yellow", "failed": "red", "pending": "dim"}
+    for r in rows:
+        cells = [str(r["point"])]
+        if show_config:
+            from pathlib import Path
+
+            cells.append(Path(str(r["config"])).stem)
+        if show_track:
+            cells.append(str(r["track"]))
+        cells += [f"{r.get(k):g}" if isinstance(r.get(k), float) else str(r.get(k)) for k in keys]
+        lap = r.get("laptime_s")
+        has_lap = isinstance(lap, (int, float)) and lap == lap
+        cells += [f"{lap:.3f}" if has_lap else "",
+                  f"{lap - best:+.3f}" if has_lap and best is not None and r["status"] == "ok" else "",
+                  str(r.get("iterations", "")),
+                  f"{r['wall_s']:.1f}" if isinstance(r.get("wall_s"), (int, float)) and r["wall_s"] == r["wall_s"] else "",
+                  f"[{colour.get(r['status'], 'white')}]{r['status']}[/]"]
+        tab.add_row(*cells)
+    return tab

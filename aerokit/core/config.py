@@ -8,6 +8,7 @@ path and what is allowed. Unknown keys are errors. Plugin sections (``[tyre]``,
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -96,9 +97,12 @@ class RunConfig:
     track: TrackConfig
     grid: GridConfig
     solver: SolverConfig
+    aero_nominal: tuple[tuple[str, float], ...] = ()  # [aero] nominal coefficients replacing the map's
+    sensitivities: tuple[str, ...] = ()  # config key paths whose d(lap time)/d(value) is reported
+    sensitivity_step: float = 1e-3  # relative step of the Lagrangian's central difference
 
 
-TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver")
+TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver", "sensitivities")
 
 
 def _read_toml(path: Path, problems: list[str]) -> dict | None:
@@ -259,13 +263,46 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     solver = structure(SolverConfig, table("solver"), path="solver", problems=keyed)
     aero = table("aero")
     for key in aero:
-        if key != "map":
-            keyed.append(f"aero.{key}: unknown key; allowed keys here: map")
+        if key not in ("map", "nominal"):
+            keyed.append(f"aero.{key}: unknown key; allowed keys here: map, nominal")
+    from .aero import COMPONENTS
+
+    aero_nominal = []
+    nominal = aero.get("nominal", {})
+    if not isinstance(nominal, Mapping):
+        keyed.append("aero.nominal: a table of body coefficients replacing the map's, e.g. nominal = { CD = 0.36 }")
+        nominal = {}
+    for key, val in nominal.items():
+        if key not in COMPONENTS:
+            keyed.append(f"aero.nominal.{key}: unknown coefficient; allowed: {', '.join(COMPONENTS)}")
+        elif isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+            keyed.append(f"aero.nominal.{key}: must be a finite number (got {val!r})")
+        else:
+            aero_nominal.append((key, float(val)))
+    sens = table("sensitivities")
+    sens_values: list[str] = []
+    sens_step = 1e-3
+    for key, val in sens.items():
+        if key == "values":
+            if not isinstance(val, list) or not all(isinstance(v, str) and v for v in val):
+                keyed.append("sensitivities.values: a list of config key paths, e.g. [\"vehicle.rolling_resistance\", "
+                             "\"tyre.mu0\", \"aero.nominal.CD\"]; join coupled values with +, e.g. "
+                             "\"vehicle.mass+vehicle.sprung_mass\"")
+            else:
+                sens_values = list(dict.fromkeys(val))
+        elif key == "step":
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not 1e-7 <= val <= 0.1:
+                keyed.append(f"sensitivities.step: a relative step between 1e-7 and 0.1 (got {val!r})")
+            else:
+                sens_step = float(val)
+        else:
+            keyed.append(f"sensitivities.{key}: unknown key; allowed: values, step")
     aero_map = Path(aero["map"]) if isinstance(aero.get("map"), str) else None
     if "map" in aero and not isinstance(aero.get("map"), str):
         keyed.append(f"aero.map: must be a file path (got {aero['map']!r})")
     elif aero_map is not None and not aero_map.exists():
         keyed.append(f"aero.map: file not found: {aero_map}")
+    keyed += sensitivity_key_problems(data, sens_values, aero_map)
 
     def component(kind: str, tbl: Mapping, where: str, default_name: str) -> ComponentConfig | None:
         plugin = tbl.get("plugin")
@@ -315,6 +352,83 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     if keyed:
         problems += [f"{_origin(origins, k.split(':')[0], src)}: {k}" for k in keyed]
         raise ConfigError(problems, source=src)
-    return RunConfig(source=src, base_dir=path.resolve().parent, text=tomlwrite.dumps(data), data=data,
-                     vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
-                     track=track, grid=grid, solver=solver)
+    cfg = RunConfig(source=src, base_dir=path.resolve().parent, text=tomlwrite.dumps(data), data=data,
+                    vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
+                    track=track, grid=grid, solver=solver, aero_nominal=tuple(aero_nominal),
+                    sensitivities=tuple(sens_values), sensitivity_step=sens_step)
+    if cfg.sensitivities:  # each requested change must itself be a valid configuration
+        from .sensitivity import check_sensitivity_keys
+
+        check_sensitivity_keys(cfg, registry)
+    return cfg
+
+
+def sensitivity_key_problems(data: Mapping, keys, aero_map: Path | None) -> list[str]:
+    """Why each sensitivity key cannot be used (it must name a number the configuration sets)."""
+    from .aero import COMPONENTS
+
+    out = []
+    for key in keys:
+        for part in key.split("+"):
+            val = lookup(data, part)
+            if val is None and aero_map is not None and part.startswith("aero.nominal.") \
+                    and part.rsplit(".", 1)[1] in COMPONENTS:
+                continue  # the aero map's body coefficient
+            if isinstance(val, bool) or not isinstance(val, (int, float)):
+                what = "not set in this configuration" if val is None else f"not a number ({val!r})"
+                hint = (" (a design parameter: its sensitivity is reported with the parameters)"
+                        if isinstance(val, Mapping) and "optimise" in val else "")
+                out.append(f"sensitivities.values: {part}: {what}{hint}; give the key path of a number the "
+                           "configuration sets, e.g. vehicle.rolling_resistance or aero.nominal.CD")
+    return out
+
+
+def with_sensitivities(cfg: RunConfig, keys, registry) -> RunConfig:
+    """``cfg`` with more sensitivity keys (``aerokit run --sensitivity``); ConfigError if one is unusable."""
+    keys = [k for k in keys if k not in cfg.sensitivities]
+    if not keys:
+        return cfg
+    problems = sensitivity_key_problems(cfg.data, keys, cfg.aero_map)
+    if problems:
+        raise ConfigError([f"--sensitivity: {p.split(': ', 1)[1]}" for p in problems], source=cfg.source)
+    out = attrs.evolve(cfg, sensitivities=cfg.sensitivities + tuple(keys))
+    from .sensitivity import check_sensitivity_keys
+
+    check_sensitivity_keys(out, registry)
+    return out
+
+
+def lookup(data: Mapping, key: str):
+    """The value at a dotted key path of resolved config data (``devices.NAME.…`` by device name), or None."""
+    parts = key.split(".")
+    node = data
+    if parts[0] == "devices" and len(parts) > 2:
+        node = next((d for d in data.get("devices", []) if isinstance(d, Mapping) and d.get("name") == parts[1]), None)
+        parts = parts[2:]
+    for p in parts:
+        if not isinstance(node, Mapping) or p not in node:
+            return None
+        node = node[p]
+    return node
+
+
+def set_key(data: dict, key: str, value) -> None:
+    """Set ``key`` (dotted; ``devices.NAME.…`` addresses a device by name) in resolved config data."""
+    parts = key.split(".")
+    if parts[0] == "devices":
+        devices = data.get("devices", [])
+        dev = next((d for d in devices if isinstance(d, Mapping) and d.get("name") == parts[1]), None)
+        if dev is None:
+            names = ", ".join(str(d.get("name")) for d in devices if isinstance(d, Mapping)) or "(none)"
+            raise KeyError(f"no device named {parts[1]!r} in this configuration; its devices: {names}")
+        node, parts = dev, parts[2:]
+    else:
+        node = data
+    for p in parts[:-1]:
+        nxt = node.get(p)
+        if not isinstance(nxt, dict):
+            nxt = node[p] = {} if nxt is None else nxt
+        if not isinstance(nxt, dict):
+            raise KeyError(f"{p} is a value ({nxt!r}), not a table")
+        node = nxt
+    node[parts[-1]] = value

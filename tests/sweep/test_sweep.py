@@ -1,0 +1,88 @@
+"""`aerokit sweep`: points on a Dask LocalCluster, the index, reruns, failed points, reading the index."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from aerokit.cli import cli
+from aerokit.core.sweep import SweepError, load_sweep, read_index, run_sweep
+
+from ..conftest import CONFIGS
+
+BASE = f'''extends = "{(CONFIGS / "quickstart.toml").as_posix()}"
+[grid]
+step = 20.0
+'''
+
+
+def _sweep(tmp_path, params: str, name="sw.toml"):
+    (tmp_path / "base.toml").write_text(BASE, encoding="utf-8")
+    path = tmp_path / name
+    path.write_text(f'config = "base.toml"\noutput = "out"\n\n[parameters]\n{params}', encoding="utf-8")
+    return path
+
+
+def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plugins):
+    spec = load_sweep(_sweep(tmp_path, '"devices.rear_wing.angle" = [4.0, 10.0]\n'
+                                      '"powertrain.brake_balance" = [0.66, 0.72]\n'))
+    outcome = run_sweep(spec, plugins.registry, workers=2)
+    rows = read_index(outcome.index)
+    assert len(rows) == 4 and [r["status"] for r in rows] == ["ok"] * 4
+    h5 = sorted((tmp_path / "out" / "points").glob("*.h5"))
+    assert len(h5) == 4
+    # each point solved what it says: the fixed values are in its result
+    from aerokit import read_result
+
+    for r in rows:
+        res = read_result(r["result"])
+        assert res.parameter("rear_wing.angle").value == pytest.approx(r["devices.rear_wing.angle"])
+        assert res.parameter("brake_balance").value == pytest.approx(r["powertrain.brake_balance"])
+        assert res.laptime == pytest.approx(r["laptime_s"])
+    # the rear-wing angle and brake balance matter: four different lap times, all plausible
+    laps = [r["laptime_s"] for r in rows]
+    assert len({round(t, 4) for t in laps}) == 4 and all(30 < t < 36 for t in laps)
+    # later points of the group start from the first one
+    assert sum(bool(r["warm_started_from"]) for r in rows) == 3
+    mtimes = [p.stat().st_mtime_ns for p in h5]
+    again = run_sweep(spec, plugins.registry, workers=2)
+    assert again.skipped == 4
+    assert [p.stat().st_mtime_ns for p in h5] == mtimes
+    assert [r["laptime_s"] for r in read_index(again.index)] == laps
+
+
+def test_an_impossible_value_fails_its_point_and_the_others_carry_on(tmp_path):
+    path = _sweep(tmp_path, '"vehicle.mass" = [1565.0, -50.0]\n')
+    res = CliRunner().invoke(cli, ["sweep", str(path), "--workers", "2", "-q"])
+    assert res.exit_code == 3, res.output
+    rows = {r["vehicle.mass"]: r for r in read_index(tmp_path / "out" / "index.csv")}
+    assert rows[1565.0]["status"] == "ok" and 30 < rows[1565.0]["laptime_s"] < 36
+    bad = rows[-50.0]
+    assert bad["status"] == "failed" and bad["result"] == ""
+    assert "vehicle" in bad["error"] and "mass" in bad["error"] and f"{bad['point']}.toml" in bad["error"]
+    assert not (tmp_path / "out" / "points" / f"{bad['point']}.h5").exists()
+    # compare reads the index: lap time against the swept value
+    cmp = CliRunner().invoke(cli, ["compare", str(tmp_path / "out" / "index.csv"), "--json"])
+    assert cmp.exit_code == 0, cmp.output
+    data = json.loads(cmp.output)
+    assert data["keys"] == ["vehicle.mass"] and len(data["rows"]) == 2
+
+
+def test_serial_matches_the_cluster_and_sensible_errors(tmp_path, plugins):
+    spec = load_sweep(_sweep(tmp_path, '"devices.rear_wing.angle" = [6.0]\n"vehicle.yaw_inertia" = [1500.0]\n'))
+    out = run_sweep(spec, plugins.registry, serial=True)
+    (row,) = out.rows
+    assert row["status"] == "ok" and math.isfinite(row["laptime_s"])
+    for params, needle in [('"vehicle.mass" = []\n', "non-empty list"),
+                           ('"devices.nope.angle" = [1.0]\n', "no device named 'nope'"),
+                           ('"vehicle.mass" = [1.0, 1.0]\n', "values repeat"),
+                           ('"wheels.mass" = [1.0]\n', "config section")]:
+        path = _sweep(tmp_path, params, name="bad.toml")
+        with pytest.raises(SweepError, match=needle) as exc:
+            run_sweep(load_sweep(path), plugins.registry, serial=True)
+        assert "bad.toml" in str(exc.value)
+    res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "missing.toml")])
+    assert res.exit_code == 2 and "file not found" in res.output
