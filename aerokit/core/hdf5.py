@@ -129,6 +129,12 @@ def _write(f: h5py.File, r: Result) -> None:
         d = _ds(pg, p.name, p.value, p.unit, p.description)
         d.attrs.update({"optimised": p.optimised, "lower": p.lower, "upper": p.upper,
                         "sensitivity_s_per_unit": p.sensitivity})
+    if r.value_sensitivities:
+        sg2 = f.create_group("value_sensitivities", track_order=True)
+        sg2.attrs["long_name"] = "d(objective)/d(value) at the optimum, s per unit of the config value"
+        for v in r.value_sensitivities:
+            d = _ds(sg2, v.key, v.sensitivity, "s per unit", f"d(lap time)/d({v.key})")
+            d.attrs.update({"value": v.value, "step": v.step, "error": v.error})
     # solver
     vg = f.create_group("solver", track_order=True)
     st = r.solver
@@ -255,4 +261,15 @@ def _read(f: h5py.File) -> Result:
                   parameters=params, solver=stats, track=track, s=sg["s"][()], t=sg["t"][()], trajectory=traj,
                   groups=groups, mesh=mesh,
                   warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
-                  checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {})
+                  checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
+                  value_sensitivities=_value_sensitivities(f))
+
+
+def _value_sensitivities(f: h5py.File) -> tuple:
+    from .sensitivity import ValueSensitivity
+
+    if "value_sensitivities" not in f:
+        return ()
+    return tuple(ValueSensitivity(key=k, value=float(_attr(d, "value")), sensitivity=float(d[()]),
+                                  step=float(_attr(d, "step")), error=str(_attr(d, "error", "")))
+                 for k, d in f["value_sensitivities"].items())

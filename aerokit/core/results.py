@@ -103,6 +103,8 @@ class Result:
     mesh: dict[str, np.ndarray]  # s and states at the mesh points (N + 1, closed)
     warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
     checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.checks), plain values
+    #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.sensitivity)
+    value_sensitivities: tuple = ()
 
     @property
     def success(self) -> bool:
@@ -141,4 +143,6 @@ class Result:
                                     "sensitivity_s_per_unit": p.sensitivity}
                            for p in self.parameters},
             "checks": dict(self.checks),
+            "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
+                                            "step": v.step, "error": v.error} for v in self.value_sensitivities},
         }

@@ -58,6 +58,8 @@ def build_model(cfg: RunConfig) -> VehicleModel:
     if problems:
         raise ConfigError(problems, source=cfg.source)
     nominal = amap.nominal if amap is not None else AeroCoefficients()
+    if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
+        nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))
     try:
         return VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
     except ValueError as exc:
@@ -252,7 +254,15 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     checks = solution_checks(prob, w_phys, s, traj).as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
+    value_sens = ()
+    if cfg.sensitivities and lam_x is not None:
+        from .sensitivity import value_sensitivities
+
+        if on_stage:
+            on_stage("sensitivities to " + ", ".join(cfg.sensitivities))
+        value_sens = value_sensitivities(cfg, plugins, prob, w_phys, lam_x, lam_g)
     result = Result(
+        value_sensitivities=value_sens,
         config_text=cfg.text, config_source=cfg.source,
         created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         aerokit_version=_version(), command=command,

@@ -70,6 +70,13 @@ CONFIG_CASES = [
     ("step over a tenth of the track", '[track]\nname = "circle-50"\n[grid]\nstep = 40.0\n' + wings(), ["grid.step", "tenth"]),
     ("missing track", '[track]\nname = "Atlantis"\n' + wings(), ["Atlantis", "Looked in"]),
     ("no track", wings(), ["track"]),
+    ("unknown aero coefficient", "[aero]\nnominal = { CX = 0.3 }\n" + QUICK + wings(), ["aero.nominal.CX", "CD"]),
+    ("sensitivity to a value not set", "[sensitivities]\nvalues = [\"vehicle.downforce\"]\n" + QUICK + wings(),
+     ["sensitivities.values", "vehicle.downforce", "not set"]),
+    ("sensitivity to a design parameter", "[sensitivities]\nvalues = [\"powertrain.brake_balance\"]\n" + QUICK
+     + wings(), ["powertrain.brake_balance", "design parameter"]),
+    ("sensitivity that breaks the config", "[sensitivities]\nvalues = [\"vehicle.mass\"]\n" + QUICK + wings(),
+     ["changing vehicle.mass", "vehicle.mass+vehicle.sprung_mass"]),
 ]
 RAW_CASES = [
     ("empty file", "", ["empty"]),
