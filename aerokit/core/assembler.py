@@ -37,6 +37,7 @@ class GridOptions:
     step: float = 10.0
     degree: int = 3
     scheme: str = "legendre"
+    controls: str = "constant"  # inside an interval: "constant" (U_k) or "linear" (U_k to U_k+1)
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -112,6 +113,15 @@ class NLPProblem:
     h: float
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h * B_j: lap time = sum(weights * S_f)
+    controls: str = "constant"  # control parametrisation inside an interval (GridOptions.controls)
+
+    def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
+        """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
+        d = self.collocation.degree
+        if self.controls == "linear":
+            tau = self.collocation.tau[None, None, :]
+            return (1 - tau) * u[:, :, None] + tau * np.roll(u, -1, axis=1)[:, :, None]
+        return np.repeat(u[:, :, None], d, axis=2)
 
     @property
     def n_w(self) -> int:
@@ -219,7 +229,10 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
     # every collocation point of an interval: enforce it once per interval, not d times
     x_s, u_s, z_s, p_s, d_s = (ca.SX.sym(n, k) for n, k in (("x", nx), ("u", nu), ("z", nz), ("p", n_par), ("d", 2)))
     g_s = point.function(x_s, u_s, z_s, p_s, d_s[0], d_s[1])[3]
-    varying = np.array([ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
+    linear = grid.controls == "linear"
+    if grid.controls not in ("constant", "linear"):
+        raise ValueError(f"grid.controls must be 'constant' or 'linear' (got {grid.controls!r})")
+    varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
     routed_path = np.array([[varying[c] or j == 0 for c in range(ng)] for j in range(d)], bool)  # (d, ng)
     n_path = int(routed_path.sum()) * N
     r_path = add_rows("path", n_path)
@@ -255,15 +268,26 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
     u_sym = ca.SX.sym("u", nu)
     z_sym = ca.SX.sym("z", nz)
     p_sym = ca.SX.sym("p", n_par)
-    dat = ca.SX.sym("data", 2)
-    dxds, sf, alg, gpath, _ = point.function(x_sym, u_sym, z_sym, p_sym, dat[0], dat[1])
-    pfn = ca.Function("point", [ca.vertcat(x_sym, u_sym, z_sym, p_sym), dat], [ca.vertcat(dxds, sf, alg, gpath)])
-    n_o = nx + 1 + nz + ng
     jj, kk = np.meshgrid(np.arange(d), np.arange(N), indexing="ij")
     jj, kk = jj.ravel(), kk.ravel()  # instance order: j-major
+    u_cols = [lay.u(kk[:, None], np.arange(nu)[None, :])]
+    point_data = [s_col.ravel(), kap_col.ravel()]
+    if linear:  # u = (1 - tau_j) U_k + tau_j U_k+1 at collocation point j
+        u_next = ca.SX.sym("u_next", nu)
+        dat = ca.SX.sym("data", 3)
+        u_at = (1 - dat[2]) * u_sym + dat[2] * u_next
+        u_in = ca.vertcat(u_sym, u_next)
+        u_cols.append(lay.u(((kk + 1) % N)[:, None], np.arange(nu)[None, :]))
+        point_data.append(col.tau[jj])
+    else:
+        dat = ca.SX.sym("data", 2)
+        u_at, u_in = u_sym, u_sym
+    dxds, sf, alg, gpath, _ = point.function(x_sym, u_at, z_sym, p_sym, dat[0], dat[1])
+    pfn = ca.Function("point", [ca.vertcat(x_sym, u_in, z_sym, p_sym), dat], [ca.vertcat(dxds, sf, alg, gpath)])
+    n_o = nx + 1 + nz + ng
     idx = np.concatenate([
         lay.xc(jj[:, None], kk[:, None], np.arange(nx)[None, :]),
-        lay.u(kk[:, None], np.arange(nu)[None, :]),
+        *u_cols,
         lay.z(jj[:, None], kk[:, None], np.arange(nz)[None, :]),
         np.broadcast_to(lay.p(np.arange(n_par))[None, :], (d * N, n_par)),
     ], axis=1)
@@ -277,7 +301,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
     lap_w = h * col.B[:, None] * np.ones((1, N))  # (d, N)
     f_coef = np.zeros((d * N, n_o))
     f_coef[:, nx] = lap_w.ravel()
-    point_block = StageBlock(name="point", fn=pfn, index=idx, data=np.vstack([s_col.ravel(), kap_col.ravel()]),
+    point_block = StageBlock(name="point", fn=pfn, index=idx, data=np.vstack(point_data),
                              g_rows=g_rows, g_coef=g_coef, f_coef=f_coef)
     stage_blocks = [point_block]
 
@@ -337,4 +361,4 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
     return NLPProblem(
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
         g_blocks=tuple(blocks), s_mesh=s_mesh, s_colloc=s_col, kappa_colloc=kap_col, model=model, point=point,
-        collocation=col, h=h, rate_rows=rate_rows, laptime_weights=lap_w)
+        collocation=col, h=h, rate_rows=rate_rows, laptime_weights=lap_w, controls=grid.controls)

@@ -81,9 +81,10 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
     x = ca.SX.sym("x", nx)
     z = ca.SX.sym("z", nz)
     tau = ca.SX.sym("tau")
-    pv = ca.SX.sym("p", nu + npar + d + 1 + 2)  # u, params, kappa at [0, tau_1..d], h, s0
-    u, par = pv[:nu], pv[nu:nu + npar]
-    kap_nodes = pv[nu + npar: nu + npar + d + 1]
+    pv = ca.SX.sym("p", 2 * nu + npar + d + 1 + 2)  # U_k, U_k+1, params, kappa at [0, tau_1..d], h, s0
+    u0, u1, par = pv[:nu], pv[nu:2 * nu], pv[2 * nu:2 * nu + npar]
+    u = (1 - tau) * u0 + tau * u1 if prob.controls == "linear" else u0
+    kap_nodes = pv[2 * nu + npar: 2 * nu + npar + d + 1]
     h, s0 = pv[-2], pv[-1]
     nodes = np.concatenate([[0.0], col.tau])
     kappa = sum(b * kap_nodes[j] for j, b in enumerate(_lagrange_basis(nodes, tau)))
@@ -95,7 +96,8 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
     ends = np.full((nx, N), np.nan)
     failed = np.zeros(N, bool)
     for k in range(N):
-        p_k = np.concatenate([parts["u"][:, k], parts["p"], [kap_mesh[k]], prob.kappa_colloc[:, k],
+        p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"], [kap_mesh[k]],
+                              prob.kappa_colloc[:, k],
                               [prob.h, prob.s_mesh[k]]])
         try:
             res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)

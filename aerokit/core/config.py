@@ -50,6 +50,9 @@ class GridConfig:
     degree: int = field(unit="-", default=3, validator=between(1, 9), doc="collocation polynomial degree")
     scheme: str = field(unit="-", default="legendre", validator=one_of("legendre", "radau"),
                         doc="collocation points")
+    controls: str = field(unit="-", default="constant", validator=one_of("constant", "linear"),
+                          doc="controls inside an interval: constant at U_k, or linear from U_k to U_k+1 "
+                              "(docs/modelling-choices.md)")
 
 
 @attrs.frozen(kw_only=True)

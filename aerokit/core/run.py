@@ -110,7 +110,8 @@ def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
     model = build_model(cfg)
     track = load_track(cfg, plugins)
     try:
-        return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme))
+        return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme,
+                                                    controls=cfg.grid.controls))
     except ValueError as exc:
         raise TrackError(str(exc)) from None
 
@@ -122,7 +123,7 @@ def _sample_trajectory(prob: NLPProblem, w_phys: np.ndarray):
     N, d = lay.N, lay.d
     xc = parts["xc"].transpose(1, 2, 0).reshape(lay.nx, N * d)  # interval-major: (k, j)
     zc = parts["z"].transpose(1, 2, 0).reshape(lay.nz, N * d)
-    uc = np.repeat(parts["u"], d, axis=1)
+    uc = prob.controls_at_colloc(parts["u"]).reshape(lay.nu, N * d)  # interval-major, like xc
     s = prob.s_colloc.T.reshape(-1)
     kap = prob.kappa_colloc.T.reshape(-1)
     res = prob.point.function.map(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :],

@@ -1,0 +1,49 @@
+"""Control parametrisation inside an interval: piecewise constant (U_k) or linear (U_k -> U_k+1).
+
+With constant controls the lap time converges only to first order in the step (measured on the
+quick start: 20/10/5/2.5 m -> 32.927/32.553/32.382/32.296 s); linear controls remove most of that
+error at the same grid (32.375/32.302/32.276/32.265 s, BENCHMARKS.md grid study).
+"""
+
+import numpy as np
+import pytest
+
+from aerokit.core.config import load_config
+from aerokit.core.run import build_problem, run
+from tests.conftest import CONFIGS
+
+
+def _cfg(tmp_path, plugins, controls, step=20.0):
+    path = tmp_path / f"{controls}.toml"
+    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n'
+                    f'controls = "{controls}"\n', encoding="utf-8")
+    return load_config(path, plugins.registry)
+
+
+def test_linear_controls_interpolate_between_mesh_values(tmp_path, plugins):
+    prob = build_problem(_cfg(tmp_path, plugins, "linear"), plugins)
+    N, nu, tau = prob.layout.N, prob.layout.nu, prob.collocation.tau
+    u = np.arange(nu * N, dtype=float).reshape(nu, N) ** 2
+    uc = prob.controls_at_colloc(u)
+    k = 3
+    assert uc[:, k, 1] == pytest.approx((1 - tau[1]) * u[:, k] + tau[1] * u[:, k + 1])
+    assert uc[:, N - 1, 0] == pytest.approx((1 - tau[0]) * u[:, N - 1] + tau[0] * u[:, 0])  # periodic lap
+    const = build_problem(_cfg(tmp_path, plugins, "constant"), plugins)
+    assert np.array_equal(const.controls_at_colloc(u)[:, k, 2], u[:, k])
+    # controls-only path rows (drive/brake exclusivity) now vary inside the interval: one row per point
+    assert prob.n_g - const.n_g == 2 * N
+
+
+def test_linear_controls_cut_the_discretisation_error(tmp_path, session_plugins):
+    """Same grid, same model: the re-integrated dynamics (IDAS, same control interpolation) agree
+    far better with the collocation solution, and the lap is faster (both converge from above)."""
+    res = {c: run(_cfg(tmp_path, session_plugins, c), session_plugins) for c in ("constant", "linear")}
+    assert all(r.success for r in res.values())
+    lin, con = res["linear"], res["constant"]
+    assert lin.checks["dynamics_defect"] < 0.3 * con.checks["dynamics_defect"]
+    assert lin.laptime < con.laptime - 0.2  # measured: 32.375 against 32.927 s at 20 m
+    # linear controls really vary inside an interval: the steering at collocation points is not stepwise
+    delta = lin["delta"].reshape(-1, 3)
+    assert np.mean(np.ptp(delta, axis=1) > 1e-6) > 0.5
+    print(f"20 m: constant {con.laptime:.3f} s (defect {con.checks['dynamics_defect']:.3g}), "
+          f"linear {lin.laptime:.3f} s (defect {lin.checks['dynamics_defect']:.3g})")
