@@ -8,8 +8,8 @@ cluster (a ``LocalCluster`` by default) or one after another in this process. Ea
 its own HDF5 result; the client keeps one CSV index of inputs, status and lap time, rewritten
 atomically after every point, so an interrupted sweep resumes where it stopped.
 
-Warm start: the points of one (configuration, track) group start from the group's first
-point once it has been solved (its primal and dual values); that first point starts cold.
+Warm start: each point starts from the nearest solved point of its (configuration, track)
+group (primal and dual values); a group's first points start cold.
 """
 
 from __future__ import annotations
@@ -344,30 +344,78 @@ def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, worker
     def task(p: SweepPoint) -> dict:
         return {"id": p.id, "toml": str(p.toml), "result": str(p.result), "disabled": tuple(disabled)}
 
-    # warm start: each group's first point (or an already-solved one) seeds the rest
-    seeds: dict[str, SweepPoint] = {}
-    if spec.warm_start:
-        for p in points:
-            if p.group not in seeds or (rows[p.id]["status"] == "ok" and rows[seeds[p.group].id]["status"] != "ok"):
-                seeds[p.group] = p
-
     def finish(p: SweepPoint, row: dict) -> None:
         rows[p.id] = {**p.row(), **row}
         write_index(index, spec.keys, ordered())
         if on_point:
             on_point(rows[p.id])
 
+    planner = _Planner(spec, points, rows)
     if serial:
-        for p in sorted(todo, key=lambda q: q is not seeds.get(q.group)):
-            seed = seeds.get(p.group)
-            seed_row = rows[seed.id] if seed is not None and seed is not p else None
-            finish(p, solve_point(task(p), seed_row))
+        while (nxt := planner.next()) is not None:
+            p, seed = nxt
+            finish(p, solve_point(task(p), seed))
+            planner.done(p)
     else:
-        _run_dask(todo, seeds, rows, task, finish, scheduler=scheduler, workers=workers)
+        _run_dask(planner, task, finish, scheduler=scheduler, workers=workers)
     return SweepOutcome(index=index, rows=tuple(ordered()), skipped=skipped, wall_time=time.perf_counter() - t0)
 
 
-def _run_dask(todo, seeds, rows, task, finish, *, scheduler, workers) -> None:
+class _Planner:
+    """Which pending point to solve next, and from which solved point.
+
+    Warm start from the nearest solved point of the same (configuration, track) group, the
+    distance being the swept values' differences over each value's range; a group with no solved
+    point starts cold (a second cold start only when a worker would otherwise wait), from the
+    point farthest from those already running.
+    """
+
+    def __init__(self, spec: SweepSpec, points: Sequence[SweepPoint], rows: dict[str, dict]):
+        self.warm = spec.warm_start
+        self.rows = rows
+        self.points = list(points)
+        self.pending = [p for p in points if rows[p.id]["status"] == "pending"]
+        self.running: list[SweepPoint] = []
+        self.spans = {}
+        for key, vals in spec.parameters:
+            nums = [v for v in vals if isinstance(v, (int, float)) and not isinstance(v, bool)]
+            self.spans[key] = (max(nums) - min(nums)) if len(nums) == len(vals) and len(nums) > 1 else None
+
+    def distance(self, a: SweepPoint, b: SweepPoint) -> float:
+        if a.group != b.group:
+            return math.inf
+        out = 0.0
+        for (key, va), (_, vb) in zip(a.values, b.values):
+            span = self.spans.get(key)
+            out += abs(va - vb) / span if span else float(_canonical(va) != _canonical(vb))
+        return out
+
+    def next(self) -> tuple[SweepPoint, dict | None] | None:
+        if not self.pending:
+            return None
+        choice, seed = self.pending[0], None
+        if self.warm:
+            solved = [p for p in self.points if self.rows[p.id].get("status") == "ok"]
+            best = (math.inf, None, None)
+            for p in self.pending:
+                for q in solved:
+                    dist = self.distance(p, q)
+                    if dist < best[0]:
+                        best = (dist, p, q)
+            if best[1] is not None:
+                choice, seed = best[1], dict(self.rows[best[2].id])
+            else:  # cold: the pending point farthest from the running ones of its group
+                choice = max(self.pending, key=lambda p: min((self.distance(p, r) for r in self.running),
+                                                             default=math.inf))
+        self.pending.remove(choice)
+        self.running.append(choice)
+        return choice, seed
+
+    def done(self, p: SweepPoint) -> None:
+        self.running.remove(p)
+
+
+def _run_dask(planner: _Planner, task, finish, *, scheduler, workers) -> None:
     import logging
 
     from dask.distributed import Client, LocalCluster, as_completed
@@ -382,34 +430,36 @@ def _run_dask(todo, seeds, rows, task, finish, *, scheduler, workers) -> None:
             client = Client(scheduler, timeout=10)
         except (OSError, TimeoutError) as exc:
             raise AerokitError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
-    futures = {}
+    in_flight = {}
     try:
-        seed_futs = {}
-        for p in todo:  # seeds first, so their dependants can wait on them
-            if seeds.get(p.group) is p:
-                seed_futs[p.group] = f = client.submit(solve_point, task(p), None, pure=False,
-                                                       key=f"aerokit-point-{p.id}-{time.time_ns()}")
-                futures[f] = p
-        for p in todo:
-            if seeds.get(p.group) is p:
-                continue
-            seed = seeds.get(p.group)
-            dep = seed_futs.get(p.group) if seed is not None else None
-            if dep is None and seed is not None:
-                dep = dict(rows[seed.id])  # solved by an earlier run
-            f = client.submit(solve_point, task(p), dep, pure=False, key=f"aerokit-point-{p.id}-{time.time_ns()}")
-            futures[f] = p
-        for f in as_completed(list(futures)):
-            p = futures[f]
+        capacity = max(sum(client.nthreads().values()), 1)
+        queue = as_completed()
+
+        def submit_next() -> bool:
+            nxt = planner.next()
+            if nxt is None:
+                return False
+            p, seed = nxt
+            f = client.submit(solve_point, task(p), seed, pure=False, key=f"aerokit-point-{p.id}-{time.time_ns()}")
+            in_flight[f] = p
+            queue.add(f)
+            return True
+
+        while len(in_flight) < capacity and submit_next():
+            pass
+        for f in queue:
+            p = in_flight.pop(f)
             try:
                 row = f.result()
             except Exception as exc:  # the worker died (e.g. out of memory): record, carry on
                 row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "point": p.id}
+            planner.done(p)
             finish(p, row)
+            while len(in_flight) < capacity and submit_next():
+                pass
     finally:
-        for f in futures:
-            if not f.done():
-                f.cancel()
+        for f in in_flight:
+            f.cancel()
         client.close()
         if cluster is not None:
             cluster.close()

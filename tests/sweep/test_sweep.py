@@ -45,8 +45,9 @@ def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plug
     # the rear-wing angle and brake balance matter: four different lap times, all plausible
     laps = [r["laptime_s"] for r in rows]
     assert len({round(t, 4) for t in laps}) == 4 and all(30 < t < 36 for t in laps)
-    # later points of the group start from the first one
-    assert sum(bool(r["warm_started_from"]) for r in rows) == 3
+    # two workers: two points start cold (spread apart), the other two from their nearest solved neighbour
+    warm = [r for r in rows if r["warm_started_from"]]
+    assert len(warm) >= 2 and all(r["warm_started_from"] in {q["point"] for q in rows} for r in warm)
     mtimes = [p.stat().st_mtime_ns for p in h5]
     again = run_sweep(spec, plugins.registry, workers=2)
     assert again.skipped == 4
