@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "quickstart": ("configs/quickstart.toml", "quick start: generated 1.2 km circuit, C1 car, 10 m"),
     "c1": ("configs/paper/c1.toml", "C1 (static wings) on Catalunya, 10 m"),
+    "c4": ("configs/paper/c4.toml", "C4 (split front wing, tilting rear wing) on Catalunya, 10 m"),
 }
 
 

@@ -70,15 +70,17 @@ def main():
              f"Written by `python benchmarks/sweep.py`: C1 on Catalunya at 10 m, the rear wing fixed at "
              f"{', '.join(f'{a:g}' for a in angles)} deg x brake balance {', '.join(f'{b:g}' for b in balances)} "
              f"({n} points), `aerokit sweep` in a fresh process per mode, one run each in the same session "
-             "(a sweep takes minutes; compare the modes as a ratio).", "",
+             "(a sweep takes minutes; compare the modes as a ratio). The serial run uses the same warm-start "
+             "strategy, one point after another.", "",
              "| mode | wall (s) | points ok | speed-up |", "|---|---|---|---|"]
     base = walls.get("serial")
     for mode, _ in modes:
         ok_m = sum(r["status"] == "ok" for r in indexes[mode])
         sp = f"{base / walls[mode]:.2f}x" if base else "-"
         lines.append(f"| {mode} | {walls[mode]:.0f} | {ok_m}/{n} | {sp} |")
-    lines += ["", f"Per point (cluster run): the seed point starts cold ({', '.join(map(str, seed_it))} iterations); "
-              f"the other {len(warm_it)} start from it (warm_mu_init 1e-4): median {statistics.median(warm_it):.0f} "
+    lines += ["", f"Per point (cluster run): {len(seed_it)} point(s) start cold ({', '.join(map(str, seed_it))} "
+              f"iterations); the other {len(warm_it)} start from their nearest solved neighbour (warm_mu_init 1e-4): "
+              f"median {statistics.median(warm_it):.0f} "
               f"iterations (range {min(warm_it)}-{max(warm_it)}), median {statistics.median(warm_wall):.0f} s wall "
               "each while both workers run." if warm_it else "", "",
               "| rear wing (deg) | " + " | ".join(f"bb {b:g}" for b in balances) + " |",

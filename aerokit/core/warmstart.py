@@ -35,8 +35,9 @@ def warm_start_vector(prob: NLPProblem, init: Result):
     xc = np.stack([np.vstack([interp(v.name, prob.s_colloc[j], v.initial) for v in model.states])
                    for j in range(d)])
     zc = np.stack([np.vstack([interp(a.name, prob.s_colloc[j], 0.0) for a in model.algebraics]) for j in range(d)])
-    mids = (np.arange(N) + 0.5) * prob.h
-    u = np.vstack([interp(c.name, mids, c.initial) for c in model.controls])
+    # a constant control stands for its interval (sample it mid-interval); a linear one is a mesh-point value
+    s_u = prob.s_mesh[:N] if prob.controls == "linear" else (np.arange(N) + 0.5) * prob.h
+    u = np.vstack([interp(c.name, s_u, c.initial) for c in model.controls])
     old = {p.name: p.value for p in init.parameters}
     p = np.array([old.get(q.name, q.value) for q in model.parameters], float)
     for i, q in enumerate(model.parameters):

@@ -1,0 +1,37 @@
+"""A solution interpolated onto another grid (aerokit run --init, grid studies): values carried over
+distance, the vector inside the new bounds, and the lap it describes still the old lap."""
+
+import numpy as np
+import pytest
+
+from aerokit.core.config import load_config
+from aerokit.core.run import _sample_trajectory, build_problem, run
+from aerokit.core.warmstart import warm_start_vector
+from tests.conftest import CONFIGS
+
+
+def _cfg(tmp_path, plugins, step):
+    path = tmp_path / f"s{step:g}.toml"
+    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n',
+                    encoding="utf-8")
+    return load_config(path, plugins.registry)
+
+
+def test_solution_interpolated_onto_a_finer_grid(tmp_path, session_plugins):
+    coarse = run(_cfg(tmp_path, session_plugins, 20.0), session_plugins)
+    fine = build_problem(_cfg(tmp_path, session_plugins, 10.0), session_plugins)
+    w, lam_x, lam_g = warm_start_vector(fine, coarse)
+    assert lam_x is None and lam_g is None  # another structure: primal only, the duals do not carry over
+    assert w.shape == (fine.n_w,) and np.all(w >= fine.lbx - 1e-12) and np.all(w <= fine.ubx + 1e-12)
+    parts = fine.layout.unpack(w * fine.scale)
+    L = coarse.track.length
+    for name in ("vx", "r", "n"):  # each state at the new mesh points is the old trajectory there
+        i = [v.name for v in fine.model.states].index(name)
+        expected = np.interp(fine.s_mesh[:-1] / L, coarse.s / L, coarse[name], period=1.0)
+        assert parts["x"][i] == pytest.approx(expected, abs=1e-9)
+    # the interpolated point drives (nearly) the same lap: time from the new grid's quadrature
+    lap = _sample_trajectory(fine, w * fine.scale)[2]
+    assert lap == pytest.approx(coarse.laptime, rel=5e-3)
+    # design parameters carry over as they are
+    for p, v in zip(fine.model.parameters, parts["p"]):
+        assert v == pytest.approx(coarse.parameter(p.name).value)
