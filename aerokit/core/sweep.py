@@ -356,7 +356,7 @@ def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, worker
             p, seed = nxt
             finish(p, solve_point(task(p), seed))
             planner.done(p)
-    else:
+    elif todo:  # nothing to solve: no cluster to start or reach
         _run_dask(planner, task, finish, scheduler=scheduler, workers=workers)
     return SweepOutcome(index=index, rows=tuple(ordered()), skipped=skipped, wall_time=time.perf_counter() - t0)
 
@@ -427,7 +427,7 @@ def _run_dask(planner: _Planner, task, finish, *, scheduler, workers) -> None:
         client = Client(cluster)
     else:
         try:
-            client = Client(scheduler, timeout=10)
+            client = Client(scheduler, timeout=5)
         except (OSError, TimeoutError) as exc:
             raise AerokitError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     in_flight = {}

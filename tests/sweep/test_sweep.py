@@ -87,3 +87,18 @@ def test_serial_matches_the_cluster_and_sensible_errors(tmp_path, plugins):
         assert "bad.toml" in str(exc.value)
     res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "missing.toml")])
     assert res.exit_code == 2 and "file not found" in res.output
+
+
+def test_a_running_scheduler_by_address_and_an_unreachable_one(tmp_path, plugins):
+    from dask.distributed import LocalCluster
+
+    spec = load_sweep(_sweep(tmp_path, '"devices.rear_wing.angle" = [7.0]\n'))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        out = run_sweep(spec, plugins.registry, scheduler=cluster.scheduler_address)
+    assert [r["status"] for r in out.rows] == ["ok"]
+    res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "sw.toml"), "--scheduler", "tcp://127.0.0.1:9", "-q"])
+    # every point is already done: nothing to connect for
+    assert res.exit_code == 0, res.output
+    (tmp_path / "out" / "index.csv").unlink()
+    res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "sw.toml"), "--scheduler", "tcp://127.0.0.1:9", "-q"])
+    assert res.exit_code == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.output, res.output
