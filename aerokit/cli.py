@@ -355,8 +355,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
     key path; every combination is a point. Each point writes OUTPUT/points/<id>.h5 (and the
     <id>.toml it was solved from); OUTPUT/index.csv lists inputs, status and lap time and is
     rewritten after every point. A rerun skips points already done; a failed point is recorded
-    with its error and the others carry on. Points of one configuration and track start from
-    the first of them once it is solved (warm start).
+    with its error and the others carry on. Each point starts from the nearest solved point of
+    the same configuration and track (warm start); docs/sweeps.md has the details.
 
     \b
     SWEEP.toml:

@@ -42,6 +42,12 @@ RESULT_COLUMNS = ("status", "laptime_s", "iterations", "wall_s", "warm_started_f
 class SweepError(ConfigError):
     """The sweep file is invalid (exit code 2)."""
 
+    def __init__(self, problems, source=None):
+        super().__init__(problems, source)
+        n = len(self.problems)
+        lines = "\n".join(f"  - {p}" for p in self.problems)
+        self.args = (f"invalid sweep file {source or ''} ({n} problem{'s' if n != 1 else ''}):\n{lines}",)
+
 
 @attrs.frozen(kw_only=True)
 class SweepSpec:
