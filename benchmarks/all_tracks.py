@@ -1,6 +1,7 @@
 """Every track on the search path, solved from aerokit's own initial guess with no per-track tuning.
 
     python benchmarks/all_tracks.py [--configs c1,c4] [--jobs 2] [--tracks Austin,Sepang] [--step 10]
+                                    [--controls constant|linear]
 
 For each track and configuration, a config is written that extends configs/paper/<config>.toml
 with only the track changed (and its sectors dropped), and `aerokit run` solves it in a fresh
@@ -34,18 +35,19 @@ def csv_tracks() -> list[str]:
     return sorted(t["name"] for t in json.loads(out)["tracks"] if t["source"] == "csv_track")
 
 
-def solve(track: str, config: str, tmp: Path, step: float, max_wall: float) -> dict:
+def solve(track: str, config: str, tmp: Path, step: float, max_wall: float, controls: str = "constant") -> dict:
     from aerokit import read_result
 
-    cfg = tmp / f"{config}-{track}.toml"
+    cfg = tmp / f"{config}-{controls}-{track}.toml"
     cfg.write_text(f'extends = ["{(ROOT / "configs" / "paper" / f"{config}.toml").as_posix()}"]\n\n'
-                   f'[track]\nname = "{track}"\nsectors = []\n\n[grid]\nstep = {step}\n')
-    out = tmp / f"{config}-{track}.h5"
+                   f'[track]\nname = "{track}"\nsectors = []\n\n[grid]\nstep = {step}\ncontrols = "{controls}"\n')
+    label = config if controls == "constant" else f"{config}+{controls}"
+    out = tmp / f"{config}-{controls}-{track}.h5"
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q",
                            "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
     wall = time.perf_counter() - t0
-    row = {"track": track, "config": config, "wall_s": wall, "exit_code": proc.returncode}
+    row = {"track": track, "config": label, "wall_s": wall, "exit_code": proc.returncode}
     if not out.exists():
         row.update(status="no result", error=proc.stderr.strip().splitlines()[-1][:160] if proc.stderr else "")
         return row
@@ -64,13 +66,15 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--step", type=float, default=10.0)
     ap.add_argument("--max-wall-time", type=float, default=1200.0)
+    ap.add_argument("--controls", default="constant", choices=("constant", "linear"),
+                    help="grid.controls; rows are labelled <config>+linear for linear controls")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     tracks = args.tracks.split(",") if args.tracks else csv_tracks()
     jobs = [(t, c) for c in args.configs.split(",") for t in tracks]
     rows = []
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(solve, t, c, Path(tmp), args.step, args.max_wall_time) for t, c in jobs]
+        futures = [pool.submit(solve, t, c, Path(tmp), args.step, args.max_wall_time, args.controls) for t, c in jobs]
         for fut in futures:
             row = fut.result()
             rows.append(row)
@@ -84,11 +88,12 @@ def main():
     rows.sort(key=lambda r: (r["config"], r["track"]))
     store.write_text(json.dumps(rows, indent=1))
     configs = sorted({r["config"] for r in rows})
-    lines = ["## Every track (C1 and C4 from aerokit's own initial guess)", "",
+    lines = ["## Every track (from aerokit's own initial guess)", "",
              "Written by `python benchmarks/all_tracks.py --configs c1,c4` (rows kept in "
              "benchmarks/data/all_tracks.json across invocations): each track of the search path at "
              f"{args.step:g} m, the paper configuration with only the track changed, from aerokit's own initial "
-             "guess. Other solves shared the machine's 2 cores, so wall times include contention.", "",
+             "guess; `+linear` rows use `grid.controls = \"linear\"` (`--controls linear`). Other solves shared the "
+             "machine's 2 cores, so wall times include contention.", "",
              "| config | tracks | converged | iterations median / worst | wall median / worst (s) |",
              "|---|---|---|---|---|"]
     for c in configs:
