@@ -1,4 +1,4 @@
-"""Benchmarks: solve the quick start and the study's C1 on Catalunya several times and write
+"""Benchmarks: solve the quick start and the study's C1 and C4 on Catalunya several times and write
 BENCHMARKS.md (wall time, build time, IPOPT time split, iterations, NLP size, peak memory,
 lap time; medians over the runs; machine and versions).
 
@@ -29,6 +29,7 @@ CASES = {
     "quickstart": ("configs/quickstart.toml", "quick start: generated 1.2 km circuit, C1 car, 10 m"),
     "c1": ("configs/paper/c1.toml", "C1 (static wings) on Catalunya, 10 m"),
     "c4": ("configs/paper/c4.toml", "C4 (split front wing, tilting rear wing) on Catalunya, 10 m"),
+    "c1_fast": ("configs/paper/c1-fast.toml", "C1 on Catalunya, 20 m, linear controls (more accurate than 10 m constant)"),
 }
 
 
