@@ -1,0 +1,31 @@
+"""Build variants reach the same optimum: the compiled (C code) stage functions against CasADi's
+virtual machine, and IPOPT's gradient-based NLP scaling against none (the variables and rows
+keep aerokit's own scaling either way)."""
+
+import pytest
+
+from aerokit.core.config import load_config
+from aerokit.core.run import run
+from tests.conftest import CONFIGS
+
+
+def _run(tmp_path, plugins, name, solver_toml):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = 20.0\n'
+                    f"{solver_toml}", encoding="utf-8")
+    return run(load_config(path, plugins.registry), plugins)
+
+
+def test_code_generation_and_scaling_give_the_same_lap(tmp_path, session_plugins):
+    plain = _run(tmp_path, session_plugins, "plain", "[solver]\ncompile = false\n")
+    compiled = _run(tmp_path, session_plugins, "compiled", "[solver]\ncompile = true\n")
+    unscaled = _run(tmp_path, session_plugins, "unscaled",
+                    '[solver]\ncompile = true\n[solver.options]\nnlp_scaling_method = "none"\n')
+    assert plain.success and compiled.success and unscaled.success
+    # same functions, same derivatives: the same iterates, to round-off
+    assert compiled.laptime == pytest.approx(plain.laptime, abs=1e-6)
+    assert abs(compiled.solver.iterations - plain.solver.iterations) <= 2
+    # another path through IPOPT, the same optimum to the solver's tolerance
+    assert unscaled.laptime == pytest.approx(plain.laptime, abs=2e-3)
+    print(f"plain {plain.laptime:.6f} s ({plain.solver.iterations} it), compiled {compiled.laptime:.6f} s "
+          f"({compiled.solver.iterations} it), no IPOPT scaling {unscaled.laptime:.6f} s ({unscaled.solver.iterations} it)")
