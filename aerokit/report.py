@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from rich.console import Group
 from rich.table import Table
@@ -234,8 +236,6 @@ def sweep_table(rows: list[dict], title: str = "sweep") -> Table:
     for r in rows:
         cells = [str(r["point"])]
         if show_config:
-            from pathlib import Path
-
             cells.append(Path(str(r["config"])).stem)
         if show_track:
             cells.append(str(r["track"]))
