@@ -21,6 +21,7 @@ from .model import VehicleModel
 from .plugins import PluginSet
 from .results import Parameter, Result, Series, SolverStats, TrackData
 from .solve import Progress, Solver, fallback_homotopy, steering_homotopy
+from .structured import FunctionCache
 from .tracks import open_track
 
 
@@ -169,8 +170,12 @@ def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, se
 def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
         progress: Callable[[Progress], None] | None = None, on_stage: Callable[[str], None] | None = None,
         max_iter: int | None = None, max_wall_time: float | None = None,
-        init: Result | None = None) -> Result:
-    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails."""
+        init: Result | None = None, cache: FunctionCache | None = None) -> Result:
+    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails.
+
+    ``cache``: functions of problems solved before in this process; a problem of the same
+    structure (differing only in bounds) reuses them instead of building its own.
+    """
     t_run = time.perf_counter()
     wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
     deadline = time.time() + wall_limit if wall_limit else None
@@ -178,7 +183,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         on_stage("building the problem")
     prob = build_problem(cfg, plugins)
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
-    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline)
+    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache)
     if on_stage:
         on_stage("initial guess")
     lam_x = lam_g = None

@@ -16,7 +16,7 @@ import numpy as np
 from .assembler import NLPProblem
 from .config import SolverConfig
 from .results import SolveStage
-from .structured import mx_functions
+from .structured import FunctionCache, mx_functions
 
 
 @attrs.frozen(kw_only=True)
@@ -82,15 +82,20 @@ class Solver:
     """IPOPT on a transcribed problem; built once, solved as often as needed (cold or warm)."""
 
     def __init__(self, prob: NLPProblem, cfg: SolverConfig, *, verbose: bool = False,
-                 progress: Callable[[Progress], None] | None = None, deadline: float | None = None):
+                 progress: Callable[[Progress], None] | None = None, deadline: float | None = None,
+                 cache: FunctionCache | None = None):
+        """``cache``: reuse the functions of an identically structured problem built before (sweeps)."""
         self.prob = prob
         self.cfg = cfg
         self.verbose = verbose
         self.progress = progress
         self.deadline = deadline
         t0 = time.perf_counter()
-        self.evaluator = prob.structured.evaluator(compile_code=cfg.compile)
-        self.nlp, self.derivatives = mx_functions(self.evaluator)
+        if cache is None:
+            self.evaluator = prob.structured.evaluator(compile_code=cfg.compile)
+            self.nlp, self.derivatives = mx_functions(self.evaluator)
+        else:
+            self.evaluator, self.nlp, self.derivatives = cache.get(prob.structured, cfg.compile)
         self.build_time = time.perf_counter() - t0
         self._stop = threading.Event()
         self._stage = ""

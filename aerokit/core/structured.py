@@ -15,6 +15,9 @@ Everything here is generic: stage functions, index arrays and coefficients only.
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
+
 import attrs
 import casadi as ca
 import numpy as np
@@ -68,6 +71,28 @@ class StructuredNLP:
 
     def evaluator(self, parallel: str = "serial", compile_code: bool = True) -> "Evaluator":
         return Evaluator(self, parallel, compile_code)
+
+    def fingerprint(self) -> str:
+        """A hash of everything but the bounds: two problems with the same fingerprint share functions.
+
+        Covers each stage function (its serialised expression graph), where its instances read and
+        write, their data and coefficients, the linear rows, the regulariser and the scaling. Bounds
+        (fixed design parameters, rate limits, track edges) live outside the StructuredNLP.
+        """
+        h = hashlib.sha256(f"{self.n_w} {self.n_g}".encode())
+        for b in self.blocks:
+            h.update(b.name.encode())
+            h.update(b.fn.serialize().encode())
+            for a in (b.index, b.data, b.g_rows, b.g_coef, b.f_coef):
+                h.update(str(a.shape).encode())
+                h.update(np.ascontiguousarray(a).tobytes())
+        for dm in (self.linear, self.quadratic):
+            r, c, v = _triplets(dm)
+            h.update(str(dm.shape).encode())
+            for a in (r, c, v):
+                h.update(a.tobytes())
+        h.update(np.ascontiguousarray(self.scale, float).tobytes())
+        return h.hexdigest()
 
 
 def _triplets(dm: ca.DM) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -169,6 +194,37 @@ class _BlockEval:
 
     def hess_nz(self, V: np.ndarray, M: np.ndarray) -> np.ndarray:
         return np.asarray(self.H(V, self.data, M)).reshape(-1, order="F")
+
+
+class FunctionCache:
+    """Built NLP functions kept for re-solves, keyed by :meth:`StructuredNLP.fingerprint`.
+
+    Building the evaluator and the derivative Functions of a Catalunya problem takes about a
+    second; a sweep whose points differ only in bounds (a fixed wing angle, a brake balance, a
+    rate limit) builds them once per worker process and re-solves with new bounds. The
+    ``capacity`` most recently used structures are kept.
+    """
+
+    def __init__(self, capacity: int = 2):
+        self.capacity = capacity
+        self._items: OrderedDict[tuple[str, bool], tuple] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, nlp: StructuredNLP, compile_code: bool):
+        """(evaluator, nlp Function, derivative Functions) for ``nlp``, built or reused."""
+        key = (nlp.fingerprint(), bool(compile_code))
+        if key in self._items:
+            self.hits += 1
+            self._items.move_to_end(key)
+            return self._items[key]
+        self.misses += 1
+        ev = nlp.evaluator(compile_code=compile_code)
+        item = (ev, *mx_functions(ev))
+        self._items[key] = item
+        while len(self._items) > self.capacity:
+            self._items.popitem(last=False)
+        return item
 
 
 class Evaluator:

@@ -36,7 +36,7 @@ INDEX_NAME = "index.csv"
 SWEEP_KEYS = ("config", "configs", "tracks", "parameters", "output", "warm_start", "warm_mu_init")
 WARM_MU_INIT = 1e-4  # barrier start of a warm-started point (docs/sweeps.md: measured against 1e-6 and 1e-5)
 FIXED_COLUMNS = ("point", "config", "track")
-RESULT_COLUMNS = ("status", "laptime_s", "iterations", "wall_s", "warm_started_from", "result", "error")
+RESULT_COLUMNS = ("status", "laptime_s", "iterations", "wall_s", "build_s", "warm_started_from", "result", "error")
 
 
 class SweepError(ConfigError):
@@ -204,20 +204,38 @@ def _write_atomic(path: Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-def solve_point(task: Mapping, seed: Mapping | None = None) -> dict:
+def _worker_cache():
+    """The FunctionCache of the Dask worker running this task (made on first use)."""
+    from dask.distributed import get_worker
+
+    from .structured import FunctionCache
+
+    worker = get_worker()
+    cache = getattr(worker, "aerokit_function_cache", None)
+    if cache is None:
+        cache = FunctionCache()
+        worker.aerokit_function_cache = cache
+    return cache
+
+
+def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
     """Solve one point (in a Dask worker or in this process); never raises, returns its index row.
 
-    ``task``: {"id", "toml", "result", "disabled"}; ``seed``: the row of the group's first point,
-    whose result (if it converged) is the warm start.
+    ``task``: {"id", "toml", "result", "disabled"}; ``seed``: the row of the solved point to
+    warm-start from (if it converged); ``cache``: a FunctionCache shared by the points solved in
+    this process (in a Dask worker: the worker's own), so points that differ only in bounds
+    reuse the built NLP functions.
     """
     from .hdf5 import read_result, write_result
     from .plugins import make_plugin_manager
     from .run import run
 
     t0 = time.perf_counter()
-    row = {"status": "failed", "laptime_s": math.nan, "iterations": "", "wall_s": math.nan,
+    row = {"status": "failed", "laptime_s": math.nan, "iterations": "", "wall_s": math.nan, "build_s": math.nan,
            "warm_started_from": "", "result": "", "error": ""}
     try:
+        if cache is None and task.get("in_worker"):
+            cache = _worker_cache()
         plugins = make_plugin_manager(disabled=task.get("disabled", ()))
         cfg = load_config(task["toml"], plugins.registry)
         init = None
@@ -227,12 +245,12 @@ def solve_point(task: Mapping, seed: Mapping | None = None) -> dict:
         command = f"aerokit sweep (point {task['id']})"
         try:
             try:
-                res = run(cfg, plugins, command=command, init=init)
+                res = run(cfg, plugins, command=command, init=init, cache=cache)
             except AerokitError as exc:
                 if init is None or isinstance(exc, SolveFailed):
                     raise
                 row["warm_started_from"] = ""  # the seed does not fit this point: start cold
-                res = run(cfg, plugins, command=command)
+                res = run(cfg, plugins, command=command, cache=cache)
             row["status"] = "ok"
         except SolveFailed as exc:
             if exc.result is None:
@@ -241,7 +259,8 @@ def solve_point(task: Mapping, seed: Mapping | None = None) -> dict:
             row["status"] = "not_converged"
             row["error"] = str(exc)
         write_result(res, task["result"], overwrite=True)
-        row.update(laptime_s=res.laptime, iterations=res.solver.iterations, result=str(task["result"]))
+        row.update(laptime_s=res.laptime, iterations=res.solver.iterations, build_s=res.solver.build_time,
+                   result=str(task["result"]))
     except AerokitError as exc:
         row["error"] = str(exc)
     except Exception as exc:  # a point must never stop the sweep: record what happened
@@ -358,9 +377,12 @@ def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, worker
 
     planner = _Planner(spec, points, rows)
     if serial:
+        from .structured import FunctionCache
+
+        cache = FunctionCache()
         while (nxt := planner.next()) is not None:
             p, seed = nxt
-            finish(p, solve_point(task(p), seed))
+            finish(p, solve_point(task(p), seed, cache))
             planner.done(p)
     elif todo:  # nothing to solve: no cluster to start or reach
         _run_dask(planner, task, finish, scheduler=scheduler, workers=workers)
@@ -446,7 +468,7 @@ def _run_dask(planner: _Planner, task, finish, *, scheduler, workers) -> None:
             if nxt is None:
                 return False
             p, seed = nxt
-            f = client.submit(solve_point, task(p), seed, pure=False, key=f"aerokit-point-{p.id}-{time.time_ns()}")
+            f = client.submit(solve_point, {**task(p), "in_worker": True}, seed, pure=False, key=f"aerokit-point-{p.id}-{time.time_ns()}")
             in_flight[f] = p
             queue.add(f)
             return True

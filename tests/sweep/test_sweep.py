@@ -42,6 +42,7 @@ def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plug
         assert res.parameter("rear_wing.angle").value == pytest.approx(r["devices.rear_wing.angle"])
         assert res.parameter("brake_balance").value == pytest.approx(r["powertrain.brake_balance"])
         assert res.laptime == pytest.approx(r["laptime_s"])
+        assert math.isfinite(r["build_s"]) and 0 < r["build_s"] < r["wall_s"]
     # the rear-wing angle and brake balance matter: four different lap times, all plausible
     laps = [r["laptime_s"] for r in rows]
     assert len({round(t, 4) for t in laps}) == 4 and all(30 < t < 36 for t in laps)
