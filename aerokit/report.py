@@ -34,7 +34,8 @@ def summary(result: Result, title: str | None = None) -> Group:
     head.add_row("NLP size", f"{st.n_variables} variables, {st.n_constraints} constraints")
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
-    head.add_row("track", f"{result.track.name} ({result.track.length:.0f} m), step {result.grid.get('step', 0):.2f} m")
+    head.add_row("track", f"{result.track.name} ({result.track.length:.0f} m), step {result.grid.get('step', 0):.2f} m"
+                 + (f", {result.grid['controls']} controls" if result.grid.get('controls') else ""))
     ch = result.checks
     if ch:
         from aerokit.core.checks import Checks

@@ -1,7 +1,7 @@
 """Every track on the search path, solved from aerokit's own initial guess with no per-track tuning.
 
     python benchmarks/all_tracks.py [--configs c1,c4] [--jobs 2] [--tracks Austin,Sepang] [--step 10]
-                                    [--controls constant|linear]
+                                    [--controls linear|constant]
 
 For each track and configuration, a config is written that extends configs/paper/<config>.toml
 with only the track changed (and its sectors dropped), and `aerokit run` solves it in a fresh
@@ -35,7 +35,7 @@ def csv_tracks() -> list[str]:
     return sorted(t["name"] for t in json.loads(out)["tracks"] if t["source"] == "csv_track")
 
 
-def solve(track: str, config: str, tmp: Path, step: float, max_wall: float, controls: str = "constant") -> dict:
+def solve(track: str, config: str, tmp: Path, step: float, max_wall: float, controls: str = "linear") -> dict:
     from aerokit import read_result
 
     cfg = tmp / f"{config}-{controls}-{track}.toml"
@@ -66,8 +66,9 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--step", type=float, default=10.0)
     ap.add_argument("--max-wall-time", type=float, default=1200.0)
-    ap.add_argument("--controls", default="constant", choices=("constant", "linear"),
-                    help="grid.controls; rows are labelled <config>+linear for linear controls")
+    ap.add_argument("--controls", default="linear", choices=("constant", "linear"),
+                    help="grid.controls (default linear, aerokit's default); rows are labelled <config>+linear for "
+                         "linear controls and <config> for constant ones (the earlier default)")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     tracks = args.tracks.split(",") if args.tracks else csv_tracks()
@@ -92,7 +93,8 @@ def main():
              "Written by `python benchmarks/all_tracks.py --configs c1,c4` (rows kept in "
              "benchmarks/data/all_tracks.json across invocations): each track of the search path at "
              f"{args.step:g} m, the paper configuration with only the track changed, from aerokit's own initial "
-             "guess; `+linear` rows use `grid.controls = \"linear\"` (`--controls linear`). Other solves shared the "
+             "guess; `+linear` rows use `grid.controls = \"linear\"` (aerokit's default), rows without it "
+             "`grid.controls = \"constant\"` (`--controls constant`, the earlier default). Other solves shared the "
              "machine's 2 cores, so wall times include contention.", "",
              "| config | tracks | converged | iterations median / worst | wall median / worst (s) |",
              "|---|---|---|---|---|"]

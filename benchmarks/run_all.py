@@ -29,7 +29,9 @@ CASES = {
     "quickstart": ("configs/quickstart.toml", "quick start: generated 1.2 km circuit, C1 car, 10 m"),
     "c1": ("configs/paper/c1.toml", "C1 (static wings) on Catalunya, 10 m"),
     "c4": ("configs/paper/c4.toml", "C4 (split front wing, tilting rear wing) on Catalunya, 10 m"),
-    "c1_fast": ("configs/paper/c1-fast.toml", "C1 on Catalunya, 20 m, linear controls (more accurate than 10 m constant)"),
+    "c1_constant": ("configs/paper/c1-constant.toml", "C1 on Catalunya, 10 m, piecewise-constant controls (the earlier "
+                    "default)"),
+    "c1_fast": ("configs/paper/c1-fast.toml", "C1 on Catalunya, 20 m"),
 }
 
 

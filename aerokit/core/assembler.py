@@ -2,7 +2,9 @@
 
 Distance s is the independent variable. The lap is split into N equal intervals of length h;
 in each, states are collocated at ``degree`` Legendre points (:mod:`.transcription`), controls
-are constant, and the load-transfer algebraics live at the collocation points. The lap is
+vary linearly from the interval's mesh value U_k to the next one U_k+1 (or, with
+``grid.controls = "constant"``, stay at U_k), and the load-transfer algebraics live at the
+collocation points. The lap is
 closed: the state at the end equals the state at the start, and control rates wrap around.
 
 Design parameters are NLP variables; a fixed one has equal lower and upper bounds (IPOPT treats
@@ -37,7 +39,7 @@ class GridOptions:
     step: float = 10.0
     degree: int = 3
     scheme: str = "legendre"
-    controls: str = "constant"  # inside an interval: "constant" (U_k) or "linear" (U_k to U_k+1)
+    controls: str = "linear"  # inside an interval: "linear" (U_k to U_k+1) or "constant" (U_k)
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -113,7 +115,7 @@ class NLPProblem:
     h: float
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h * B_j: lap time = sum(weights * S_f)
-    controls: str = "constant"  # control parametrisation inside an interval (GridOptions.controls)
+    controls: str = "linear"  # control parametrisation inside an interval (GridOptions.controls)
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""

@@ -50,7 +50,7 @@ class GridConfig:
     degree: int = field(unit="-", default=3, validator=between(1, 9), doc="collocation polynomial degree")
     scheme: str = field(unit="-", default="legendre", validator=one_of("legendre", "radau"),
                         doc="collocation points")
-    controls: str = field(unit="-", default="constant", validator=one_of("constant", "linear"),
+    controls: str = field(unit="-", default="linear", validator=one_of("constant", "linear"),
                           doc="controls inside an interval: constant at U_k, or linear from U_k to U_k+1 "
                               "(docs/modelling-choices.md)")
 
@@ -68,7 +68,7 @@ class SolverConfig:
                              doc="IPOPT barrier strategy for a cold start")
     mu_init: float = field(unit="-", default=1e-3, validator=gt(0.0),
                            doc="initial barrier parameter of a cold solve (IPOPT's own default is 0.1)")
-    warm_mu_init: float = field(unit="-", default=1e-6, validator=gt(0.0),
+    warm_mu_init: float = field(unit="-", default=1e-5, validator=gt(0.0),
                                 doc="initial barrier parameter of a warm-started solve (primal and dual values "
                                     "from a result of the same problem)")
     compile: bool = field(unit="-", default=True, doc="compile the model's stage functions with the C compiler")

@@ -277,6 +277,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
                          for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
         grid={"step": prob.h, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
+              "controls": prob.controls,
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
