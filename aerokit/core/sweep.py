@@ -122,18 +122,18 @@ def load_sweep(path: str | Path) -> SweepSpec:
         params = {}
     for key, vals in params.items():
         where = f"parameters.\"{key}\""
-        if not all(part.isidentifier() for part in key.split(".")):
-            problems.append(f"{where}: a key path of identifiers separated by dots, e.g. vehicle.mass")
-            continue
-        if key.split(".")[0] not in ("vehicle", "tyre", "powertrain", "devices", "grid", "solver", "track", "aero"):
-            problems.append(f"{where}: the first part must be a config section: vehicle, tyre, powertrain, "
-                            "devices, grid, solver, track or aero")
-            continue
-        if key.startswith("devices.") and len(key.split(".")) < 3:
-            problems.append(f"{where}: name the device and its key, e.g. devices.rear_wing.angle")
+        parts = key.split("+")
+        bad = _key_problem(parts)
+        if bad:
+            problems.append(f"{where}: {bad}")
             continue
         if not isinstance(vals, list) or not vals:
             problems.append(f"{where}: a non-empty list of values")
+            continue
+        if len(parts) > 1 and not all(isinstance(v, list) and len(v) == len(parts) for v in vals):
+            problems.append(f"{where}: keys joined by '+' move together: each value is a list of {len(parts)} "
+                            f"(one per key), e.g. [[1565.0, 1375.0], [1665.0, 1475.0]] for "
+                            "vehicle.mass+vehicle.sprung_mass")
             continue
         if len(set(map(_canonical, vals))) != len(vals):
             problems.append(f"{where}: values repeat")
@@ -157,6 +157,21 @@ def load_sweep(path: str | Path) -> SweepSpec:
         raise SweepError([f"{src}: {p}" for p in problems], source=src)
     return SweepSpec(source=path.resolve(), configs=tuple(configs), tracks=tuple(tracks), parameters=tuple(items),
                      output=(path.parent / out).resolve(), warm_start=warm, warm_mu_init=float(mu))
+
+
+def _key_problem(parts: Sequence[str]) -> str | None:
+    """What is wrong with the key paths of one sweep axis (several when joined by '+'), or None."""
+    for key in parts:
+        if not key or not all(part.isidentifier() for part in key.split(".")):
+            return "a key path of identifiers separated by dots, e.g. vehicle.mass (or several joined by '+')"
+        if key.split(".")[0] not in ("vehicle", "tyre", "powertrain", "devices", "grid", "solver", "track", "aero"):
+            return ("the first part must be a config section: vehicle, tyre, powertrain, devices, grid, solver, "
+                    "track or aero")
+        if key.startswith("devices.") and len(key.split(".")) < 3:
+            return "name the device and its key, e.g. devices.rear_wing.angle"
+    if len(set(parts)) != len(parts):
+        return "a key appears twice"
+    return None
 
 
 def _canonical(v) -> str:
@@ -185,7 +200,8 @@ def expand(spec: SweepSpec, registry) -> list[SweepPoint]:
                 data["track"] = {"path": track} if track.lower().endswith(".csv") else {"name": track}
             for k, v in values:
                 try:
-                    set_key(data, k, v)
+                    for sub, sv in zip(k.split("+"), v) if "+" in k else [(k, v)]:
+                        set_key(data, sub, sv)
                 except KeyError as exc:
                     raise SweepError(f"{spec.source}: parameters.\"{k}\": {exc.args[0]} (base {cpath})",
                                      source=str(spec.source)) from None
@@ -404,18 +420,24 @@ class _Planner:
         self.points = list(points)
         self.pending = [p for p in points if rows[p.id]["status"] == "pending"]
         self.running: list[SweepPoint] = []
-        self.spans = {}
+        self.spans = {}  # per axis: the range of each component (keys joined by '+' have several)
         for key, vals in spec.parameters:
-            nums = [v for v in vals if isinstance(v, (int, float)) and not isinstance(v, bool)]
-            self.spans[key] = (max(nums) - min(nums)) if len(nums) == len(vals) and len(nums) > 1 else None
+            cols = list(zip(*vals)) if "+" in key else [vals]
+            spans = []
+            for col in cols:
+                nums = [v for v in col if isinstance(v, (int, float)) and not isinstance(v, bool)]
+                spans.append((max(nums) - min(nums)) if len(nums) == len(col) and len(nums) > 1 else None)
+            self.spans[key] = spans
 
     def distance(self, a: SweepPoint, b: SweepPoint) -> float:
         if a.group != b.group:
             return math.inf
         out = 0.0
         for (key, va), (_, vb) in zip(a.values, b.values):
-            span = self.spans.get(key)
-            out += abs(va - vb) / span if span else float(_canonical(va) != _canonical(vb))
+            pairs = list(zip(va, vb)) if "+" in key else [(va, vb)]
+            parts = [abs(x - y) / span if span else float(_canonical(x) != _canonical(y))
+                     for span, (x, y) in zip(self.spans.get(key, [None]), pairs)]
+            out += sum(parts) / len(parts)  # an axis counts once, however many keys move along it
         return out
 
     def next(self) -> tuple[SweepPoint, dict | None] | None:

@@ -81,13 +81,37 @@ def test_serial_matches_the_cluster_and_sensible_errors(tmp_path, plugins):
     for params, needle in [('"vehicle.mass" = []\n', "non-empty list"),
                            ('"devices.nope.angle" = [1.0]\n', "no device named 'nope'"),
                            ('"vehicle.mass" = [1.0, 1.0]\n', "values repeat"),
-                           ('"wheels.mass" = [1.0]\n', "config section")]:
+                           ('"wheels.mass" = [1.0]\n', "config section"),
+                           ('"vehicle.mass+vehicle.sprung_mass" = [1565.0]\n', "a list of 2"),
+                           ('"vehicle.mass+vehicle.mass" = [[1.0, 1.0]]\n', "appears twice")]:
         path = _sweep(tmp_path, params, name="bad.toml")
         with pytest.raises(SweepError, match=needle) as exc:
             run_sweep(load_sweep(path), plugins.registry, serial=True)
         assert "bad.toml" in str(exc.value)
     res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "missing.toml")])
     assert res.exit_code == 2 and "file not found" in res.output
+
+
+def test_keys_joined_by_plus_move_together(tmp_path, plugins):
+    from aerokit.core.config import load_config
+    from aerokit.core.sweep import expand
+
+    spec = load_sweep(_sweep(tmp_path, '"vehicle.mass+vehicle.sprung_mass" = [[1565.0, 1375.0], [1665.0, 1475.0]]\n'
+                                       '"powertrain.brake_balance" = [0.66, 0.72]\n'))
+    points = expand(spec, plugins.registry)
+    assert len(points) == 4
+    heavy = [p for p in points if p.values[0][1] == [1665.0, 1475.0]]
+    assert len(heavy) == 2
+    for p in heavy:  # each point's own config is valid: both masses moved
+        cfg = load_config(p.toml, plugins.registry)
+        assert (cfg.vehicle.mass, cfg.vehicle.sprung_mass) == (1665.0, 1475.0)
+    from aerokit.core.sweep import _Planner
+
+    planner = _Planner(spec, points, {p.id: {"status": "pending"} for p in points})
+    light = [p for p in points if p not in heavy]
+    # neighbours: the same masses one brake-balance step away, against both axes moved
+    assert planner.distance(light[0], light[1]) == pytest.approx(1.0)
+    assert planner.distance(light[0], heavy[1]) == pytest.approx(2.0)  # an axis counts once
 
 
 def test_a_running_scheduler_by_address_and_an_unreachable_one(tmp_path, plugins):
