@@ -38,7 +38,9 @@ SETUP = ("brake_balance", "torque_split", "roll_stiffness_split")
 
 # name -> (what changes, TOML appended to both c1 and c4)
 VARIANTS = {
-    "default": ("as shipped (C_f 0.012, 0.1 rad/s, Table 5 weights, margin 0, 10 m, moment balance)", ""),
+    "default": ("as shipped (C_f 0.012, 0.1 rad/s, Table 5 weights, margin 0, 10 m, linear controls, moment balance)",
+                ""),
+    "controls_constant": ("piecewise-constant controls (the earlier default)", "[grid]\ncontrols = \"constant\"\n"),
     "rolling_0015": ("rolling resistance C_f 0.015", "[vehicle]\nrolling_resistance = 0.015\n"),
     "steer_rate_02": ("steering-rate limit 0.2 rad/s", "[vehicle.steering]\nrate_limit = 0.2\n"),
     "steer_reg_0": ("no steering regularisation (r1 = r2 = 0)",
@@ -132,10 +134,10 @@ def cmd_sensitivity(args):
             wall, data, err = aerokit_study(cfgs, d / "out", True)
             if data is None:
                 print(f"{name}: failed\n{err}", flush=True)
-                rows.append((name, desc, None, wall))
+                rows.append((name, desc, None, wall, "constant" if name == "controls_constant" else "linear"))
                 continue
             c1, c4 = data["table6"]
-            rows.append((name, desc, (c1, c4), wall))
+            rows.append((name, desc, (c1, c4), wall, "constant" if name == "controls_constant" else "linear"))
             print(f"{name}: C1 {c1['laptime_s']:.3f} C4 {c4['laptime_s']:.3f} Δ {c4['delta_s']:.3f} ({wall:.0f} s)",
                   flush=True)
     # keep the rows of earlier invocations (one variant can be re-run alone): benchmarks/data/
@@ -146,18 +148,22 @@ def cmd_sensitivity(args):
     merged = [r for r in kept if r[0] not in ran] + [list(r) for r in rows]
     merged.sort(key=lambda r: list(VARIANTS).index(r[0]) if r[0] in VARIANTS else len(VARIANTS))
     store.write_text(json.dumps(merged, indent=1))
-    rows = [tuple(r) for r in merged]
+    # rows stored before linear controls became the default (4 fields) were solved with constant ones
+    rows = [tuple(r) if len(r) == 5 else (*r, "constant") for r in merged]
     lines = ["## Sensitivity of the C4 gain to open modelling choices", "",
              f"Written by `python benchmarks/study.py sensitivity`: C1 and C4 on Catalunya (C4 warm-started from C1, "
-             "as `aerokit study` does), one setting changed per row. Paper: Δ = 0.915 s (0.76 %).", "",
-             "| variant | change | C1 lap (s) | C4 lap (s) | Δ C4 vs C1 (s) | Δ (%) | iterations C1 / C4 | converged | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    for name, desc, pair, wall in rows:
+             "as `aerokit study` does), one setting changed per row. Paper: Δ = 0.915 s (0.76 %). `controls` is the "
+             "control parametrisation the row was solved with: rows measured before linear controls became the default "
+             "changed one setting from the piecewise-constant default (compare them with `controls_constant`).", "",
+             "| variant | change | controls | C1 lap (s) | C4 lap (s) | Δ C4 vs C1 (s) | Δ (%) | iterations C1 / C4 | "
+             "converged | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, desc, pair, wall, controls in rows:
         if pair is None:
-            lines.append(f"| {name} | {desc} | failed | | | | | no | {wall:.0f} |")
+            lines.append(f"| {name} | {desc} | {controls} | failed | | | | | no | {wall:.0f} |")
             continue
         c1, c4 = pair
-        lines.append(f"| {name} | {desc} | {c1['laptime_s']:.3f} | {c4['laptime_s']:.3f} | {c4['delta_s']:.3f} | "
+        lines.append(f"| {name} | {desc} | {controls} | {c1['laptime_s']:.3f} | {c4['laptime_s']:.3f} | {c4['delta_s']:.3f} | "
                      f"{c4['delta_percent']:.2f} | {c1.get('iterations')} / {c4.get('iterations')} | "
                      f"{c1['success'] and c4['success']} | {wall:.0f} |")
     lines += ["", "Machine:", "", *machine_lines()]

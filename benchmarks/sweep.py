@@ -66,6 +66,8 @@ def main():
     seed_it = [r["iterations"] for r in ok if not r["warm_started_from"]]
     warm_it = [r["iterations"] for r in ok if r["warm_started_from"]]
     warm_wall = [r["wall_s"] for r in ok if r["warm_started_from"]]
+    builds = [r.get("build_s") for r in ok]
+    builds = [b for b in builds if isinstance(b, (int, float))]
     lines = ["## Sweep on a LocalCluster", "",
              f"Written by `python benchmarks/sweep.py`: C1 on Catalunya at 10 m, the rear wing fixed at "
              f"{', '.join(f'{a:g}' for a in angles)} deg x brake balance {', '.join(f'{b:g}' for b in balances)} "
@@ -82,7 +84,10 @@ def main():
               f"iterations); the other {len(warm_it)} start from their nearest solved neighbour (warm_mu_init 1e-4): "
               f"median {statistics.median(warm_it):.0f} "
               f"iterations (range {min(warm_it)}-{max(warm_it)}), median {statistics.median(warm_wall):.0f} s wall "
-              "each while both workers run." if warm_it else "", "",
+              "each while both workers run." if warm_it else "",
+              "" if not builds else f"Build per point (problem, functions, starting point): {max(builds):.1f} s at "
+              f"most, median {statistics.median(builds):.1f} s; a worker reuses the NLP functions of the points it "
+              "solved before when only bounds differ (FunctionCache).", "",
               "| rear wing (deg) | " + " | ".join(f"bb {b:g}" for b in balances) + " |",
               "|---|" + "---|" * len(balances)]
     for a in angles:
