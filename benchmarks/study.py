@@ -124,6 +124,7 @@ def cmd_sensitivity(args):
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
             desc, extra = VARIANTS[name]
+            controls = "constant" if 'controls = "constant"' in extra else "linear"
             d = (Path(args.out) if args.out else Path(tmp)) / name
             d.mkdir(parents=True, exist_ok=True)
             cfgs = []
@@ -134,10 +135,10 @@ def cmd_sensitivity(args):
             wall, data, err = aerokit_study(cfgs, d / "out", True)
             if data is None:
                 print(f"{name}: failed\n{err}", flush=True)
-                rows.append((name, desc, None, wall, "constant" if name == "controls_constant" else "linear"))
+                rows.append((name, desc, None, wall, controls))
                 continue
             c1, c4 = data["table6"]
-            rows.append((name, desc, (c1, c4), wall, "constant" if name == "controls_constant" else "linear"))
+            rows.append((name, desc, (c1, c4), wall, controls))
             print(f"{name}: C1 {c1['laptime_s']:.3f} C4 {c4['laptime_s']:.3f} Δ {c4['delta_s']:.3f} ({wall:.0f} s)",
                   flush=True)
     # keep the rows of earlier invocations (one variant can be re-run alone): benchmarks/data/

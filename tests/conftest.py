@@ -33,6 +33,16 @@ def write_config(tmp_path: Path, body: str, name: str = "run.toml") -> Path:
     return path
 
 
+def quickstart_config(tmp_path: Path, plugins, name: str, body: str = "", step: float = 20.0):
+    """The quick-start config at ``step`` (coarse by default, for speed) with ``body`` appended, loaded."""
+    from aerokit.core.config import load_config
+
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n{body}',
+                    encoding="utf-8")
+    return load_config(path, plugins.registry)
+
+
 STATIC_WINGS = """
 [[devices]]
 name = "front_wing"

@@ -4,16 +4,12 @@ keep aerokit's own scaling either way)."""
 
 import pytest
 
-from aerokit.core.config import load_config
 from aerokit.core.run import run
-from tests.conftest import CONFIGS
+from tests.conftest import quickstart_config
 
 
 def _run(tmp_path, plugins, name, solver_toml):
-    path = tmp_path / f"{name}.toml"
-    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = 20.0\n'
-                    f"{solver_toml}", encoding="utf-8")
-    return run(load_config(path, plugins.registry), plugins)
+    return run(quickstart_config(tmp_path, plugins, name, solver_toml), plugins)
 
 
 def test_code_generation_and_scaling_give_the_same_lap(tmp_path, session_plugins):

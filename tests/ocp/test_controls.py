@@ -8,16 +8,12 @@ error at the same grid (32.375/32.302/32.276/32.265 s, BENCHMARKS.md grid study)
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
 from aerokit.core.run import build_problem, run
-from tests.conftest import CONFIGS
+from tests.conftest import quickstart_config
 
 
 def _cfg(tmp_path, plugins, controls, step=20.0):
-    path = tmp_path / f"{controls}.toml"
-    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n'
-                    f'controls = "{controls}"\n', encoding="utf-8")
-    return load_config(path, plugins.registry)
+    return quickstart_config(tmp_path, plugins, controls, f'controls = "{controls}"\n', step=step)
 
 
 def test_linear_controls_interpolate_between_mesh_values(tmp_path, plugins):

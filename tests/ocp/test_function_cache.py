@@ -3,17 +3,9 @@ and a re-solve through the cache reaches the same lap as a fresh build."""
 
 import pytest
 
-from aerokit.core.config import load_config
 from aerokit.core.run import build_problem, run
 from aerokit.core.structured import FunctionCache
-from tests.conftest import CONFIGS
-
-
-def _cfg(tmp_path, plugins, name, body):
-    path = tmp_path / f"{name}.toml"
-    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = 20.0\n{body}',
-                    encoding="utf-8")
-    return load_config(path, plugins.registry)
+from tests.conftest import quickstart_config as _cfg
 
 
 def test_fingerprint_ignores_bounds_and_sees_model_values(tmp_path, session_plugins):

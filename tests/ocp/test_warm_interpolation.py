@@ -4,17 +4,13 @@ distance, the vector inside the new bounds, and the lap it describes still the o
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
 from aerokit.core.run import _sample_trajectory, build_problem, run
 from aerokit.core.warmstart import warm_start_vector
-from tests.conftest import CONFIGS
+from tests.conftest import quickstart_config
 
 
 def _cfg(tmp_path, plugins, step):
-    path = tmp_path / f"s{step:g}.toml"
-    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n',
-                    encoding="utf-8")
-    return load_config(path, plugins.registry)
+    return quickstart_config(tmp_path, plugins, f"s{step:g}", step=step)
 
 
 def test_solution_interpolated_onto_a_finer_grid(tmp_path, session_plugins):
