@@ -40,6 +40,7 @@ class GridOptions:
     degree: int = 3
     scheme: str = "legendre"
     controls: str = "linear"  # inside an interval: "linear" (U_k to U_k+1) or "constant" (U_k)
+    reg_reference_step: float = 10.0  # Eq. (43) as printed at this step, scaled by h / it elsewhere (0: plain sum)
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -170,7 +171,7 @@ def _rate_function(model: VehicleModel, rated: list[int]) -> ca.Function:
     return ca.Function("rate", [v, data], [ca.vertcat(*rates)])
 
 
-def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integral: bool = False) -> NLPProblem:
+def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem:
     """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``."""
     col = Collocation.create(grid.degree, grid.scheme)
     N = max(int(round(track.length / grid.step)), 4)
@@ -338,6 +339,8 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
     A = sparse_dm(n_g, lay.size, np.concatenate(rows), np.concatenate(cols), np.concatenate(vals))
 
     # --- regularisation (Eq. 43): sum_k (r_m d^m y / ds^m)^2, periodic finite differences per metre --
+    # each term weighted by h / h_ref: the printed sum at the reference step, the same integral on any grid
+    ref = grid.reg_reference_step
     qrows, qcols, qvals = [], [], []
     qn = 0
     series = [(c, [(lay.u(k_all, i), np.ones(N))]) for i, c in enumerate(model.controls)]
@@ -349,7 +352,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions, *, reg_integr
             if wgt == 0:
                 continue
             stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
-            factor = (math.sqrt(h) if reg_integral else 1.0) * wgt / h ** m / spec.reg_unit
+            factor = (math.sqrt(h / ref) if ref > 0 else 1.0) * wgt / h ** m / spec.reg_unit
             for shift, sc in stencil:
                 for cols_k, w_k in terms:
                     src = np.roll(cols_k, -shift)

@@ -53,6 +53,10 @@ class GridConfig:
     controls: str = field(unit="-", default="linear", validator=one_of("constant", "linear"),
                           doc="controls inside an interval: constant at U_k, or linear from U_k to U_k+1 "
                               "(docs/modelling-choices.md)")
+    reg_reference_step: float = field(unit="m", default=10.0, validator=ge(0.0),
+                                      doc="step at which the Eq. (43) weights hold as printed; on another step "
+                                          "each term is scaled by step / this, so the regulariser is the same "
+                                          "per-metre integral on every grid (0: a plain sum over intervals)")
 
 
 @attrs.frozen(kw_only=True)

@@ -112,7 +112,8 @@ def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
     track = load_track(cfg, plugins)
     try:
         return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme,
-                                                    controls=cfg.grid.controls))
+                                                    controls=cfg.grid.controls,
+                                                    reg_reference_step=cfg.grid.reg_reference_step))
     except ValueError as exc:
         raise TrackError(str(exc)) from None
 
@@ -277,7 +278,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
                          for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
         grid={"step": prob.h, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
-              "controls": prob.controls,
+              "controls": prob.controls, "reg_reference_step": cfg.grid.reg_reference_step,
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
