@@ -34,11 +34,13 @@ VARIANTS = {
 }
 
 
-def run_variant(config: Path, body: str, tmp: Path, tag: str) -> dict | None:
+def run_variant(config: Path, body: str, tmp: Path, tag: str, table: str = "solver.options") -> dict | None:
+    """Solve CONFIG extended by ``body`` (TOML lines of ``table``; an empty table: whole TOML tables)."""
     from aerokit import read_result
 
     cfg = tmp / f"{tag}.toml"
-    cfg.write_text(f'extends = "{config.resolve().as_posix()}"\n[solver.options]\n{body}\n')
+    head = f"[{table}]\n" if table else ""
+    cfg.write_text(f'extends = "{config.resolve().as_posix()}"\n{head}{body}\n')
     out = tmp / f"{tag}.h5"
     subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q"],
                    cwd=ROOT, capture_output=True, text=True)
@@ -47,7 +49,7 @@ def run_variant(config: Path, body: str, tmp: Path, tag: str) -> dict | None:
     r = read_result(out)
     s = r.solver
     return {"iterations": s.iterations, "ipopt_s": s.solve_time, "per_it": s.solve_time / max(s.iterations, 1),
-            "lap": r.laptime, "ok": s.success}
+            "lap": r.laptime, "ok": s.success, "wall_s": s.wall_time, "n_g": s.n_constraints}
 
 
 def main():

@@ -236,7 +236,10 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     if grid.controls not in ("constant", "linear"):
         raise ValueError(f"grid.controls must be 'constant' or 'linear' (got {grid.controls!r})")
     varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
-    routed_path = np.array([[varying[c] or j == 0 for c in range(ng)] for j in range(d)], bool)  # (d, ng)
+    # a guard (Constraint.points == "interval") is enforced once per interval, at its middle point
+    guard = np.array([c.points == "interval" for c in point.constraints], bool)
+    routed_path = np.array([[(varying[c] and not guard[c]) or j == (d // 2 if guard[c] else 0) for c in range(ng)]
+                            for j in range(d)], bool)  # (d, ng)
     n_path = int(routed_path.sum()) * N
     r_path = add_rows("path", n_path)
     rated = [i for i, c in enumerate(model.controls) if c.rate_limit is not None]

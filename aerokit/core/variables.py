@@ -81,9 +81,13 @@ class ParamSpec:
 
 @attrs.frozen(kw_only=True)
 class Constraint:
-    """A path constraint lower <= expr <= upper enforced at every collocation point.
+    """A path constraint lower <= expr <= upper, enforced at every collocation point.
 
     ``expr`` is a CasADi expression; ``scale`` divides it (and its bounds) in the NLP.
+    ``points = "interval"`` declares a guard: a bound that keeps the solver inside the region
+    where a model is valid (e.g. slips below the tyre's force peaks) and is not expected to be
+    active at the optimum; it is enforced once per interval, at its middle collocation point,
+    which keeps the guard and saves two thirds of its NLP rows.
     """
 
     name: str
@@ -91,6 +95,7 @@ class Constraint:
     lower: float = -math.inf
     upper: float = 0.0
     scale: float = 1.0
+    points: str = attrs.field(default="all", validator=attrs.validators.in_(("all", "interval")))
 
 
 @attrs.frozen(kw_only=True)

@@ -9,7 +9,7 @@ import attrs
 import casadi as ca
 
 from aerokit import Constraint, Tyre, hookimpl
-from aerokit.config import field, gt
+from aerokit.config import field, gt, one_of
 
 
 @attrs.frozen(kw_only=True)
@@ -25,6 +25,9 @@ class Pacejka96Config:
     Ey: float = field(unit="-", doc="curvature factor, lateral")
     limit_slip_to_peak: bool = field(default=False,
                                      doc="keep slip ratio and slip angle within the peaks of their force curves")
+    slip_limit_points: str = field(default="all", validator=one_of("interval", "all"),
+                                   doc="where the slip limits hold: once per interval (a guard, the middle "
+                                       "collocation point) or at every collocation point")
 
     def __attrs_post_init__(self):
         if self.Ex > 1 or self.Ey > 1:
@@ -73,8 +76,14 @@ class Pacejka96(Tyre):
         if not self.config.limit_slip_to_peak:
             return ()
         s_peak, a_peak = self.peak_slip()
-        return (Constraint(name="slip_ratio_peak", expr=slip_ratio, lower=-s_peak, upper=s_peak, scale=s_peak),
-                Constraint(name="slip_angle_peak", expr=slip_angle, lower=-a_peak, upper=a_peak, scale=a_peak))
+        # they keep the iterates on the rising side of the force curves and are hardly ever active at
+        # the optimum (C1 Catalunya: 3 of 11,160 rows); as guards ("interval") they cost a fifth fewer
+        # seconds per iteration but more iterations (BENCHMARKS.md, guards)
+        pts = self.config.slip_limit_points
+        return (Constraint(name="slip_ratio_peak", expr=slip_ratio, lower=-s_peak, upper=s_peak, scale=s_peak,
+                           points=pts),
+                Constraint(name="slip_angle_peak", expr=slip_angle, lower=-a_peak, upper=a_peak, scale=a_peak,
+                           points=pts))
 
     def nominal_load(self) -> float:
         return self.config.Fz0
