@@ -43,6 +43,7 @@ def main():
     ap.add_argument("--steps", default="20,10,5,2.5")
     ap.add_argument("--controls", default="constant,linear")
     ap.add_argument("--reuse", action="store_true", help="use the stored JSON rows, do not solve")
+    ap.add_argument("--note", default="", help="a sentence on how the runs were made (e.g. what shared the machine)")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     config = Path(args.config)
@@ -65,7 +66,8 @@ def main():
              f"Written by `python benchmarks/grid_study.py {config.relative_to(ROOT) if config.is_absolute() else config} "
              f"--steps {args.steps} --controls {args.controls}` (`aerokit convergence`, each step solved from the "
              "previous one's solution; wall times are single runs). `vs finest` compares with the finest step of the "
-             "same control parametrisation; `vs best` with the finest linear-control solution.", "",
+             "same control parametrisation; `vs best` with the finest linear-control solution. Eq. (43) is weighted "
+             "per metre (`grid.reg_reference_step`), so every step solves the same problem. " + args.note, "",
              "| controls | step (m) | intervals | variables | iterations | wall (s) | lap time (s) | vs finest (%) | "
              "vs best (%) | dynamics defect | status |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for controls, data in runs.items():
