@@ -87,7 +87,7 @@ class Constraint:
     ``points = "interval"`` declares a guard: a bound that keeps the solver inside the region
     where a model is valid (e.g. slips below the tyre's force peaks) and is not expected to be
     active at the optimum; it is enforced once per interval, at its middle collocation point,
-    which keeps the guard and saves two thirds of its NLP rows.
+    which saves two thirds of its NLP rows (but can cost iterations: docs/plugins.md).
     """
 
     name: str
@@ -95,7 +95,7 @@ class Constraint:
     lower: float = -math.inf
     upper: float = 0.0
     scale: float = 1.0
-    points: str = attrs.field(default="all", validator=attrs.validators.in_(("all", "interval")))
+    points: str = attrs.field(default="all", validator=v.in_(("all", "interval")))
 
 
 @attrs.frozen(kw_only=True)
