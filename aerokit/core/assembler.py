@@ -236,12 +236,20 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     if grid.controls not in ("constant", "linear"):
         raise ValueError(f"grid.controls must be 'constant' or 'linear' (got {grid.controls!r})")
     varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
-    # a guard (Constraint.points == "interval") is enforced once per interval, at its middle point
+    # a guard (Constraint.points == "interval") is enforced once per interval, at its middle point;
+    # a "mesh" constraint (controls and parameters only) on the mesh values U_k, in its own block
     guard = np.array([c.points == "interval" for c in point.constraints], bool)
-    routed_path = np.array([[(varying[c] and not guard[c]) or j == (d // 2 if guard[c] else 0) for c in range(ng)]
-                            for j in range(d)], bool)  # (d, ng)
+    at_mesh = np.array([c.points == "mesh" for c in point.constraints], bool)
+    for i in np.nonzero(at_mesh)[0]:
+        if ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)):
+            raise ValueError(f"path constraint {point.constraints[i].name}: points = 'mesh' needs a constraint "
+                             "on controls and parameters alone (it depends on states, algebraics or the track)")
+    routed_path = np.array([[not at_mesh[c] and ((varying[c] and not guard[c]) or j == (d // 2 if guard[c] else 0))
+                             for c in range(ng)] for j in range(d)], bool)  # (d, ng)
     n_path = int(routed_path.sum()) * N
     r_path = add_rows("path", n_path)
+    mesh_cons = np.nonzero(at_mesh)[0]
+    r_mesh = add_rows("mesh_path", N * mesh_cons.size)  # row r_mesh + k * n_mesh + m
     rated = [i for i, c in enumerate(model.controls) if c.rate_limit is not None]
     r_rate = add_rows("rate_limits", N * len(rated))  # row r_rate + m*N + k
     n_g = row
@@ -262,6 +270,9 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
             for c in np.nonzero(routed_path[j])[0]:
                 lbg[path_rows[j, :, c]] = clo[c]
                 ubg[path_rows[j, :, c]] = chi[c]
+        mesh_rows = r_mesh + np.arange(N)[:, None] * mesh_cons.size + np.arange(mesh_cons.size)[None, :]
+        lbg[mesh_rows] = clo[mesh_cons][None, :]
+        ubg[mesh_rows] = chi[mesh_cons][None, :]
     rate_rows = {}
     for m, i in enumerate(rated):
         c = model.controls[i]
@@ -310,6 +321,14 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     point_block = StageBlock(name="point", fn=pfn, index=idx, data=np.vstack(point_data),
                              g_rows=g_rows, g_coef=g_coef, f_coef=f_coef)
     stage_blocks = [point_block]
+
+    # --- mesh-value block: constraints on the controls' mesh values U_k (and the parameters) ----------
+    if mesh_cons.size:
+        mfn = ca.Function("mesh_path", [ca.vertcat(u_s, p_s), ca.SX.sym("none", 1)], [g_s[mesh_cons.tolist()]])
+        midx = np.concatenate([lay.u(k_all[:, None], np.arange(nu)[None, :]),
+                               np.broadcast_to(lay.p(np.arange(n_par))[None, :], (N, n_par))], axis=1)
+        stage_blocks.append(StageBlock(name="mesh_path", fn=mfn, index=midx, data=np.zeros((1, N)), g_rows=mesh_rows,
+                                       g_coef=np.ones((N, mesh_cons.size)), f_coef=np.zeros((N, mesh_cons.size))))
 
     # --- rate-limit block at every mesh point -------------------------------------------------------
     if rated:

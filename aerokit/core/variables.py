@@ -88,6 +88,9 @@ class Constraint:
     where a model is valid (e.g. slips below the tyre's force peaks) and is not expected to be
     active at the optimum; it is enforced once per interval, at its middle collocation point,
     which saves two thirds of its NLP rows (but can cost iterations: docs/plugins.md).
+    ``points = "mesh"``: a constraint on controls and parameters alone, enforced on the mesh values
+    U_k of the controls (between them the controls are interpolated): e.g. Te * Tb = 0, which on
+    the interpolated controls would force an interval of coasting at every drive/brake switch.
     """
 
     name: str
@@ -95,7 +98,7 @@ class Constraint:
     lower: float = -math.inf
     upper: float = 0.0
     scale: float = 1.0
-    points: str = attrs.field(default="all", validator=v.in_(("all", "interval")))
+    points: str = attrs.field(default="all", validator=v.in_(("all", "interval", "mesh")))
 
 
 @attrs.frozen(kw_only=True)

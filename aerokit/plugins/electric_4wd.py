@@ -10,7 +10,7 @@ import attrs
 import numpy as np
 
 from aerokit import Constraint, Output, ParamSpec, Powertrain, VarSpec, hookimpl
-from aerokit.config import Param, field, ge, gt, optional, weights3
+from aerokit.config import Param, field, ge, gt, one_of, optional, weights3
 
 
 @attrs.frozen(kw_only=True)
@@ -33,6 +33,9 @@ class Electric4WDConfig:
                                                     doc="weights r0, r1, r2 on the brake torque")
     complementarity: float = field(unit="-", default=1e-3, validator=ge(0.0),
                                    doc="relaxation of Te*Tb = 0 (Eq. 39): -Te*Tb <= this * Te,max * Tb,max")
+    exclusive_at: str = field(unit="-", default="all", validator=one_of("mesh", "all"),
+                              doc="where Eq. (39) holds: on the mesh values of the torques (between them they "
+                                  "blend linearly) or at every collocation point")
 
 
 class Electric4WD(Powertrain):
@@ -85,7 +88,7 @@ class Electric4WD(Powertrain):
                 Constraint(name="motor_speed", expr=w_e - self.max_speed, scale=self.max_speed),  # Eq. (38)
                 # Eq. (39) relaxed: Te >= 0 and Tb <= 0 make -Te*Tb >= 0; allow a sliver above zero
                 Constraint(name="drive_brake_exclusive", expr=-te * tb / (c.max_torque * c.max_brake_torque),
-                           upper=c.complementarity, scale=max(c.complementarity, 1e-6)))
+                           upper=c.complementarity, scale=max(c.complementarity, 1e-6), points=c.exclusive_at))
 
     def outputs(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Sequence[Output]:
         w_e = self.motor_speed(values, wheel_speeds)
