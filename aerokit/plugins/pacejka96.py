@@ -78,7 +78,7 @@ class Pacejka96(Tyre):
         s_peak, a_peak = self.peak_slip()
         # they keep the iterates on the rising side of the force curves and are hardly ever active at
         # the optimum (C1 Catalunya: 3 of 11,160 rows); as guards ("interval") an iteration is cheaper
-        # but more are needed: C1 1.15x, C4 1.11x as long (BENCHMARKS.md, path constraints)
+        # but more are needed: C1 1.21x, C4 1.01x as long (BENCHMARKS.md, path constraints)
         pts = self.config.slip_limit_points
         return (Constraint(name="slip_ratio_peak", expr=slip_ratio, lower=-s_peak, upper=s_peak, scale=s_peak,
                            points=pts),
