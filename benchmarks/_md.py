@@ -54,3 +54,11 @@ def update_section(name: str, body: str, path: Path = BENCHMARKS) -> None:
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text(text)
     tmp.replace(path)
+
+
+def write_section(name: str, lines: list[str], *, echo: bool = True, path: Path = BENCHMARKS) -> None:
+    """Append the machine description to ``lines``, write them as section ``name``, and print them."""
+    text = "\n".join([*lines, "", "Machine:", "", *machine_lines()])
+    update_section(name, text, path)
+    if echo:
+        print(text)

@@ -24,7 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -114,8 +114,7 @@ def main():
         else:
             lines.append(f"| {r['track']} | {r['config']} | | | | {r['wall_s']:.0f} | {r['status']} | "
                          f"{r.get('error', '')} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("all_tracks", "\n".join(lines))
+    write_section("all_tracks", lines)
 
 
 if __name__ == "__main__":

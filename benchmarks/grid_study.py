@@ -20,7 +20,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "benchmarks" / "data"
@@ -80,9 +80,7 @@ def main():
                          f"{r['wall_time_s']:.1f} | {r['laptime_s']:.3f} | {r.get('laptime_diff_percent', 0.0):+.3f} | "
                          f"{best} | {r.get('dynamics_defect') or 0:.2g} | "
                          f"{'converged' if r['success'] else 'NOT converged'} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section(section, "\n".join(lines))
-    print("\n".join(lines))
+    write_section(section, lines)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {
@@ -90,9 +90,7 @@ def main():
         opts = VARIANTS[n][1].replace("\n", "; ") or "-"
         lines.append(f"| {n} | `{opts}` | {m['iterations']:.0f} | {m['ipopt_s']:.1f} | {m['per_it']:.3f} | {ratio} | "
                      f"{m['lap']:.3f} | {sum(bool(r and r['ok']) for r in rows[n])}/{len(rows[n])} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section(f"ipopt_options_{config.stem}", "\n".join(lines))
-    print("\n".join(lines))
+    write_section(f"ipopt_options_{config.stem}", lines)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 from ipopt_options import run_variant  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -76,9 +76,7 @@ def main():
             n_ok = sum(bool(r and r["ok"]) for r in rows[(c, v)])
             lines.append(f"| {c} | {v} | {toml} | {m['n_g']:.0f} | {m['iterations']:.0f} | {m['ipopt_s']:.1f} | "
                          f"{m['per_it']:.3f} | {m['wall_s']:.1f} | {ratio} | {m['lap']:.3f} | {n_ok}/{args.runs} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("path_constraints", "\n".join(lines))
-    print("\n".join(lines))
+    write_section("path_constraints", lines)
 
 
 if __name__ == "__main__":

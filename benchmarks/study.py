@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = [ROOT / "configs" / "paper" / f"c{i}.toml" for i in range(1, 5)]
@@ -114,8 +114,7 @@ def cmd_study(args):
                      f"{', '.join(f'{w:.0f}' for w, _ in rows)} | {all(ok for _, ok in rows)} |")
     for mode, data in last.items():
         lines += ["", f"### Tables 6 and 7, {mode} start (last run)", "", *tables(data)]
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("study", "\n".join(lines))
+    write_section("study", lines)
 
 
 def cmd_sensitivity(args):
@@ -167,8 +166,7 @@ def cmd_sensitivity(args):
         lines.append(f"| {name} | {desc} | {controls} | {c1['laptime_s']:.3f} | {c4['laptime_s']:.3f} | {c4['delta_s']:.3f} | "
                      f"{c4['delta_percent']:.2f} | {c1.get('iterations')} / {c4.get('iterations')} | "
                      f"{c1['success'] and c4['success']} | {wall:.0f} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("sensitivity", "\n".join(lines))
+    write_section("sensitivity", lines)
 
 
 def cmd_table(args):

@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 C1 = ROOT / "configs" / "paper" / "c1.toml"
@@ -126,9 +126,7 @@ def main():
         in_build = statistics.median(r.solver.build_time for _, r in inproc)
         lines.append(f"| {label} | {its:.0f} | {ip:.1f} | {wall:.1f} | {in_wall:.1f} | {in_build:.2f} | {lap:.3f} | "
                      f"{ok[0][1].solver.return_status} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("warm_start", "\n".join(lines))
-    print("\n".join(lines))
+    write_section("warm_start", lines)
 
 
 if __name__ == "__main__":

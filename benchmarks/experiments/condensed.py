@@ -523,7 +523,7 @@ def main():
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from _md import machine_lines, update_section
+    from _md import write_section
 
     from aerokit.core.config import load_config
     from aerokit.core.guess import initial_guess
@@ -571,9 +571,7 @@ def main():
     for name, nv, ng, it, wall, fun, obj, status in rows:
         lines.append(f"| {name} | {nv} | {ng} | {it} | {wall:.1f} | {fun:.1f} | {wall / max(it, 1):.3f} | "
                      f"{obj:.4f} | {status} |")
-    lines += ["", "Machine:", "", *machine_lines()]
-    print("\n".join(lines))
-    update_section("transcription", "\n".join(lines))
+    write_section("transcription", lines)
 
 
 if __name__ == "__main__":

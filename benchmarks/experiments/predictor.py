@@ -36,7 +36,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from _md import machine_lines, update_section  # noqa: E402
+from _md import write_section  # noqa: E402
 
 SIGMA_MIN = 1e-6
 
@@ -150,8 +150,7 @@ def main():
                    f"{rec.objective:.6f} | {rec.return_status} |")
             print(row, flush=True)
             lines.append(row)
-    lines += ["", "Machine:", "", *machine_lines()]
-    update_section("predictor", "\n".join(lines))
+    write_section("predictor", lines)
 
 
 if __name__ == "__main__":
