@@ -236,19 +236,22 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     if grid.controls not in ("constant", "linear"):
         raise ValueError(f"grid.controls must be 'constant' or 'linear' (got {grid.controls!r})")
     varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
-    # a guard (Constraint.points == "interval") is enforced once per interval, at its middle point;
-    # a "mesh" constraint (controls and parameters only) on the mesh values U_k, in its own block
-    guard = np.array([c.points == "interval" for c in point.constraints], bool)
-    at_mesh = np.array([c.points == "mesh" for c in point.constraints], bool)
-    for i in np.nonzero(at_mesh)[0]:
-        if ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)):
-            raise ValueError(f"path constraint {point.constraints[i].name}: points = 'mesh' needs a constraint "
-                             "on controls and parameters alone (it depends on states, algebraics or the track)")
-    routed_path = np.array([[not at_mesh[c] and ((varying[c] and not guard[c]) or j == (d // 2 if guard[c] else 0))
-                             for c in range(ng)] for j in range(d)], bool)  # (d, ng)
+    # the collocation points at which each constraint is enforced (d, ng): all of them; one (a guard,
+    # Constraint.points == "interval": the middle point; one that is the same at every point: the
+    # first); or none (a "mesh" constraint on the controls' mesh values U_k, in its own block below)
+    routed_path = np.zeros((d, ng), bool)
+    for c, con in enumerate(point.constraints):
+        if con.points == "mesh":
+            if ca.depends_on(g_s[c], ca.vertcat(x_s, z_s, d_s)):
+                raise ValueError(f"path constraint {con.name}: points = 'mesh' needs a constraint on controls "
+                                 "and parameters alone (it depends on states, algebraics or the track)")
+        elif con.points == "interval":
+            routed_path[d // 2, c] = True
+        else:
+            routed_path[:, c] = True if varying[c] else np.arange(d) == 0
     n_path = int(routed_path.sum()) * N
     r_path = add_rows("path", n_path)
-    mesh_cons = np.nonzero(at_mesh)[0]
+    mesh_cons = np.array([c for c, con in enumerate(point.constraints) if con.points == "mesh"], np.int64)
     r_mesh = add_rows("mesh_path", N * mesh_cons.size)  # row r_mesh + k * n_mesh + m
     rated = [i for i, c in enumerate(model.controls) if c.rate_limit is not None]
     r_rate = add_rows("rate_limits", N * len(rated))  # row r_rate + m*N + k
