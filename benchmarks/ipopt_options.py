@@ -42,14 +42,17 @@ def run_variant(config: Path, body: str, tmp: Path, tag: str, table: str = "solv
     head = f"[{table}]\n" if table else ""
     cfg.write_text(f'extends = "{config.resolve().as_posix()}"\n{head}{body}\n')
     out = tmp / f"{tag}.h5"
-    subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q"],
-                   cwd=ROOT, capture_output=True, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, _, usage = os.wait4(proc.pid, 0)  # this child's own CPU times and peak memory
+    proc.returncode = 0
     if not out.exists():
         return None
     r = read_result(out)
     s = r.solver
     return {"iterations": s.iterations, "ipopt_s": s.solve_time, "per_it": s.solve_time / max(s.iterations, 1),
-            "lap": r.laptime, "ok": s.success, "wall_s": s.wall_time, "n_g": s.n_constraints}
+            "lap": r.laptime, "ok": s.success, "wall_s": s.wall_time, "n_g": s.n_constraints,
+            "user_s": usage.ru_utime, "sys_s": usage.ru_stime, "peak_mb": usage.ru_maxrss / 1024.0}
 
 
 def main():

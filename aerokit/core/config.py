@@ -76,6 +76,10 @@ class SolverConfig:
                                 doc="initial barrier parameter of a warm-started solve (primal and dual values "
                                     "from a result of the same problem)")
     compile: bool = field(unit="-", default=True, doc="compile the model's stage functions with the C compiler")
+    allocator: str = field(unit="-", default="retain", validator=one_of("retain", "system"),
+                           doc="'retain': freed memory stays in the heap, so the linear solver's workspace "
+                               "is not faulted in again at every iteration (glibc); 'system': the C "
+                               "library's own behaviour (BENCHMARKS.md, allocator)")
     options: dict = field(unit="-", factory=dict, doc="extra IPOPT options, passed through unchanged")
 
 

@@ -13,6 +13,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
+from . import allocator
 from .assembler import NLPProblem
 from .config import SolverConfig
 from .results import SolveStage
@@ -90,6 +91,7 @@ class Solver:
         self.verbose = verbose
         self.progress = progress
         self.deadline = deadline
+        allocator.apply(cfg.allocator)
         t0 = time.perf_counter()
         if cache is None:
             self.evaluator = prob.structured.evaluator(compile_code=cfg.compile)
