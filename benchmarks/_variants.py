@@ -3,6 +3,7 @@ variants interleaved (so a slow phase of the shared machine hits all of them), m
 
 from __future__ import annotations
 
+import argparse
 import os
 import statistics
 import tempfile
@@ -17,7 +18,8 @@ CASES = {"quickstart": ROOT / "configs" / "quickstart.toml", "c1": ROOT / "confi
 #: (column, key of run_variant's result, format)
 COLUMNS = (("constraints", "n_g", "{:.0f}"), ("iterations", "iterations", "{:.0f}"), ("IPOPT (s)", "ipopt_s", "{:.1f}"),
            ("per iteration (s)", "per_it", "{:.3f}"), ("wall (s)", "wall_s", "{:.1f}"),
-           ("system CPU (s)", "sys_s", "{:.2f}"), ("peak RSS (MB)", "peak_mb", "{:.0f}"))
+           ("user CPU (s)", "user_s", "{:.1f}"), ("system CPU (s)", "sys_s", "{:.2f}"),
+           ("peak RSS (MB)", "peak_mb", "{:.0f}"))
 
 
 def compare(section: str, heading: str, command: str, variants: dict[str, tuple[str, str]], cases: list[str],
@@ -56,3 +58,19 @@ def compare(section: str, heading: str, command: str, variants: dict[str, tuple[
             cells = " | ".join(fmt.format(m[key]) for _, key, fmt in COLUMNS)
             lines.append(f"| {c} | {v} | {toml} | {cells} | {ratio} | {m['lap']:.3f} | {n_ok}/{runs} |")
     write_section(section, lines)
+
+
+def main(doc: str, section: str, heading: str, script: str, variants: dict[str, tuple[str, str]],
+         cases: tuple[str, ...] = tuple(CASES), unset_env: tuple[str, ...] = ()) -> None:
+    """Command line of a variant benchmark: ``--runs``, ``--cases`` and ``--variants``, then :func:`compare`.
+
+    ``unset_env``: environment variables removed for the solves (e.g. to measure a library default)."""
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--cases", default=",".join(cases))
+    ap.add_argument("--variants", default=",".join(variants))
+    args = ap.parse_args()
+    for var in unset_env:
+        os.environ.pop(var, None)
+    chosen = {v: variants[v] for v in args.variants.split(",")}
+    compare(section, heading, f"python benchmarks/{script}", chosen, args.cases.split(","), args.runs)

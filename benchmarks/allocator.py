@@ -13,24 +13,14 @@ The system CPU column is the solve process's kernel time (page faults). Writes t
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _variants import CASES, compare  # noqa: E402
+import _variants  # noqa: E402
 
 VARIANTS = {"default": ("solver", ""), "system": ("solver", 'allocator = "system"')}
 
-
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--cases", default=",".join(CASES))
-    args = ap.parse_args()
-    compare("allocator", "Allocator: freed memory kept in the heap or returned", "python benchmarks/allocator.py",
-            VARIANTS, args.cases.split(","), args.runs)
-
-
 if __name__ == "__main__":
-    main()
+    _variants.main(__doc__, "allocator", "Allocator: freed memory kept in the heap or returned", "allocator.py",
+                   VARIANTS)

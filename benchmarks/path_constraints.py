@@ -15,12 +15,11 @@ runs. Writes the section "path_constraints" of BENCHMARKS.md.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _variants import CASES, compare  # noqa: E402
+import _variants  # noqa: E402
 
 VARIANTS = {  # name: (TOML table, body)
     "default": ("tyre", ""),
@@ -28,17 +27,5 @@ VARIANTS = {  # name: (TOML table, body)
     "exclusive_mesh": ("powertrain", 'exclusive_at = "mesh"'),
 }
 
-
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--cases", default=",".join(CASES))
-    ap.add_argument("--variants", default=",".join(VARIANTS))
-    args = ap.parse_args()
-    variants = {v: VARIANTS[v] for v in args.variants.split(",")}
-    compare("path_constraints", "Where path constraints are enforced", "python benchmarks/path_constraints.py",
-            variants, args.cases.split(","), args.runs)
-
-
 if __name__ == "__main__":
-    main()
+    _variants.main(__doc__, "path_constraints", "Where path constraints are enforced", "path_constraints.py", VARIANTS)

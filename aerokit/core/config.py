@@ -80,6 +80,10 @@ class SolverConfig:
                            doc="'retain': freed memory stays in the heap, so the linear solver's workspace "
                                "is not faulted in again at every iteration (glibc); 'system': the C "
                                "library's own behaviour (BENCHMARKS.md, allocator)")
+    blas_threads: int = field(unit="-", default=1, validator=ge(0),
+                              doc="threads of the BLAS under the linear solver (0: its own choice, one per core "
+                                  "unless OMP_NUM_THREADS says otherwise); more only spin on this problem's small "
+                                  "dense blocks")
     options: dict = field(unit="-", factory=dict, doc="extra IPOPT options, passed through unchanged")
 
 

@@ -13,7 +13,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from . import allocator
+from . import native_libs
 from .assembler import NLPProblem
 from .config import SolverConfig
 from .results import SolveStage
@@ -91,7 +91,8 @@ class Solver:
         self.verbose = verbose
         self.progress = progress
         self.deadline = deadline
-        allocator.apply(cfg.allocator)
+        native_libs.apply_allocator(cfg.allocator)
+        native_libs.set_blas_threads(cfg.blas_threads)
         t0 = time.perf_counter()
         if cache is None:
             self.evaluator = prob.structured.evaluator(compile_code=cfg.compile)
