@@ -31,6 +31,9 @@ VARIANTS = {
     "metis": ("MUMPS METIS ordering", "mumps_pivot_order = 5"),
     "bound_push_1e-4": ("bound_push = bound_frac = 1e-4", "bound_push = 1e-4\nbound_frac = 1e-4"),
     "spral": ("SPRAL instead of MUMPS", 'linear_solver = "spral"'),
+    "residual_1e-7": ("iterative refinement stops at residual ratio 1e-7 (IPOPT: 1e-10)", "residual_ratio_max = 1e-7"),
+    "alpha_y_min_dual": ("multiplier step that minimises dual infeasibility", 'alpha_for_y = "min-dual-infeas"'),
+    "residual_alpha_y": ("both of the above", 'residual_ratio_max = 1e-7\nalpha_for_y = "min-dual-infeas"'),
 }
 
 
