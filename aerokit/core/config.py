@@ -78,8 +78,8 @@ class SolverConfig:
     compile: bool = field(unit="-", default=True, doc="compile the model's stage functions with the C compiler")
     allocator: str = field(unit="-", default="retain", validator=one_of("retain", "system"),
                            doc="'retain': freed memory stays in the heap, so the linear solver's workspace "
-                               "is not faulted in again at every iteration (glibc); 'system': the C "
-                               "library's own behaviour (BENCHMARKS.md, allocator)")
+                               "is not faulted in again at every iteration (glibc); 'system': leave the C "
+                               "library's settings as they are (BENCHMARKS.md, allocator)")
     blas_threads: int = field(unit="-", default=1, validator=ge(0),
                               doc="threads of the BLAS under the linear solver (0: its own choice, one per core "
                                   "unless OMP_NUM_THREADS says otherwise); more only spin on this problem's small "
