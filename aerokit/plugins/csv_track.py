@@ -6,6 +6,7 @@ centre-line point of a closed loop (the last point connects back to the first).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -17,6 +18,11 @@ from aerokit.core.track import CentrelineTrack
 MAX_SPACING = 25.0  # m between consecutive points; coarser lines cannot describe corners
 
 
+COLUMNS = "x_m, y_m, w_tr_right_m, w_tr_left_m"
+FORMAT = (f"a track file is a CSV with one row per centre-line point of a closed loop, {COLUMNS} (metres), "
+          "after an optional header line such as '# x_m,y_m,w_tr_right_m,w_tr_left_m'")
+
+
 def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Read and check a centre-line CSV; raise TrackError naming the file, row and fix.
 
@@ -25,33 +31,63 @@ def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np
     neighbours' mean, a point repeating the previous one is dropped. The fourth return value
     lists every change. An open, self-crossing or too coarse line is never repaired.
     """
-    rows: list[list[float]] = []
-    problems = []
-    notes: list[str] = []
-    bad_width: list[tuple[int, int, int]] = []  # (row index, column, line number)
     try:
         lines = path.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise TrackError(f"{path}: cannot read the track file: {exc}") from None
     hint = "" if repair else " (or rerun with --repair to drop or fix a few such rows)"
+    notes: list[str] = []
+    data = None if repair else _parse_clean(lines)
+    if data is None:  # something to report or repair: row by row
+        data, notes = _parse_rows(path, lines, repair, hint)
+    return _check_line(path, data, notes, hint)
+
+
+def _parse_clean(lines: list[str]) -> np.ndarray | None:
+    """All rows at once (numpy's C parser), or None if any row needs the row-by-row checks and their messages."""
+    body = [line for line in lines if line.strip() and not line.lstrip().startswith("#")]
+    if body and len(body[0].split(",")) == 4 and not _numbers(body[0].split(",")):
+        body = body[1:]  # a header line without '#'
+    if len(body) < 10:
+        return None
+    try:
+        data = np.loadtxt(body, delimiter=",", ndmin=2, comments=None, dtype=float)
+    except ValueError:
+        return None
+    if data.shape[1] != 4 or not np.isfinite(data).all() or (data[:, 2:] <= 0).any():
+        return None
+    return data
+
+
+def _parse_rows(path: Path, lines: list[str], repair: bool, hint: str) -> tuple[np.ndarray, list[str]]:
+    """The rows line by line: every bad row is reported with its line number (or, with ``repair``, fixed)."""
+    rows: list[list[float]] = []
+    problems = []
+    notes: list[str] = []
+    bad_width: list[tuple[int, int, int]] = []  # (row index, column, line number)
+    first = True  # the first line that is neither blank nor a comment may be a header
+    numbers = False  # some row, of any width, is numbers
+    complete = True
     for lineno, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith("#"):
             continue
+        header_allowed, first = first, False
         parts = [p.strip() for p in text.split(",")]
         if len(parts) != 4:
-            msg = f"{path}:{lineno}: expected 4 columns x_m, y_m, w_tr_right_m, w_tr_left_m (got {len(parts)})"
+            numbers |= _numbers(parts)
+            msg = f"{path}:{lineno}: expected 4 columns {COLUMNS} (got {len(parts)})"
             (notes.append(f"line {lineno} dropped: {len(parts)} columns") if repair else problems.append(msg))
             continue
         try:
             vals = [float(p) for p in parts]
         except ValueError:
-            if not rows and not problems and not notes:
+            if header_allowed:
                 continue  # a header line without '#'
             msg = f"{path}:{lineno}: not a number in {text!r}"
             (notes.append(f"line {lineno} dropped: not a number") if repair else problems.append(msg))
             continue
-        if not np.all(np.isfinite(vals)):
+        if not all(map(math.isfinite, vals)):
             msg = f"{path}:{lineno}: NaN or infinite value in {text!r}"
             (notes.append(f"line {lineno} dropped: NaN or infinite value") if repair else problems.append(msg))
             continue
@@ -66,7 +102,14 @@ def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np
                 continue
         rows.append(vals)
         if len(problems) > 20:
+            complete = False
             break
+    if not rows and not numbers and complete:
+        content = [line.strip() for line in lines if line.strip() and not line.strip().startswith("#")]
+        found = ("the file is empty" if not lines else "it has only comments and blank lines" if not content
+                 else f"one row of text, {content[0][:80]!r}" if len(content) == 1
+                 else f"{len(content)} rows of text, the first {content[0][:80]!r}")
+        raise TrackError(f"{path}: no numeric rows ({found}); {FORMAT}")
     if problems:
         more = "" if len(problems) <= 20 else "\n  ..."
         raise TrackError("track file has errors" + hint + ":\n  " + "\n  ".join(problems[:20]) + more)
@@ -87,7 +130,19 @@ def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np
         if len(notes) > max(len(rows) // 20, 1):
             raise TrackError(f"{path}: {len(notes)} problems is too many to repair (at most a twentieth of the "
                              "rows); fix the file: " + "; ".join(notes[:5]))
-    data = np.array(rows)
+    return np.array(rows, dtype=float), notes
+
+
+def _numbers(parts: list[str]) -> bool:
+    try:
+        [float(p) for p in parts]
+    except ValueError:
+        return False
+    return True
+
+
+def _check_line(path: Path, data: np.ndarray, notes: list[str], hint: str):
+    """Refuse an open, coincident, too coarse or self-crossing centre line; return x-y, widths and notes."""
     xy = data[:, :2]
     if np.allclose(xy[0], xy[-1]):
         data, xy = data[:-1], xy[:-1]  # the loop was closed explicitly
@@ -112,28 +167,83 @@ def read_centreline(path: Path, *, repair: bool = False) -> tuple[np.ndarray, np
     return xy, data[:, 2], data[:, 3], notes
 
 
-def first_crossing(xy: np.ndarray, chunk: int = 256) -> tuple[int, int] | None:
-    """The first pair (i, j), i < j, of non-adjacent segments of the closed polyline ``xy`` that cross."""
+def first_crossing(xy: np.ndarray, max_pairs: int = 4_000_000) -> tuple[int, int] | None:
+    """The first pair (i, j), i < j, of non-adjacent segments of the closed polyline ``xy`` that cross.
+
+    Segment i runs from point i to point i + 1 (the last back to the first); "first" is the
+    smallest i, then the smallest j, as a test of every pair would find. Only segments that share
+    a cell of a uniform grid (cells twice the mean segment) are tested, so the work grows
+    with n log n (the sort) for a line of even spacing, not with n^2; ``max_pairs`` bounds the
+    memory of one batch of candidate pairs.
+    """
+    xy = np.asarray(xy, float)
+    n = len(xy)
+    if n < 4:
+        return None
     a = xy
     b = np.roll(xy, -1, axis=0)
-    n = len(xy)
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    # at most 2**30 cells a side, so that a cell's number fits in an int64
+    cell = max(2.0 * float(length.sum()) / n, float(np.ptp(xy, axis=0).max()) / 2 ** 30, 1e-12)
+    # each segment is cut into pieces no longer than 0.9 cell, whose bounding boxes span at most
+    # 2 x 2 cells; two segments that cross share the cell of their crossing point
+    k = np.maximum(np.ceil(length / (0.9 * cell)).astype(np.int64), 1)
+    seg = np.repeat(np.arange(n), k)
+    part = np.arange(seg.size) - np.repeat(np.cumsum(k) - k, k)
+    p = a[seg] + (part / k[seg])[:, None] * d[seg]
+    q = a[seg] + ((part + 1) / k[seg])[:, None] * d[seg]
+    origin = xy.min(axis=0)
+    lo = np.floor((np.minimum(p, q) - origin) / cell).astype(np.int64)
+    hi = np.floor((np.maximum(p, q) - origin) / cell).astype(np.int64)
+    del p, q, part
+    ny = int(hi[:, 1].max()) + 2
+    cells, segs = [], []
+    for dx in (0, 1):
+        for dy in (0, 1):
+            ok = (lo[:, 0] + dx <= hi[:, 0]) & (lo[:, 1] + dy <= hi[:, 1])
+            cells.append((lo[ok, 0] + dx) * ny + lo[ok, 1] + dy)
+            segs.append(seg[ok])
+    cell_id = np.concatenate(cells)
+    seg_id = np.concatenate(segs)
+    order = np.lexsort((seg_id, cell_id))
+    cell_id, seg_id = cell_id[order], seg_id[order]
+    keep = np.ones(cell_id.size, bool)
+    keep[1:] = (cell_id[1:] != cell_id[:-1]) | (seg_id[1:] != seg_id[:-1])
+    cell_id, seg_id = cell_id[keep], seg_id[keep]
+    # pairs of entries in one cell: entry e pairs with e+1 .. end of its cell - 1
+    starts = np.flatnonzero(np.r_[True, cell_id[1:] != cell_id[:-1]])
+    ends = np.r_[starts[1:], cell_id.size]
+    end_of = np.repeat(ends, ends - starts)
+    count = end_of - np.arange(cell_id.size) - 1
+    best = None
+    cum = np.cumsum(count)
+    e0 = 0
+    while e0 < cell_id.size:
+        base = cum[e0 - 1] if e0 else 0
+        e1 = int(np.searchsorted(cum, base + max_pairs, side="right"))
+        e1 = max(e1, e0 + 1)
+        c = count[e0:e1]
+        ii = np.repeat(np.arange(e0, e1), c)
+        jj = ii + 1 + (np.arange(ii.size) - np.repeat(np.cumsum(c) - c, c))
+        si, sj = seg_id[ii], seg_id[jj]
+        i, j = np.minimum(si, sj), np.maximum(si, sj)
+        far = (j - i > 1) & ~((i == 0) & (j == n - 1))
+        i, j = i[far], j[far]
+        hit = _crosses(a[i], b[i], a[j], b[j])
+        if hit.any():
+            key = (i[hit] * n + j[hit]).min()
+            best = key if best is None else min(best, key)
+        e0 = e1
+    return None if best is None else (int(best // n), int(best % n))
 
-    def orient(p, q, r):
-        return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
 
-    for start in range(0, n, chunk):
-        i = np.arange(start, min(start + chunk, n))[:, None]
-        j = np.arange(n)[None, :]
-        pa, pb, qa, qb = a[i], b[i], a[j], b[j]
-        pa, pb = np.broadcast_to(pa, (i.size, n, 2)), np.broadcast_to(pb, (i.size, n, 2))
-        qa, qb = np.broadcast_to(qa, (i.size, n, 2)), np.broadcast_to(qb, (i.size, n, 2))
-        cross = ((orient(pa, pb, qa) * orient(pa, pb, qb) < 0) & (orient(qa, qb, pa) * orient(qa, qb, pb) < 0))
-        adjacent = (np.abs(i - j) <= 1) | ((i == 0) & (j == n - 1)) | ((j == 0) & (i == n - 1)) | (j <= i)
-        hit = np.argwhere(cross & ~adjacent)
-        if hit.size:
-            k = hit[0]
-            return int(i[k[0], 0]), int(k[1])
-    return None
+def _orient(p, q, r):
+    return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+
+def _crosses(pa, pb, qa, qb):
+    return (_orient(pa, pb, qa) * _orient(pa, pb, qb) < 0) & (_orient(qa, qb, pa) * _orient(qa, qb, pb) < 0)
 
 
 def _candidates(ref: str, search_path: Sequence[Path]) -> list[Path]:

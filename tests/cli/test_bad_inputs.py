@@ -89,6 +89,8 @@ TRACK_CASES = [
     ("negative width", _circle_csv(mutate=_set(40, 2, -1.0)), ["width", "42"]),
     ("zero width", _circle_csv(mutate=_set(41, 3, 0.0)), ["width", "43"]),
     ("wrong columns", "x,y\n1,2\n3,4\n", ["4 columns"]),
+    ("only text", "name,kind,colour,owner\nmonza,fast,red,aci\nimola,hilly,red,aci\n",
+     ["no numeric rows", "rows of text", "x_m, y_m, w_tr_right_m, w_tr_left_m"]),
     ("too coarse", _circle_csv(n=12), ["apart", "resample"]),
     ("self-intersecting", _circle_csv(n=400, mutate=_eight), ["crosses itself"]),
     ("tighter than the car can turn", _stadium_csv(radius=3.0, width=1.5), ["tightest turn", "max_angle"]),
