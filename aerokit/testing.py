@@ -124,6 +124,11 @@ def check_device(cls: type, table: Mapping[str, Any] | None = None, *, symmetric
         i_s = [COMPONENTS.index("CS_front"), COMPONENTS.index("CS_rear")]
         if not np.allclose(vals[:, i_l], vals[:, i_r]) or not np.allclose(vals[:, i_s], 0.0):
             raise ContractError(f"{cls.__name__} claims symmetry but gives unequal side lift or a side force")
+    elements = dev.elements()
+    if isinstance(elements, str) or not all(isinstance(e, str) for e in elements):
+        raise ContractError(f"elements() must return the names of aero-map elements (got {elements!r})")
+    if len(set(elements)) != len(elements):
+        raise ContractError(f"elements() names an element twice: {list(elements)}")
     h = dev.force_height()
     if not (isinstance(h, (int, float)) and h >= 0):
         raise ContractError(f"force_height() must be a height >= 0 in m (got {h!r})")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -96,6 +97,7 @@ class ComponentConfig:
     name: str
     config: Any
     cls: type
+    source: str = ""  # the file its table comes from (of the last file to set a key in it)
 
 
 @attrs.frozen(kw_only=True)
@@ -152,16 +154,26 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
     out = dict(base)
     for key, val in over.items():
         path = prefix + (key,)
-        if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key)):
-            merged = [copy.deepcopy(d) for d in out[key]]
+        if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key, [])):
+            merged = [copy.deepcopy(d) for d in out.get(key, [])]
             for dev in val:
                 i = next((i for i, d in enumerate(merged) if d["name"] == dev["name"]), None)
+                dev_path = path + (dev["name"],)  # a device's origins are kept by its name
+                if i is not None and dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
+                    merged[i] = _merge(merged[i], dev, origins, origin, dev_path)
+                    if origins is not None:
+                        origins[dev_path] = origin
+                    continue
                 if i is None:
                     merged.append(copy.deepcopy(dev))
-                elif dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
-                    merged[i] = _merge(merged[i], dev, None, origin)
                 else:
                     merged[i] = copy.deepcopy(dev)
+                if origins is not None:
+                    for k in [k for k in origins if k[: len(dev_path)] == dev_path]:
+                        del origins[k]
+                    origins[dev_path] = origin
+                    for sub in _leaf_paths(dev, dev_path):
+                        origins[sub] = origin
             out[key] = merged
             if origins is not None:
                 origins[path] = origin
@@ -204,7 +216,9 @@ def _leaf_paths(table: Mapping, prefix: tuple):
             yield from _leaf_paths(v, prefix + (k,))
 
 
-def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = ()) -> dict | None:
+def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = (),
+             files: list[str] | None = None) -> dict | None:
+    """The merged data of ``path`` and the files it extends; ``files`` collects them, parents first."""
     path = path.resolve()
     if path in chain:
         problems.append(f"{path}: extends itself (cycle: {' -> '.join(map(str, chain + (path,)))})")
@@ -220,7 +234,7 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
             problems.append(f"{path}: extends: must be a file path or a list of file paths (got {ext!r})")
             return None
         for parent in parents:
-            sub = _resolve(path.parent / parent, problems, origins, chain + (path,))
+            sub = _resolve(path.parent / parent, problems, origins, chain + (path,), files)
             if sub is None:
                 return None
             merged = _merge(merged, sub, None, "")  # origins were recorded while resolving the parent
@@ -232,20 +246,61 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
     for dev in data.get("devices", []) if isinstance(data.get("devices"), list) else []:
         if isinstance(dev, Mapping) and isinstance(dev.get("map"), str):
             dev["map"] = str((path.parent / dev["map"]).resolve())
+    if files is not None:
+        files.append(str(path))
     return _merge(merged, data, origins, str(path))
 
 
-def _origin(origins: dict, key_path: str, default: str) -> str:
-    parts = tuple(p for p in key_path.replace("[", ".[").split(".") if p)
-    clean = []
+def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:
+    """The origins key of a problem's key path: ``devices[2].angle`` -> ("devices", <its name>, "angle")."""
+    parts = [p for p in key_path.replace("[", ".[").split(".") if p]
+    out: list[str] = []
     for p in parts:
         if p.startswith("["):
+            devices = data.get("devices")
+            i = p.strip("[]")
+            if out == ["devices"] and i.isdigit() and isinstance(devices, list) and int(i) < len(devices) \
+                    and isinstance(devices[int(i)], Mapping) and isinstance(devices[int(i)].get("name"), str):
+                out.append(devices[int(i)]["name"])
             continue
-        clean.append(p)
-    for n in range(len(clean), 0, -1):
-        if tuple(clean[:n]) in origins:
-            return origins[tuple(clean[:n])]
+        out.append(p)
+    return tuple(out)
+
+
+def _origin(origins: dict, parts: tuple[str, ...], default: str) -> str:
+    for n in range(len(parts), 0, -1):
+        if parts[:n] in origins:
+            return origins[parts[:n]]
     return default
+
+
+def _last_origin(origins: dict, parts: tuple[str, ...], files: list[str], default: str) -> str:
+    """The last file (in the order of ``files``) to set ``parts`` or a key inside it."""
+    found = [f for k, f in origins.items() if k[: len(parts)] == parts]
+    return max(found, key=lambda f: files.index(f) if f in files else -1) if found else _origin(origins, parts, default)
+
+
+def _attribute(problem: str, data: Mapping, origins: dict, files: list[str], default: str) -> str:
+    """``problem`` ("key.path: message") prefixed with the file that set the key.
+
+    A problem of a whole table (it relates several of its keys, e.g. mass against the sprung and
+    unsprung masses) belongs to the last file that set a key it names; when the keys it names
+    come from several files, each file's keys are listed.
+    """
+    key, _, message = problem.partition(": ")
+    parts = _key_parts(key, data)
+    table = lookup_parts(data, parts)
+    if isinstance(table, Mapping) and message:
+        by_file: dict[str, list[str]] = {}
+        for k in table:
+            if parts + (k,) in origins and re.search(rf"(?<!\w){re.escape(str(k))}(?!\w)", message):
+                by_file.setdefault(origins[parts + (k,)], []).append(str(k))
+        if by_file:
+            last = max(by_file, key=lambda f: files.index(f) if f in files else -1)
+            if len(by_file) > 1:
+                problem += " (" + "; ".join(f"{', '.join(ks)} set in {f}" for f, ks in by_file.items()) + ")"
+            return f"{last}: {problem}"
+    return f"{_origin(origins, parts, default)}: {problem}"
 
 
 def load_config(path: str | Path, registry: Registry) -> RunConfig:
@@ -253,7 +308,8 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     path = Path(path)
     problems: list[str] = []
     origins: dict = {}
-    data = _resolve(path, problems, origins)
+    files: list[str] = []
+    data = _resolve(path, problems, origins, files=files)
     if data is None:
         raise ConfigError(problems, source=str(path))
     src = str(path)
@@ -338,7 +394,8 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
         cfg = structure(cls.Config, body, path=where, problems=keyed)
         if cfg is attrs.NOTHING:
             return None
-        return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls)
+        return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls,
+                               source=_last_origin(origins, _key_parts(where, data), files, src))
 
     tyre = component("tyre", table("tyre"), "tyre", "tyre") if "tyre" in data else None
     powertrain = component("powertrain", table("powertrain"), "powertrain", "powertrain") if "powertrain" in data else None
@@ -365,7 +422,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
         devices.append(comp)
 
     if keyed:
-        problems += [f"{_origin(origins, k.split(':')[0], src)}: {k}" for k in keyed]
+        problems += [_attribute(k, data, origins, files, src) for k in keyed]
         raise ConfigError(problems, source=src)
     cfg = RunConfig(source=src, base_dir=path.resolve().parent, text=tomlwrite.dumps(data), data=data,
                     vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
@@ -415,10 +472,16 @@ def with_sensitivities(cfg: RunConfig, keys, registry) -> RunConfig:
 
 def lookup(data: Mapping, key: str):
     """The value at a dotted key path of resolved config data (``devices.NAME.…`` by device name), or None."""
-    parts = key.split(".")
+    return lookup_parts(data, tuple(key.split(".")))
+
+
+def lookup_parts(data: Mapping, parts: tuple[str, ...]):
+    """:func:`lookup` of a key path already split into its parts."""
     node = data
-    if parts[0] == "devices" and len(parts) > 2:
-        node = next((d for d in data.get("devices", []) if isinstance(d, Mapping) and d.get("name") == parts[1]), None)
+    if parts and parts[0] == "devices" and len(parts) > 1:
+        devices = data.get("devices")
+        node = next((d for d in devices if isinstance(d, Mapping) and d.get("name") == parts[1]), None) \
+            if isinstance(devices, list) else None
         parts = parts[2:]
     for p in parts:
         if not isinstance(node, Mapping) or p not in node:

@@ -88,6 +88,15 @@ class Device(Component):
         :returns: increments for each of the seven components; side forces positive to the left.
         """
 
+    def elements(self) -> Sequence[str]:
+        """Names of the aero-map elements whose increments :meth:`aero` contains.
+
+        One element, one device: a run in which two devices (or one device twice) name the same
+        element is refused, since Eq. (26) would count its increments twice. Default: none (a
+        device whose aero law is its own, not read from a map).
+        """
+        return ()
+
     def force_height(self) -> float:
         """Height (m) at which this device's drag and side force act (load transfer, Eqs. 20-21)."""
         return self.context.vehicle.h_rw

@@ -6,6 +6,7 @@ import datetime as _dt
 import math
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import attrs
 import numpy as np
@@ -39,23 +40,25 @@ def build_model(cfg: RunConfig) -> VehicleModel:
         try:
             return comp.cls(name=comp.name, config=comp.config, context=ctx)
         except (ValueError, TypeError) as exc:
-            problems.append(f"{cfg.source}: {where}: {exc}")
-        except ConfigError as exc:
-            problems.extend(exc.problems)
+            problems.append(f"{comp.source or cfg.source}: {where}: {exc}")
+        except ConfigError as exc:  # e.g. an element the aero map lacks: say which file asked for it
+            problems.extend(p if _names_a_file(p) else f"{comp.source or cfg.source}: {p}" for p in exc.problems)
         return None
 
     tyre = make(cfg.tyre, "tyre")
     powertrain = make(cfg.powertrain, "powertrain")
     devices = [make(d, f"devices[{i}] ({d.name})") for i, d in enumerate(cfg.devices)]
     # component specs are validated when read; read them now so that bad bounds are reported here
-    for comp, where in [(powertrain, "powertrain"), *[(d, f"devices ({d.name})") for d in devices if d]]:
+    for comp, conf, where in [(powertrain, cfg.powertrain, "powertrain"),
+                              *[(d, c, f"devices[{i}] ({c.name})") for i, (d, c) in enumerate(zip(devices, cfg.devices))]]:
         if comp is None:
             continue
         try:
             comp.controls()
             comp.parameters()
         except (ValueError, TypeError) as exc:
-            problems.append(f"{cfg.source}: {where}: {exc}")
+            problems.append(f"{conf.source or cfg.source}: {where}: {exc}")
+    problems += shared_elements(cfg, devices)
     if problems:
         raise ConfigError(problems, source=cfg.source)
     nominal = amap.nominal if amap is not None else AeroCoefficients()
@@ -65,6 +68,37 @@ def build_model(cfg: RunConfig) -> VehicleModel:
         return VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
     except ValueError as exc:
         raise ConfigError(f"{cfg.source}: {exc}", source=cfg.source) from None
+
+
+def shared_elements(cfg: RunConfig, devices) -> list[str]:
+    """One element, one device: an aero-map element driven twice would count its increments twice (Eq. 26)."""
+    owner: dict[str, int] = {}
+    problems = []
+    for i, (comp, dev) in enumerate(zip(cfg.devices, devices)):
+        if dev is None:
+            continue
+        mine: set[str] = set()
+        for element in dev.elements():
+            if element in mine:
+                what = f"drives aero-map element {element!r} twice"
+            elif element in owner:
+                j = owner[element]
+                what = (f"drives aero-map element {element!r}, which devices[{j}] ({cfg.devices[j].name}, "
+                        f"in {cfg.devices[j].source or cfg.source}) already drives")
+            else:
+                owner[element] = i
+                mine.add(element)
+                continue
+            problems.append(f"{comp.source or cfg.source}: devices[{i}] ({comp.name}): {what}; its increments "
+                            "would be counted twice (one element, one device): remove one of them or name "
+                            "another element")
+    return problems
+
+
+def _names_a_file(problem: str) -> bool:
+    """Whether ``problem`` starts with the path of a file ("path: message")."""
+    head = problem.split(": ", 1)[0]
+    return bool(head) and Path(head).is_file()
 
 
 def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:

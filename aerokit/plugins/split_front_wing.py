@@ -111,6 +111,9 @@ class SplitFrontWing(Device):
         return AeroCoefficients.total(self._elem[side].delta(values[self._source(side)[1]])
                                       for side in ("left", "right"))
 
+    def elements(self) -> Sequence[str]:
+        return (self.config.left_element, self.config.right_element)
+
     def force_height(self) -> float:
         return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 

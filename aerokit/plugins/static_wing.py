@@ -54,6 +54,9 @@ class StaticWing(Device):
     def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:
         return AeroCoefficients.total(e.delta(values["angle"]) for e in self._elements)
 
+    def elements(self) -> Sequence[str]:
+        return self.config.elements
+
     def force_height(self) -> float:
         return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 

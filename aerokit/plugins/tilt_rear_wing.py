@@ -100,6 +100,11 @@ class TiltRearWing(Device):
             parts.append(self._tilt.delta(values["tilt"]))
         return AeroCoefficients.total(parts)
 
+    def elements(self) -> Sequence[str]:
+        """The elements of the degrees of freedom that are not "off" (those add nothing)."""
+        c = self.config
+        return tuple(e for dof, e in ((c.aoa, c.aoa_element), (c.tilt, c.tilt_element)) if dof != "off")
+
     def force_height(self) -> float:
         return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 

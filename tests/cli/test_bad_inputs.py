@@ -54,6 +54,10 @@ def _eight(rows):  # a figure-eight: the centre line crosses itself
         rows[i][0], rows[i][1] = 300 * math.sin(t), 150 * math.sin(2 * t)
 
 
+def _device(name, elements, plugin="static_wing"):
+    return f'[[devices]]\nname = "{name}"\nplugin = "{plugin}"\nelements = {elements!r}\nangle = 8.0\n'.replace("'", '"')
+
+
 CONFIG_CASES = [
     # (id, config body after `extends = car`, or None to write `raw` as the whole file; expected fragments)
     ("negative mass", "[vehicle]\nmass = -100\n" + QUICK + wings(), ["vehicle.mass", "> 0"]),
@@ -71,6 +75,15 @@ CONFIG_CASES = [
     ("missing track", '[track]\nname = "Atlantis"\n' + wings(), ["Atlantis", "Looked in"]),
     ("no track", wings(), ["track"]),
     ("unknown aero coefficient", "[aero]\nnominal = { CX = 0.3 }\n" + QUICK + wings(), ["aero.nominal.CX", "CD"]),
+    ("mass that does not add up, set in the run file", "[vehicle]\nmass = 1600.0\n" + QUICK + wings(),
+     ["bad.toml: vehicle: mass (1600 kg)", "mass set in", "sprung_mass, unsprung_mass_front, unsprung_mass_rear set in",
+      "drivaer-hpf.toml"]),
+    ("one aero element in two devices", QUICK + wings() + _device("extra_wing", ["RW"]),
+     ["bad.toml: devices[2] (extra_wing)", "element 'RW'", "devices[1] (rear_wing", "counted twice"]),
+    ("one aero element twice in a device", QUICK + _device("rear_wing", ["RW", "RW"]),
+     ["bad.toml: devices[0] (rear_wing)", "element 'RW' twice"]),
+    ("unknown aero element", QUICK + _device("rear_wing", ["RX"]),
+     ["bad.toml: devices.rear_wing.elements", "no element 'RX'", "FW_L, FW_R, RW, TW"]),
     ("sensitivity to a value not set", "[sensitivities]\nvalues = [\"vehicle.downforce\"]\n" + QUICK + wings(),
      ["sensitivities.values", "vehicle.downforce", "not set"]),
     ("sensitivity to a design parameter", "[sensitivities]\nvalues = [\"powertrain.brake_balance\"]\n" + QUICK

@@ -143,3 +143,16 @@ def test_extending_with_another_tyre_plugin_replaces_the_tyre_table(tmp_path, pl
     cfg = load_config(path, plugins.registry)
     assert cfg.tyre.config.mu0 == 1.2 and cfg.tyre.config.Bx == 6.0  # same plugin: merged with the car's
     assert cfg.tyre.config.limit_slip_to_peak is True
+
+
+def test_a_device_problem_names_the_file_that_wrote_that_device(tmp_path, plugins):
+    """Devices merge by name across files, and so do their origins: each problem names its own file."""
+    write_config(tmp_path, '[track]\nname = "quickstart"\n' + wings().replace('["RW"]', '["RW"]\nflap = 1'),
+                 "base.toml")
+    (tmp_path / "run.toml").write_text('extends = "base.toml"\n[[devices]]\nname = "front_wing"\nangle = "steep"\n'
+                                       '[[devices]]\nname = "third"\nplugin = "static_wing"\nelements = ["TW"]\n')
+    with pytest.raises(ConfigError) as err:
+        load_config(tmp_path / "run.toml", plugins.registry)
+    by_key = {p.split(": ")[1]: p.split(": ")[0] for p in err.value.problems}
+    assert by_key == {"devices[1].flap": str(tmp_path / "base.toml"), "devices[0].angle": str(tmp_path / "run.toml"),
+                      "devices[2].angle": str(tmp_path / "run.toml")}

@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+import attrs
 import casadi as ca
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from aerokit.core.config import load_config
 from aerokit.core.configtools import Param, load_component_config
 from aerokit.plugins.split_front_wing import SplitFrontWing
 from aerokit.plugins.tilt_rear_wing import TiltRearWing
-from tests.conftest import CONFIGS
+from tests.conftest import CONFIGS, wings
 
 MAP = PolynomialAeroMap.load(CONFIGS / "aero" / "drivaer-hpf-table4.toml")
 
@@ -122,3 +123,45 @@ def test_table_5_rate_limits_and_bounds_reach_the_nlp(session_plugins, tmp_path)
         assert np.allclose(prob.lbx[idx] * prob.scale[idx], lo) and np.allclose(prob.ubx[idx] * prob.scale[idx], hi)
         rows = prob.rate_rows[name]
         assert np.allclose(prob.ubg[rows] * prob.model.controls[i].scale, rate)
+
+
+def test_each_device_declares_the_elements_it_drives(ctx):
+    assert device(SplitFrontWing, ctx, left="active", right="linked").elements() == ("FW_L", "FW_R")
+    assert device(TiltRearWing, ctx, aoa="active", tilt="off").elements() == ("RW",)
+    assert device(TiltRearWing, ctx, aoa="static", static_aoa=5.0, tilt="active").elements() == ("RW", "TW")
+
+
+def test_one_element_one_device_goes_through_the_interface(tmp_path):
+    """A third-party device that declares RW cannot join a rear wing on RW; one that declares none can."""
+    from aerokit import AeroCoefficients, Device, hookimpl
+    from aerokit.core.errors import ConfigError
+    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.run import build_model
+    from tests.conftest import write_config
+
+    @attrs.frozen(kw_only=True)
+    class FlapConfig:
+        drives: tuple[str, ...] = ()
+
+    class Flap(Device):
+        Config = FlapConfig
+
+        def aero(self, values):
+            return AeroCoefficients(CD=-0.01)
+
+        def elements(self):
+            return self.config.drives
+
+    class FlapPlugin:
+        @hookimpl
+        def aerokit_register_devices(self, registry):
+            registry.add_device("flap", Flap)
+
+    reg = make_plugin_manager(extra=[("flap_plugin", FlapPlugin())]).registry
+    body = '[track]\nname = "quickstart"\n' + wings() + '[[devices]]\nname = "flap"\nplugin = "flap"\n'
+    model = build_model(load_config(write_config(tmp_path, body), reg))
+    assert [d.name for d in model.devices] == ["front_wing", "rear_wing", "flap"]
+    path = write_config(tmp_path, body + 'drives = ["RW"]\n', "clash.toml")
+    with pytest.raises(ConfigError, match=r"clash\.toml: devices\[2\] \(flap\): drives aero-map element 'RW', "
+                                          r"which devices\[1\] \(rear_wing, in .*clash\.toml\) already drives"):
+        build_model(load_config(path, reg))
