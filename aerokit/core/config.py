@@ -168,12 +168,7 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
                     merged.append(copy.deepcopy(dev))
                 else:
                     merged[i] = copy.deepcopy(dev)
-                if origins is not None:
-                    for k in [k for k in origins if k[: len(dev_path)] == dev_path]:
-                        del origins[k]
-                    origins[dev_path] = origin
-                    for sub in _leaf_paths(dev, dev_path):
-                        origins[sub] = origin
+                _replaced(origins, dev_path, dev, origin)
             out[key] = merged
             if origins is not None:
                 origins[path] = origin
@@ -183,12 +178,7 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
                    and val["plugin"] != out[key].get("plugin"))
         if swapped:  # another plugin: its options replace the old plugin's, they do not merge with them
             out[key] = copy.deepcopy(dict(val))
-            if origins is not None:
-                for k in [k for k in origins if k[: len(path)] == path]:
-                    del origins[k]
-                origins[path] = origin
-                for sub in _leaf_paths(val, path):
-                    origins[sub] = origin
+            _replaced(origins, path, val, origin)
             continue
         if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = _merge(dict(out[key]), val, origins, origin, path)
@@ -203,6 +193,17 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
                 for sub in _leaf_paths(val, path):
                     origins[sub] = origin
     return out
+
+
+def _replaced(origins: dict | None, path: tuple, table: Mapping, origin: str) -> None:
+    """Record that ``origin`` replaced the whole table at ``path`` with ``table``."""
+    if origins is None:
+        return
+    for k in [k for k in origins if k[: len(path)] == path]:
+        del origins[k]
+    origins[path] = origin
+    for sub in _leaf_paths(table, path):
+        origins[sub] = origin
 
 
 def _named_tables(value) -> bool:
