@@ -104,7 +104,13 @@ class PolynomialAeroMap:
         for key in data:
             if key not in allowed_top:
                 problems.append(f"{source}: {key}: unknown key; allowed: {', '.join(sorted(allowed_top))}")
-        nominal = data.get("nominal", {})
+        nominal, element_tables = data.get("nominal", {}), data.get("elements", {})
+        for key, table, what in (("nominal", nominal, "the body's coefficients, e.g. CD = 0.36"),
+                                 ("elements", element_tables, "one [elements.NAME] table per element")):
+            if not isinstance(table, Mapping):
+                problems.append(f"{source}: {key}: must be a table of {what} (got {table!r})")
+        nominal = nominal if isinstance(nominal, Mapping) else {}
+        element_tables = element_tables if isinstance(element_tables, Mapping) else {}
         nom: dict[str, float] = {}
         for key, val in nominal.items():
             if key not in COMPONENTS:
@@ -114,7 +120,7 @@ class PolynomialAeroMap:
             else:
                 nom[key] = float(val)
         elements: dict[str, MapElement] = {}
-        for name, table in data.get("elements", {}).items():
+        for name, table in element_tables.items():
             where = f"{source}: elements.{name}"
             if not isinstance(table, Mapping):
                 problems.append(f"{where}: must be a table")
@@ -123,6 +129,9 @@ class PolynomialAeroMap:
             unit, rng = "deg", None
             for key, val in table.items():
                 if key == "unit":
+                    if not isinstance(val, str):
+                        problems.append(f"{where}.unit: must be a string, the unit of the angle, e.g. \"deg\" "
+                                        f"(got {val!r})")
                     unit = str(val)
                 elif key == "range":
                     if (not isinstance(val, list) or len(val) != 2 or not all(isinstance(x, (int, float)) for x in val)

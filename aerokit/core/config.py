@@ -122,6 +122,23 @@ class RunConfig:
 TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver", "sensitivities")
 
 
+def _keys(cls) -> str:
+    return ", ".join(f.name for f in attrs.fields(cls))
+
+
+#: the sections that are tables, and the keys each holds (for messages)
+SECTION_KEYS = {
+    "vehicle": _keys(VehicleConfig), "tyre": "plugin and the tyre plugin's own keys",
+    "powertrain": "plugin and the powertrain plugin's own keys", "aero": "map, nominal", "track": _keys(TrackConfig),
+    "grid": _keys(GridConfig), "solver": _keys(SolverConfig), "sensitivities": "values, step",
+}
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _read_toml(path: Path, problems: list[str]) -> dict | None:
     try:
         text = path.read_text(encoding="utf-8")
@@ -322,18 +339,23 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     for sect in ("vehicle", "tyre", "powertrain", "track"):
         if sect not in data:
             keyed.append(f"{sect}: missing section [{sect}]")
-        elif not isinstance(data[sect], Mapping):
-            keyed.append(f"{sect}: must be a table")
+    # every section but devices is a table: anything else is an error, not a silent default
+    tables: dict[str, Mapping | None] = {}
+    for sect, keys in SECTION_KEYS.items():
+        val = data.get(sect, {})
+        tables[sect] = val if isinstance(val, Mapping) else None
+        if tables[sect] is None:
+            keyed.append(f"{sect}: must be a table [{sect}] (got {_shown(val)}); its keys: {keys}")
 
-    def table(name):
-        val = data.get(name, {})
-        return val if isinstance(val, Mapping) else {}
+    def structured(cls, sect):
+        tbl = tables[sect]
+        return structure(cls, tbl, path=sect, problems=keyed) if tbl is not None and sect in data else None
 
-    vehicle = structure(VehicleConfig, table("vehicle"), path="vehicle", problems=keyed) if "vehicle" in data else None
-    track = structure(TrackConfig, table("track"), path="track", problems=keyed) if "track" in data else None
-    grid = structure(GridConfig, table("grid"), path="grid", problems=keyed)
-    solver = structure(SolverConfig, table("solver"), path="solver", problems=keyed)
-    aero = table("aero")
+    vehicle = structured(VehicleConfig, "vehicle")
+    track = structured(TrackConfig, "track")
+    grid = structured(GridConfig, "grid") if "grid" in data else GridConfig()
+    solver = structured(SolverConfig, "solver") if "solver" in data else SolverConfig()
+    aero = tables["aero"] or {}
     for key in aero:
         if key not in ("map", "nominal"):
             keyed.append(f"aero.{key}: unknown key; allowed keys here: map, nominal")
@@ -351,7 +373,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
             keyed.append(f"aero.nominal.{key}: must be a finite number (got {val!r})")
         else:
             aero_nominal.append((key, float(val)))
-    sens = table("sensitivities")
+    sens = tables["sensitivities"] or {}
     sens_values: list[str] = []
     sens_step = 1e-3
     for key, val in sens.items():
@@ -398,18 +420,22 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
         return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls,
                                source=_last_origin(origins, _key_parts(where, data), files, src))
 
-    tyre = component("tyre", table("tyre"), "tyre", "tyre") if "tyre" in data else None
-    powertrain = component("powertrain", table("powertrain"), "powertrain", "powertrain") if "powertrain" in data else None
+    tyre = component("tyre", tables["tyre"], "tyre", "tyre") if tables["tyre"] is not None and "tyre" in data else None
+    powertrain = (component("powertrain", tables["powertrain"], "powertrain", "powertrain")
+                  if tables["powertrain"] is not None and "powertrain" in data else None)
     devices: list[ComponentConfig] = []
     raw_devices = data.get("devices", [])
     if not isinstance(raw_devices, list):
-        keyed.append("devices: must be an array of tables [[devices]]")
+        got = "a table [devices]: write [[devices]] above each device" if isinstance(raw_devices, Mapping) \
+            else f"got {_shown(raw_devices)}"
+        keyed.append(f"devices: must be an array of tables, one [[devices]] per device ({got})")
         raw_devices = []
     seen: set[str] = set()
     for i, dev in enumerate(raw_devices):
         where = f"devices[{i}]"
         if not isinstance(dev, Mapping):
-            keyed.append(f"{where}: must be a table")
+            keyed.append(f"{where}: must be a table of the device's keys: name, plugin and the plugin's own "
+                         f"(got {_shown(dev)})")
             continue
         if "name" not in dev:
             keyed.append(f"{where}.name: missing; give each device a unique name (e.g. \"rear_wing\")")

@@ -184,7 +184,8 @@ def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: 
         return attrs.NOTHING if p is None else p
     if attrs.has(tp):
         if not isinstance(value, Mapping):
-            problems.append(f"{path}: must be a table (got {value!r})")
+            keys = ", ".join(f.name for f in attrs.fields(tp) if f.init)
+            problems.append(f"{path}: must be a table of {keys} (got {value!r})")
             return attrs.NOTHING
         return structure(tp, value, path=path, problems=problems)
     if tp is float:
@@ -227,6 +228,9 @@ def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: 
         if bad:
             return attrs.NOTHING
         return tuple(out) if origin is tuple else out
+    if (tp is dict or origin is dict) and not isinstance(value, Mapping):
+        problems.append(f"{path}: must be a table (got {value!r})")
+        return attrs.NOTHING
     if tp is Any or tp is dict or origin is dict:
         return value
     return value

@@ -1,5 +1,7 @@
 """The Table 4 aero map and the static wing, at sample angles computed by hand."""
 
+import re
+
 import casadi as ca
 import pytest
 
@@ -77,6 +79,20 @@ def test_map_errors_name_the_key(tmp_path):
     assert "nominal.CL_front: must be a finite number" in text
     assert "elements.A.range: must be [low, high] with low < high" in text
     assert "elements.A.CLX: unknown key" in text
+
+
+@pytest.mark.parametrize("text, message", [
+    ("nominal = 5\n", "nominal: must be a table of the body's coefficients"),
+    ('elements = "RW"\n', "elements: must be a table of one [elements.NAME] table per element (got 'RW')"),
+    ("[elements.A]\nrange = [0, 1]\nunit = 5\n", "elements.A.unit: must be a string"),
+])
+def test_map_tables_of_the_wrong_type_are_named(tmp_path, text, message):
+    from aerokit.core.errors import ConfigError
+
+    bad = tmp_path / "m.toml"
+    bad.write_text(text)
+    with pytest.raises(ConfigError, match=re.escape(f"{bad}: {message}")):
+        PolynomialAeroMap.load(bad)
 
 
 def test_static_wing_symbolic_angle(plugins):
