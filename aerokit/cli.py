@@ -49,9 +49,15 @@ def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
     ps = make_plugin_manager(disabled=disabled)
     if not quiet:
         for f in ps.failures:
-            err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)} "
-                      f"was not loaded: {escape(f.error)}")
+            _warn_failure(err, f, " was not loaded: ")
+        for w in ps.warnings:
+            err.print(f"[yellow]warning:[/] {escape(w)}")
     return ps
+
+
+def _warn_failure(err: Console, f, what: str = ": ") -> None:
+    err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)}"
+              f"{what}{escape(f.error)}")
 
 
 def _version_text() -> str:
@@ -85,7 +91,8 @@ def cli():
 @click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT.h5",
               help="result file (default: results/<config name>.h5)")
 @click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("--max-iter", type=click.IntRange(min=0), help="IPOPT iteration limit per stage")
 @click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
               help="stop the run after this long")
@@ -220,7 +227,8 @@ def show(result, as_json):
               help="folder for one result file per step (CONFIG-<step>m.h5)")
 @click.option("--overwrite", is_flag=True, help="replace existing result files")
 @click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
@@ -288,7 +296,8 @@ def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
 @click.option("--overwrite", is_flag=True, help="replace existing result files")
 @click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
 @click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
@@ -346,7 +355,8 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
               help="worker processes of the local cluster (one solve each)")
 @click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
 @click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
@@ -605,7 +615,7 @@ def plugins(ctx, as_json, disabled):
                                  "module": p.module, "hooks": list(p.hooks)} for p in ps.plugins],
                     "failures": [{"name": f.name, "distribution": f.distribution, "version": f.version,
                                   "error": f.error} for f in ps.failures],
-                    "disabled": list(ps.disabled)}
+                    "disabled": list(ps.disabled), "warnings": list(ps.warnings)}
             click.echo(json.dumps(data, indent=2))
             return
         from aerokit.report import plugin_table
@@ -676,7 +686,8 @@ def tracks(as_json):
 
 @cli.command(context_settings=_CONTEXT)
 @click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("--repair", is_flag=True, help="fix a few bad rows of the track file and list each change")
 def check(config, disabled, repair):
     """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
@@ -762,13 +773,16 @@ def main():
 def _main():
     import os
 
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.plugins import add_commands, make_plugin_manager
 
     try:
         ps = make_plugin_manager()
-        ps.manager.hook.aerokit_add_commands(cli=cli)
-    except Exception:  # a broken plugin must not break the CLI; `aerokit plugins` reports it
-        pass
+    except Exception:  # e.g. two distributions declare one name: every command that loads plugins says so
+        ps = None
+    if ps is not None:
+        err = Console(stderr=True, soft_wrap=True)
+        for f in add_commands(ps, cli):
+            _warn_failure(err, f)
     try:
         cli(standalone_mode=True)
     except Exception as exc:  # an aerokit bug: say so plainly, keep the traceback for AEROKIT_DEBUG=1

@@ -3,6 +3,12 @@
 Built-in and third-party plugins take exactly the same path. A plugin that fails to import or
 to register is recorded (with its distribution and the error) and skipped; the rest load.
 There is no module-level manager: every call builds a new one.
+
+Two distributions never silently share a name: an entry-point name (or a component name)
+declared by two distributions is an error naming both, until the user picks one, by disabling
+the other as ``DIST:NAME`` (``--disable-plugin`` / ``AEROKIT_DISABLE_PLUGINS``) or by
+preferring distributions in order (``AEROKIT_PLUGIN_PREFER=aerokit``). Built-ins have no
+precedence of their own, so an installed package cannot displace one unnoticed.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from .registry import Registry
 
 ENTRY_POINT_GROUP = "aerokit"
 DISABLE_ENV = "AEROKIT_DISABLE_PLUGINS"
+PREFER_ENV = "AEROKIT_PLUGIN_PREFER"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",
                       "aerokit_register_tracks")
 
@@ -49,7 +56,8 @@ class PluginSet:
     registry: Registry
     plugins: tuple[PluginInfo, ...]
     failures: tuple[PluginFailure, ...]
-    disabled: tuple[str, ...]
+    disabled: tuple[str, ...]  # as asked for, then DIST:NAME of entry points another distribution won
+    warnings: tuple[str, ...] = ()  # e.g. a disabled name no installed plugin has
 
     def versions(self) -> dict[str, str]:
         return {p.name: f"{p.distribution} {p.version}" for p in self.plugins}
@@ -62,38 +70,95 @@ def _dist_of(ep: EntryPoint) -> tuple[str, str]:
     return dist.metadata["Name"], dist.version
 
 
+def _env_list(var: str) -> tuple[str, ...]:
+    return tuple(x.strip() for x in os.environ.get(var, "").split(",") if x.strip())
+
+
 def disabled_from_env() -> tuple[str, ...]:
-    raw = os.environ.get(DISABLE_ENV, "")
-    return tuple(x.strip() for x in raw.split(",") if x.strip())
+    return _env_list(DISABLE_ENV)
+
+
+def preferred_from_env() -> tuple[str, ...]:
+    return _env_list(PREFER_ENV)
+
+
+def resolve_hint(first: tuple[str, str], second: tuple[str, str]) -> str:
+    """How to settle a name that the plugins ``first`` and ``second`` (distribution, plugin) both claim."""
+    (d1, p1), (d2, p2) = first, second
+    if d1 == d2:
+        return f"disable one of them (--disable-plugin {p1} or {p2}, or {DISABLE_ENV})"
+    return (f"choose one: {PREFER_ENV}={d1} (distributions in order of preference, comma-separated) or "
+            f"--disable-plugin {d2}:{p2} (or {DISABLE_ENV}={d2}:{p2}) keeps {d1}'s; "
+            f"{PREFER_ENV}={d2} or --disable-plugin {d1}:{p1} keeps {d2}'s")
+
+
+def pick(candidates: list[tuple[str, str]], preferred: tuple[str, ...]) -> int | None:
+    """Index of the (distribution, version) that ``preferred`` ranks first, or None if it ranks none."""
+    ranks = [preferred.index(d) if d in preferred else len(preferred) for d, _ in candidates]
+    best = min(ranks)
+    return None if best == len(preferred) else ranks.index(best)
+
+
+def _how_disabled(disabled: Iterable[str], env: tuple[str, ...]) -> dict[str, str]:
+    """How each disabled name was disabled, for messages."""
+    how = {n: f"{DISABLE_ENV}={','.join(env)}" for n in env}
+    how.update({n: f"--disable-plugin {n}" for n in disabled})
+    return how
 
 
 def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[str, object]] = (),
-                        use_entry_points: bool = True) -> PluginSet:
+                        use_entry_points: bool = True, prefer: Iterable[str] = ()) -> PluginSet:
     """Build a plugin manager and registry.
 
-    :param disabled: plugin (entry-point) names to skip, in addition to ``AEROKIT_DISABLE_PLUGINS``.
+    :param disabled: plugins to skip, in addition to ``AEROKIT_DISABLE_PLUGINS``: entry-point
+        names, or ``DIST:NAME`` for the entry point of one distribution.
     :param extra: (name, object) plugins registered directly (tests, notebooks).
     :param use_entry_points: load the ``aerokit`` entry-point group.
+    :param prefer: distributions that win a name two distributions declare, in order, before
+        those of ``AEROKIT_PLUGIN_PREFER``. A clash no preference settles is a PluginError.
     """
     from aerokit import PLUGIN_API_VERSION
 
-    blocked = tuple(dict.fromkeys([*disabled_from_env(), *disabled]))
+    disabled, extra = tuple(disabled), tuple(extra)
+    env = disabled_from_env()
+    blocked = tuple(dict.fromkeys([*env, *disabled]))
+    how = _how_disabled(disabled, env)
+    preferred = tuple(dict.fromkeys([*prefer, *preferred_from_env()]))
     pm = pluggy.PluginManager("aerokit")
     pm.add_hookspecs(hookspecs)
     for name in blocked:
-        pm.set_blocked(name)
+        if ":" not in name:
+            pm.set_blocked(name)
     dists: dict[str, tuple[str, str, str]] = {}
     failures: list[PluginFailure] = []
     eps = sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: (_dist_of(e)[0], e.name)) \
         if use_entry_points else []
+    plain = {e.name for e in eps} | {n for n, _ in extra}
+    qualified = {f"{_dist_of(e)[0]}:{e.name}" for e in eps}
+    warnings = [f"{name!r} is disabled ({how[name]}) but no installed plugin is called that; installed: "
+                f"{', '.join(sorted(qualified if ':' in name else plain)) or '(none)'}"
+                for name in blocked if name not in plain | qualified]
+    eps = [e for e in eps if e.name not in blocked and f"{_dist_of(e)[0]}:{e.name}" not in blocked]
+    lost: list[str] = []
+    for name in dict.fromkeys(e.name for e in eps):
+        clash = [e for e in eps if e.name == name]
+        if len(clash) < 2:
+            continue
+        found = [_dist_of(e) for e in clash]
+        win = pick(found, preferred)
+        if win is None:
+            raise PluginError(f"two distributions declare the aerokit plugin (entry point) {name!r}: "
+                              + " and ".join(f"{d} {v} ({e.value})" for (d, v), e in zip(found, clash))
+                              + "; neither is loaded until you "
+                              + resolve_hint((found[0][0], name), (found[1][0], name)))
+        for i, (d, _) in enumerate(found):
+            if i != win:
+                lost.append(f"{d}:{name}")
+                how[f"{d}:{name}"] = f"{PREFER_ENV}={','.join(preferred)} chose {found[win][0]}'s"
+        eps = [e for e in eps if e.name != name or e is clash[win]]
     for ep in eps:
         dist, ver = _dist_of(ep)
         if pm.is_blocked(ep.name):
-            continue
-        if pm.get_plugin(ep.name) is not None:
-            other = dists.get(ep.name, ("?", "?", "?"))
-            failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
-                                          error=f"entry-point name {ep.name!r} is already used by {other[0]} {other[1]}"))
             continue
         try:
             obj = ep.load()
@@ -122,7 +187,7 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
     except pluggy.PluginValidationError as exc:
         raise PluginError(f"a plugin implements a hook aerokit does not define: {exc}") from None
 
-    registry = Registry()
+    registry = Registry(disabled={n: how[n] for n in blocked + tuple(lost)}, prefer=preferred)
     for hook_name in REGISTRATION_HOOKS:
         hook = getattr(pm.hook, hook_name)
         for impl in sorted(hook.get_hookimpls(), key=lambda i: i.plugin_name):
@@ -141,4 +206,32 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
         hooks = tuple(sorted(c.name for c in pm.get_hookcallers(plugin) or ())) if plugin is not None else ()
         infos.append(PluginInfo(name=name, distribution=dist, version=ver, module=module, hooks=hooks))
     return PluginSet(manager=pm, registry=registry, plugins=tuple(infos), failures=tuple(failures),
-                     disabled=blocked)
+                     disabled=blocked + tuple(f"{n} ({how[n]})" for n in lost) + registry.lost,
+                     warnings=tuple(warnings))
+
+
+def add_commands(plugin_set: PluginSet, cli) -> list[PluginFailure]:
+    """Let each plugin add its commands to ``cli`` (``aerokit_add_commands``), one plugin at a time.
+
+    A plugin whose hook raises, or that replaces a command already there, is rolled back (its
+    commands are not added) and returned as a failure; the others keep theirs.
+    """
+    infos = {p.name: p for p in plugin_set.plugins}
+    failures = []
+    for impl in plugin_set.manager.hook.aerokit_add_commands.get_hookimpls():
+        before = dict(cli.commands)
+        try:
+            impl.function(cli=cli)
+            replaced = sorted(n for n, c in before.items() if cli.commands.get(n) is not c)
+            error = (f"aerokit_add_commands replaced the command{'s' if len(replaced) > 1 else ''} "
+                     f"{', '.join(replaced)}; a plugin may only add commands of new names") if replaced else None
+        except Exception as exc:  # a broken plugin must not break the command line
+            error = f"aerokit_add_commands failed: {type(exc).__name__}: {exc}"
+        if error is not None:
+            cli.commands.clear()
+            cli.commands.update(before)
+            info = infos.get(impl.plugin_name)
+            failures.append(PluginFailure(name=impl.plugin_name, distribution=info.distribution if info else "?",
+                                          version=info.version if info else "?",
+                                          error=error + "; its commands are not available"))
+    return failures

@@ -27,9 +27,19 @@ class Entry:
 class Registry:
     """Named components of each kind. One registry per plugin manager: no global state."""
 
-    def __init__(self):
+    def __init__(self, *, disabled: dict[str, str] | None = None, prefer: tuple[str, ...] = ()):
+        """:param disabled: disabled plugin names and how each was disabled (for lookup messages).
+        :param prefer: distributions that win a component name two distributions register, in order."""
         self._entries: dict[tuple[str, str], Entry] = {}
         self._current: tuple[str, str, str] = ("?", "?", "?")
+        self._disabled = dict(disabled or {})
+        self._prefer = tuple(prefer)
+        self._lost: list[str] = []
+
+    @property
+    def lost(self) -> tuple[str, ...]:
+        """Components not registered because a preferred distribution registered the same name."""
+        return tuple(self._lost)
 
     # called by the plugin manager around each plugin's registration hook
     def _set_current(self, plugin: str, distribution: str, version: str) -> None:
@@ -48,12 +58,23 @@ class Registry:
         if kind != "track" and not attrs.has(getattr(obj, "Config", None)):
             raise PluginError(f"plugin {plugin!r} ({dist}): {kind} {name!r} has no attrs Config class")
         key = (kind, name)
+        entry = Entry(kind=kind, name=name, obj=obj, plugin=plugin, distribution=dist, version=ver)
         if key in self._entries:
+            from .plugins import PREFER_ENV, pick, resolve_hint
+
             old = self._entries[key]
-            raise PluginError(f"two plugins claim the {kind} name {name!r}: {old.plugin!r} from distribution "
-                              f"{old.distribution} {old.version} and {plugin!r} from {dist} {ver}; "
-                              "disable one with --disable-plugin or AEROKIT_DISABLE_PLUGINS")
-        self._entries[key] = Entry(kind=kind, name=name, obj=obj, plugin=plugin, distribution=dist, version=ver)
+            both = [old, entry]
+            win = pick([(e.distribution, e.version) for e in both], self._prefer) \
+                if old.distribution != dist else None
+            if win is None:
+                raise PluginError(f"two plugins claim the {kind} name {name!r}: {old.plugin!r} from distribution "
+                                  f"{old.distribution} {old.version} and {plugin!r} from {dist} {ver}; "
+                                  + resolve_hint((old.distribution, old.plugin), (dist, plugin)))
+            loser = both[1 - win]
+            self._lost.append(f"{loser.distribution}:{loser.plugin}'s {kind} {name!r} ({PREFER_ENV}="
+                              f"{','.join(self._prefer)} chose {both[win].distribution}'s)")
+            entry = both[win]
+        self._entries[key] = entry
 
     def add_device(self, name: str, cls: type[Device]) -> None:
         self._add("device", name, cls)
@@ -79,7 +100,15 @@ class Registry:
             return self._entries[(kind, name)]
         except KeyError:
             avail = ", ".join(self.names(kind)) or "(none installed)"
-            raise PluginError(f"unknown {kind} plugin {name!r}; available: {avail}") from None
+            how = self._disabled.get(name) or next((h for n, h in self._disabled.items()
+                                                    if n.rpartition(":")[2] == name), None)
+            if how is not None:
+                raise PluginError(f"{kind} plugin {name!r} is disabled ({how}); undo that to use it. "
+                                  f"Available: {avail}") from None
+            off = ""
+            if self._disabled:
+                off = "; disabled, so not searched: " + ", ".join(f"{n} ({h})" for n, h in self._disabled.items())
+            raise PluginError(f"unknown {kind} plugin {name!r}; available: {avail}{off}") from None
 
     def get(self, kind: str, name: str):
         return self.entry(kind, name).obj

@@ -5,14 +5,19 @@ one config (extending the study's car unless it replaces the whole file) or one 
 checked through `aerokit check` exactly as a user would meet it.
 """
 
+import contextlib
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from aerokit.cli import cli
-from tests.conftest import CAR, wings
+from tests.conftest import CAR, CONFIGS, ROOT, wings
 
 QUICK = '[track]\nname = "quickstart"\n'
 
@@ -176,3 +181,113 @@ def test_repair_does_not_close_an_open_line(tmp_path):
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n' + wings())
     res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
     assert res.exit_code == 2 and "not closed" in res.output
+
+
+# --- plugins: fake distributions (a *.dist-info with entry_points.txt on sys.path) -------------
+
+WING = """from aerokit import hookimpl
+from aerokit.plugins.static_wing import StaticWing
+
+
+@hookimpl
+def aerokit_register_devices(registry):
+    registry.add_device({name!r}, StaticWing)
+"""
+COMMANDS = """import click
+from aerokit import hookimpl
+
+
+@hookimpl
+def aerokit_add_commands(cli):
+    {body}
+"""
+# a distribution that sorts before aerokit and declares the entry point static_wing (the issue's case)
+SHADOW = {"aerodyne-wings": {"static_wing": ("aerodyne_wings", WING.format(name="aerodyne_wing"))}}
+TWIN = {"aerodyne-twin": {"aerodyne_twin": ("aerodyne_twin", WING.format(name="static_wing"))}}
+PLUGIN_CASES = [
+    # (id, fake distributions, environment, extra options of `aerokit check`, exit code, expected fragments)
+    ("a distribution declaring a built-in's entry-point name", SHADOW, {}, [], 2,
+     ["two distributions declare the aerokit plugin (entry point) 'static_wing'", "aerodyne-wings 1.0",
+      "aerokit 0.", "AEROKIT_PLUGIN_PREFER=aerokit", "--disable-plugin aerodyne-wings:static_wing"]),
+    ("... with AEROKIT_PLUGIN_PREFER=aerokit", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerokit"}, [], 0, ["ok"]),
+    ("... with the other one disabled as DIST:NAME", SHADOW, {}, ["--disable-plugin", "aerodyne-wings:static_wing"],
+     0, ["ok"]),
+    ("... preferring the other distribution", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerodyne-wings"}, [], 2,
+     ["device plugin 'static_wing' is disabled (AEROKIT_PLUGIN_PREFER=aerodyne-wings chose aerodyne-wings's)"]),
+    ("a component name two distributions register", TWIN, {}, [], 2,
+     ["two plugins claim the device name 'static_wing'", "aerodyne-twin 1.0", "'static_wing' from aerokit",
+      "AEROKIT_PLUGIN_PREFER=aerokit"]),
+    ("a disabled plugin asked for", {}, {}, ["--disable-plugin", "static_wing"], 2,
+     ["device plugin 'static_wing' is disabled (--disable-plugin static_wing)"]),
+    ("a plugin disabled by the environment asked for", {}, {"AEROKIT_DISABLE_PLUGINS": "pacejka96"}, [], 2,
+     ["tyre plugin 'pacejka96' is disabled (AEROKIT_DISABLE_PLUGINS=pacejka96)"]),
+    ("an unknown name in the disable list", {}, {}, ["--disable-plugin", "statik_wing"], 0,
+     ["warning: 'statik_wing' is disabled", "no installed plugin is called that", "static_wing, tilt_rear_wing"]),
+]
+COMMAND_CASES = [
+    # (id, fake distributions; `aerokit --help` runs in a fresh process, as a user starts it)
+    ("aerokit_add_commands raises", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
+        body="raise RuntimeError('no commands today')"))}},
+     ["warning: plugin aerodyne_cli from aerodyne-cli 1.0: aerokit_add_commands failed: RuntimeError: "
+      "no commands today; its commands are not available"]),
+    ("aerokit_add_commands replaces a built-in command", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
+        body="cli.add_command(click.Command('run', help='not the real run'))"))}},
+     ["aerokit_add_commands replaced the command run", "Solve the minimum-lap-time problem"]),
+]
+
+
+def write_distributions(folder: Path, dists: dict) -> None:
+    """Installed-looking distributions in ``folder``: {name: {entry point: (module, source)}}."""
+    for dist, eps in dists.items():
+        info = folder / f"{dist.replace('-', '_')}-1.0.dist-info"
+        info.mkdir(parents=True)
+        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
+        (info / "entry_points.txt").write_text("[aerokit]\n" + "".join(f"{ep} = {mod}\n" for ep, (mod, _) in eps.items()))
+        for mod, text in eps.values():
+            (folder / f"{mod}.py").write_text(text)
+
+
+@contextlib.contextmanager
+def installed(folder: Path, dists: dict):
+    """``dists`` importable and found by importlib.metadata while inside."""
+    write_distributions(folder, dists)
+    sys.path.insert(0, str(folder))
+    try:
+        yield
+    finally:
+        sys.path.remove(str(folder))
+        for eps in dists.values():
+            for mod, _ in eps.values():
+                sys.modules.pop(mod, None)
+
+
+def check_with_plugins(folder: Path, dists: dict, env: dict, options: list):
+    with installed(folder, dists):
+        return CliRunner().invoke(cli, ["check", str(CONFIGS / "quickstart.toml"), *options],
+                                  env={"AEROKIT_PLUGIN_PREFER": None, "AEROKIT_DISABLE_PLUGINS": None, **env})
+
+
+def help_with_plugins(folder: Path, dists: dict) -> subprocess.CompletedProcess:
+    write_distributions(folder, dists)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(folder), str(ROOT)])}
+    return subprocess.run([sys.executable, "-m", "aerokit", "run", "--help"], capture_output=True, text=True,
+                          env=env, timeout=120)
+
+
+@pytest.mark.parametrize("case, dists, env, options, code, expected", PLUGIN_CASES, ids=[c[0] for c in PLUGIN_CASES])
+def test_plugin_names(tmp_path, case, dists, env, options, code, expected):
+    res = check_with_plugins(tmp_path, dists, env, options)
+    assert res.exit_code == code, res.output
+    assert "Traceback" not in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
+
+
+@pytest.mark.parametrize("case, dists, expected", COMMAND_CASES, ids=[c[0] for c in COMMAND_CASES])
+def test_plugin_commands(tmp_path, case, dists, expected):
+    res = help_with_plugins(tmp_path, dists)
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    assert "Traceback" not in out
+    for frag in expected:
+        assert frag in " ".join(out.split()), (frag, out)

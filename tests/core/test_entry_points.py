@@ -88,3 +88,55 @@ def test_a_failing_registration_is_isolated():
     ps = make_plugin_manager(extra=[("broken", Broken())])
     assert any(f.name == "broken" and "boom" in f.error for f in ps.failures)
     assert "pacejka96" in ps.registry.names("tyre")
+
+
+def test_a_preferred_distribution_wins_a_component_name():
+    from aerokit import hookimpl
+    from aerokit.plugins.static_wing import StaticWing
+
+    class TwinWing(StaticWing):
+        pass
+
+    class Twin:
+        @hookimpl
+        def aerokit_register_devices(self, registry):
+            registry.add_device("static_wing", TwinWing)
+
+    ps = make_plugin_manager(extra=[("twin", Twin())], prefer=["aerokit"])
+    assert ps.registry.get("device", "static_wing") is StaticWing
+    assert any(d.startswith("(in-process):twin's device 'static_wing'") and "chose aerokit's" in d
+               for d in ps.disabled)
+    ps = make_plugin_manager(extra=[("twin", Twin())], prefer=["(in-process)"])
+    assert ps.registry.get("device", "static_wing") is TwinWing
+
+
+def test_add_commands_reports_a_raising_or_replacing_plugin_and_keeps_the_others():
+    import click
+
+    from aerokit import hookimpl
+    from aerokit.core.plugins import add_commands
+
+    class Adds:
+        @hookimpl
+        def aerokit_add_commands(self, cli):
+            cli.add_command(click.Command("hello"))
+
+    class Raises:
+        @hookimpl
+        def aerokit_add_commands(self, cli):
+            cli.add_command(click.Command("half"))
+            raise RuntimeError("boom")
+
+    class Replaces:
+        @hookimpl
+        def aerokit_add_commands(self, cli):
+            cli.add_command(click.Command("run", help="not the real one"))
+
+    group = click.Group(commands=[click.Command("run", help="the real one")])
+    ps = make_plugin_manager(extra=[("adds", Adds()), ("raises", Raises()), ("replaces", Replaces())],
+                             use_entry_points=False)
+    failures = {f.name: f.error for f in add_commands(ps, group)}
+    assert sorted(group.commands) == ["hello", "run"] and group.commands["run"].help == "the real one"
+    assert failures == {"raises": "aerokit_add_commands failed: RuntimeError: boom; its commands are not available",
+                        "replaces": "aerokit_add_commands replaced the command run; a plugin may only add commands "
+                                    "of new names; its commands are not available"}
