@@ -14,7 +14,8 @@ from pathlib import Path
 
 import click
 from rich.console import Console
-from rich.markup import escape
+
+from aerokit.safetext import escape
 
 EXIT_INTERRUPTED = 130
 
@@ -213,7 +214,7 @@ def show(result, as_json):
         if as_json:
             click.echo(json.dumps(res.summary(), indent=2))
         else:
-            out.print(summary(res, title=f"{result}"))
+            out.print(summary(res, title=escape(str(result))))
     except AerokitError as exc:
         _fail(err, exc)
 
@@ -416,7 +417,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
                 if row["status"] != "ok":
                     state["failed"] += 1
                     if not (quiet or as_json):
-                        err.print(f"[yellow]point {row['point']}:[/] {row['status']}: {escape(str(row.get('error'))[:300])}")
+                        err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(row['status'])}: "
+                                  f"{escape(str(row.get('error'))[:300])}")
                 prog.update(task["id"], advance=1, failed=state["failed"])
 
             outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,
@@ -676,7 +678,7 @@ def tracks(as_json):
         for col in ("name", "source", "location"):
             tbl.add_column(col)
         for i in infos:
-            tbl.add_row(i.name, i.source, i.location)
+            tbl.add_row(escape(i.name), escape(i.source), escape(i.location))
         out.print(tbl)
         out.print(f"search path (${TRACK_PATH_ENV}, then the user folder): "
                   + ", ".join(escape(str(p)) for p in paths))
@@ -746,11 +748,11 @@ def aero_fit(samples, order, element, output, as_json):
                                              "rms": f.rms, "max_abs": f.max_abs, "r2": f.r2} for f in fits]},
                                   indent=2))
         else:
-            tbl = Table(title=f"fit of {samples.name}: order {order}, {angle.size} samples")
+            tbl = Table(title=f"fit of {escape(samples.name)}: order {order}, {angle.size} samples")
             for col in ("component", "P(1..N)", "rms residual", "max residual", "R^2"):
                 tbl.add_column(col)
             for f in fits:
-                tbl.add_row(f.component, ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
+                tbl.add_row(escape(f.component), ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
                             f"{f.max_abs:.2e}", f"{f.r2:.5f}")
             out.print(tbl)
             out.print(escape(text))

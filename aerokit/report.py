@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 from rich.console import Group
 from rich.table import Table
-from rich.markup import escape
 from rich.text import Text
 
 from aerokit.core.results import Result
+from aerokit.safetext import escape, visible
 
 
 def _fmt_param(value: float, unit: str) -> str:
@@ -18,30 +18,37 @@ def _fmt_param(value: float, unit: str) -> str:
 
 
 def summary(result: Result, title: str | None = None) -> Group:
-    """Lap time, status, solver figures, speeds and the design parameters of one result."""
+    """Lap time, status, solver figures, speeds and the design parameters of one result.
+
+    Every string from the result file is escaped (it may hold markup or control characters);
+    ``title`` is markup.
+    """
     st = result.solver
     ok = "[green]converged[/]" if st.success else "[bold red]NOT converged[/]"
-    head = Table(title=title or f"aerokit result: {result.track.name}", show_header=False, box=None, pad_edge=False)
+    head = Table(title=title or f"aerokit result: {escape(result.track.name)}", show_header=False, box=None,
+                 pad_edge=False)
     head.add_column(style="bold")
     head.add_column()
     lap = f"{result.laptime:.3f} s" + ("" if st.success else "  [red](not a valid lap time: solve failed)[/]")
     head.add_row("lap time", lap)
     if len(result.sector_times) > 1:
         head.add_row("sectors", "  ".join(f"{t:.3f}" for t in result.sector_times) + " s")
-    head.add_row("status", f"{ok} ({st.return_status})")
-    head.add_row("iterations", f"{st.iterations} (" + ", ".join(f"{s.name} {s.iterations}" for s in st.stages) + ")")
+    head.add_row("status", f"{ok} ({escape(st.return_status)})")
+    head.add_row("iterations", f"{st.iterations} (" + ", ".join(f"{escape(s.name)} {s.iterations}" for s in st.stages)
+                 + ")")
     head.add_row("time", f"{st.wall_time:.1f} s wall ({st.build_time:.1f} s build, {st.solve_time:.1f} s IPOPT)")
     head.add_row("NLP size", f"{st.n_variables} variables, {st.n_constraints} constraints")
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
-    head.add_row("track", f"{result.track.name} ({result.track.length:.0f} m), step {result.grid.get('step', 0):.2f} m"
-                 + (f", {result.grid['controls']} controls" if result.grid.get('controls') else ""))
+    head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
+                 f"{result.grid.get('step', 0):.2f} m"
+                 + (f", {escape(result.grid['controls'])} controls" if result.grid.get('controls') else ""))
     ch = result.checks
     if ch:
         from aerokit.core.checks import Checks
 
         warnings = Checks.from_dict(ch).warnings()
-        line = (f"defect {ch['dynamics_defect']:.2g} ({ch['dynamics_defect_state']}), grip usage "
+        line = (f"defect {ch['dynamics_defect']:.2g} ({escape(ch['dynamics_defect_state'])}), grip usage "
                 f"{ch['grip_usage']:.3f}, lowest wheel load {ch['min_wheel_load_N']:.0f} N, edge "
                 f"{ch['edge_violation_m']:.3f} m")
         head.add_row("checks", ("[green]ok[/]: " if not warnings else "[bold yellow]WARNING[/]: ") + line)
@@ -59,8 +66,8 @@ def summary(result: Result, title: str | None = None) -> Group:
         at_bound = p.optimised and (abs(p.value - p.lower) < 1e-6 * max(1, abs(p.lower))
                                     or abs(p.value - p.upper) < 1e-6 * max(1, abs(p.upper)))
         sens = "" if (p.optimised and not at_bound) or p.sensitivity != p.sensitivity else \
-            f"{p.sensitivity:+.3g} s/{p.unit}" + (" (of the bound)" if at_bound else "")
-        params.add_row(p.name, _fmt_param(p.value, p.unit), p.unit,
+            f"{p.sensitivity:+.3g} s/{escape(p.unit)}" + (" (of the bound)" if at_bound else "")
+        params.add_row(escape(p.name), _fmt_param(p.value, p.unit), escape(p.unit),
                        f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed", sens)
     extra = []
     if result.value_sensitivities:
@@ -71,9 +78,9 @@ def summary(result: Result, title: str | None = None) -> Group:
         vs.add_column("for +1 %", justify="right")
         for v in result.value_sensitivities:
             if v.error:
-                vs.add_row(v.key, "", "[red]not computed[/]", escape(v.error[:120]))
+                vs.add_row(escape(v.key), "", "[red]not computed[/]", escape(v.error[:120]))
                 continue
-            vs.add_row(v.key, f"{v.value:.6g}", f"{v.sensitivity:+.4g} s/unit", f"{0.01 * v.value * v.sensitivity:+.4f} s")
+            vs.add_row(escape(v.key), f"{v.value:.6g}", f"{v.sensitivity:+.4g} s/unit", f"{0.01 * v.value * v.sensitivity:+.4f} s")
         extra = [vs, Text("")]
     return Group(head, Text(""), params, Text(""), *extra, *analysis_tables(result))
 
@@ -86,7 +93,7 @@ def analysis_tables(result: Result) -> list:
         rows = an.corner_table(result)
         gg = an.gg_summary(result)
     except (KeyError, ValueError) as exc:  # a result without the outputs the analysis needs
-        return [Text(f"no corner or GG analysis: {exc}", style="dim")]
+        return [Text(f"no corner or GG analysis: {visible(exc)}", style="dim")]
     gg_line = Text.from_markup(
         f"[bold]GG[/]: envelope area {gg['area']:.3f} g^2, lateral {gg['pure_lateral']:.2f} g pure / "
         f"{gg['max_lateral']:.2f} g max, braking {gg['max_braking']:.2f} g, acceleration "
@@ -126,16 +133,16 @@ def analysis_comparison_tables(data: dict) -> Group:
         def cell(key, fmt=".3f"):
             return f"{row[key]:{fmt}}" + ("" if i == 0 else f" ({ch[key]:+.1f} %)")
 
-        gg.add_row(row["configuration"], cell("area"), cell("pure_lateral"), cell("combined_braking"),
+        gg.add_row(escape(row["configuration"]), cell("area"), cell("pure_lateral"), cell("combined_braking"),
                    cell("combined_acceleration"), cell("max_braking"))
     cc = data["corners"]
     names = list(cc.get("by_class", {}))
-    tbl = Table(title=f"time against {cc.get('baseline', 'the first')} per corner "
+    tbl = Table(title=f"time against {escape(cc.get('baseline', 'the first'))} per corner "
                       "(braking, corner and exit; negative: faster)", title_justify="left")
     for col in ("corner", "dir", "class", "mean speed (km/h)"):
         tbl.add_column(col, justify="right" if col.startswith(("corner", "mean")) else "left")
     for n in names:
-        tbl.add_column(f"{n} (s)", justify="right")
+        tbl.add_column(f"{escape(n)} (s)", justify="right")
     for r in cc["corners"]:
         tbl.add_row(str(r["corner"]), r["direction"], r["class"], f"{r['mean_speed_ms'] * 3.6:.1f}",
                     *[f"{r['dt_segment_s'][n]:+.3f}" for n in names])
@@ -155,14 +162,14 @@ def plugin_table(plugin_set) -> Group:
     comps.add_column("version", no_wrap=True)
     comps.add_column("description", ratio=1)
     for e in plugin_set.registry.entries():
-        comps.add_row(e.kind, e.name, e.distribution, e.version, e.summary)
+        comps.add_row(*map(escape, (e.kind, e.name, e.distribution, e.version, e.summary)))
     plugs = Table(title="plugins (entry points in group 'aerokit')", title_justify="left", expand=True)
     plugs.add_column("plugin", no_wrap=True, style="bold")
     plugs.add_column("distribution", no_wrap=True)
     plugs.add_column("version", no_wrap=True)
     plugs.add_column("hooks implemented", ratio=1)
     for p in plugin_set.plugins:
-        plugs.add_row(p.name, p.distribution, p.version, ", ".join(p.hooks))
+        plugs.add_row(*map(escape, (p.name, p.distribution, p.version, ", ".join(p.hooks))))
     parts = [comps, plugs]
     if plugin_set.failures:
         bad = Table(title="plugins that failed to load (the rest work)", title_justify="left", expand=True,
@@ -171,10 +178,10 @@ def plugin_table(plugin_set) -> Group:
             bad.add_column(col, no_wrap=True)
         bad.add_column("error", ratio=1)
         for f in plugin_set.failures:
-            bad.add_row(f.name, f.distribution, f.version, f.error)
+            bad.add_row(*map(escape, (f.name, f.distribution, f.version, f.error)))
         parts.append(bad)
     if plugin_set.disabled:
-        parts.append(Text("disabled: " + ", ".join(plugin_set.disabled), style="dim"))
+        parts.append(Text(visible("disabled: " + ", ".join(plugin_set.disabled)), style="dim"))
     return Group(*parts)
 
 
@@ -191,15 +198,15 @@ def comparison_tables(data: dict) -> Group:
     tab6 = Table(title="lap times (Table 6)", title_justify="left")
     tab6.add_column("configuration")
     for d in devices:
-        tab6.add_column(f"{d} (deg)")
+        tab6.add_column(f"{escape(d)} (deg)")
     if n_sec > 1:
         for i in range(n_sec):
             tab6.add_column(f"sector {i + 1} (s)", justify="right")
     for col in ("lap time (s)", "delta (s)", "delta (%)"):
         tab6.add_column(col, justify="right")
     for i, row in enumerate(t6):
-        cells = [row["configuration"] + ("" if row["success"] else " [red](not converged)[/]")]
-        cells += [row["devices"].get(d, "-") for d in devices]
+        cells = [escape(row["configuration"]) + ("" if row["success"] else " [red](not converged)[/]")]
+        cells += [escape(row["devices"].get(d, "-")) for d in devices]
         if n_sec > 1:
             cells += [f"{t:.3f}" for t in row["sector_times_s"]] + [""] * (n_sec - len(row["sector_times_s"]))
         cells += [f"{row['laptime_s']:.3f}", "-" if i == 0 else f"{row['delta_s']:.3f}",
@@ -209,7 +216,7 @@ def comparison_tables(data: dict) -> Group:
     for col in ("configuration", "brake balance (-)", "torque split (-)", "roll-stiffness split (-)"):
         tab7.add_column(col, justify="left" if col == "configuration" else "right")
     for row in data["table7"]:
-        tab7.add_row(row["configuration"], *[("-" if row[k] is None else f"{row[k]:.3f}")
+        tab7.add_row(escape(row["configuration"]), *[("-" if row[k] is None else f"{row[k]:.3f}")
                                              for k in ("brake_balance", "torque_split", "roll_stiffness_split")])
     return Group(tab6, Text(""), tab7)
 
@@ -230,23 +237,23 @@ def sweep_table(rows: list[dict], title: str = "sweep") -> Table:
     if show_track:
         tab.add_column("track")
     for k in keys:
-        tab.add_column(k.removeprefix("devices.").replace(".", " ").replace("_", " "), justify="right")
+        tab.add_column(escape(k.removeprefix("devices.").replace(".", " ").replace("_", " ")), justify="right")
     for col in ("lap (s)", "vs best (s)", "iter", "wall (s)", "status"):
         tab.add_column(col, justify="right", no_wrap=True)
     colour = {"ok": "green", "not_converged": "yellow", "failed": "red", "pending": "dim"}
     for r in rows:
-        cells = [str(r["point"])]
+        cells = [escape(r["point"])]
         if show_config:
-            cells.append(Path(str(r["config"])).stem)
+            cells.append(escape(Path(str(r["config"])).stem))
         if show_track:
-            cells.append(str(r["track"]))
-        cells += [f"{r.get(k):g}" if isinstance(r.get(k), float) else str(r.get(k)) for k in keys]
+            cells.append(escape(r["track"]))
+        cells += [f"{r.get(k):g}" if isinstance(r.get(k), float) else escape(r.get(k)) for k in keys]
         lap = r.get("laptime_s")
         has_lap = isinstance(lap, (int, float)) and lap == lap
         cells += [f"{lap:.3f}" if has_lap else "",
                   f"{lap - best:+.3f}" if has_lap and best is not None and r["status"] == "ok" else "",
                   str(r.get("iterations", "")),
                   f"{r['wall_s']:.1f}" if isinstance(r.get("wall_s"), (int, float)) and r["wall_s"] == r["wall_s"] else "",
-                  f"[{colour.get(r['status'], 'white')}]{r['status']}[/]"]
+                  f"[{colour.get(r['status'], 'white')}]{escape(r['status'])}[/]"]
         tab.add_row(*cells)
     return tab

@@ -6,6 +6,7 @@ checked through `aerokit check` exactly as a user would meet it.
 """
 
 import contextlib
+import io
 import math
 import os
 import subprocess
@@ -15,8 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from rich.console import Console
 
 from aerokit.cli import cli
+from aerokit.report import summary
 from tests.conftest import CAR, CONFIGS, ROOT, wings
 
 QUICK = '[track]\nname = "quickstart"\n'
@@ -291,3 +294,47 @@ def test_plugin_commands(tmp_path, case, dists, expected):
     assert "Traceback" not in out
     for frag in expected:
         assert frag in " ".join(out.split()), (frag, out)
+
+
+# --- strings from files: rich markup and control characters are printed literally --------------
+
+HOSTILE = "[/oops] [bold]x\x1b[31mred\x07\u202eevil"
+SHOWN = "[/oops] [bold]x\\x1b[31mred\\x07\\u202eevil"  # how it must appear
+
+
+def hostile_result(result):
+    """``result`` with the hostile string as its track name and its return status."""
+    import attrs
+
+    solver = attrs.evolve(result.solver, return_status=HOSTILE)
+    return attrs.evolve(result, track=attrs.evolve(result.track, name=HOSTILE), solver=solver)
+
+
+def _literal(output: str) -> str:
+    assert not any(c in output for c in "\x1b\x07\x00\u202e"), repr(output)
+    return " ".join(output.split())
+
+
+def test_show_prints_a_result_files_strings_literally(tmp_path, quick_result):
+    from aerokit.core.hdf5 import write_result
+
+    path = tmp_path / "hostile.h5"
+    write_result(hostile_result(quick_result), path)
+    res = CliRunner().invoke(cli, ["show", str(path)], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    text = _literal(res.output)
+    assert f"track {SHOWN} (" in text and f"status converged ({SHOWN})" in text
+    console = Console(file=io.StringIO(), width=200)
+    console.print(summary(hostile_result(quick_result)))  # as `aerokit run` prints it, titled by the track
+    assert f"aerokit result: {SHOWN}" in _literal(console.file.getvalue())
+
+
+def test_check_prints_a_configs_strings_literally(tmp_path):
+    (tmp_path / "[bold]oops.csv").write_text(_circle_csv(n=400))
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n[vehicle]\nname = "car\\u001b[31m\\u0000\\u0007\\r"\n'
+                    '[track]\npath = "[bold]oops.csv"\n[grid]\nstep = 20.0\n' + wings())
+    res = CliRunner().invoke(cli, ["check", str(path)], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    text = _literal(res.output)
+    assert 'name = "car\\u001B[31m\\u0000\\u0007\\r"' in text and "on [bold]oops (628 m)" in text

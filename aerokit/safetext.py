@@ -1,0 +1,26 @@
+"""Strings from files, made safe to print: control characters shown as escapes, rich markup escaped.
+
+A track, result or config file may hold any string: a name like ``[/oops]`` is rich markup (and
+an error to render), an ANSI escape or a NUL is obeyed by the terminal, a bidirectional override
+reorders what follows. Everything from a file that reaches the console goes through
+:func:`escape` (inside markup) or :func:`visible` (plain text).
+"""
+
+from __future__ import annotations
+
+import re
+
+from rich.markup import escape as _escape_markup
+
+#: C0 controls but tab and newline, DEL, C1 controls, and the bidirectional marks and overrides
+_HIDDEN = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def visible(text: object) -> str:
+    """``str(text)`` with each control character written as its Python escape (``\\x1b``, ``\\u202e``)."""
+    return _HIDDEN.sub(lambda m: repr(m.group())[1:-1], str(text))
+
+
+def escape(text: object) -> str:
+    """``str(text)`` as rich markup that prints literally, control characters made visible."""
+    return _escape_markup(visible(text))
