@@ -212,10 +212,10 @@ PLUGIN_CASES = [
     ("a distribution declaring a built-in's entry-point name", SHADOW, {}, [], 2,
      ["two distributions declare the aerokit plugin (entry point) 'static_wing'", "aerodyne-wings 1.0",
       "aerokit 0.", "AEROKIT_PLUGIN_PREFER=aerokit", "--disable-plugin aerodyne-wings:static_wing"]),
-    ("... with AEROKIT_PLUGIN_PREFER=aerokit", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerokit"}, [], 0, ["ok"]),
-    ("... with the other one disabled as DIST:NAME", SHADOW, {}, ["--disable-plugin", "aerodyne-wings:static_wing"],
+    ("... settled by preferring aerokit", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerokit"}, [], 0, ["ok"]),
+    ("... settled by disabling the other as DIST:NAME", SHADOW, {}, ["--disable-plugin", "aerodyne-wings:static_wing"],
      0, ["ok"]),
-    ("... preferring the other distribution", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerodyne-wings"}, [], 2,
+    ("... settled by preferring the other distribution", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerodyne-wings"}, [], 2,
      ["device plugin 'static_wing' is disabled (AEROKIT_PLUGIN_PREFER=aerodyne-wings chose aerodyne-wings's)"]),
     ("a component name two distributions register", TWIN, {}, [], 2,
      ["two plugins claim the device name 'static_wing'", "aerodyne-twin 1.0", "'static_wing' from aerokit",
@@ -320,7 +320,7 @@ def test_show_prints_a_result_files_strings_literally(tmp_path, quick_result):
 
     path = tmp_path / "hostile.h5"
     write_result(hostile_result(quick_result), path)
-    res = CliRunner().invoke(cli, ["show", str(path)], terminal_width=200)
+    res = CliRunner().invoke(cli, ["show", str(path)], env={"COLUMNS": "200"})
     assert res.exit_code == 0, res.output
     text = _literal(res.output)
     assert f"track {SHOWN} (" in text and f"status converged ({SHOWN})" in text
@@ -334,7 +334,7 @@ def test_check_prints_a_configs_strings_literally(tmp_path):
     path = tmp_path / "run.toml"
     path.write_text(f'extends = "{CAR.as_posix()}"\n[vehicle]\nname = "car\\u001b[31m\\u0000\\u0007\\r"\n'
                     '[track]\npath = "[bold]oops.csv"\n[grid]\nstep = 20.0\n' + wings())
-    res = CliRunner().invoke(cli, ["check", str(path)], terminal_width=200)
+    res = CliRunner().invoke(cli, ["check", str(path)], env={"COLUMNS": "200"})
     assert res.exit_code == 0, res.output
     text = _literal(res.output)
     assert 'name = "car\\u001B[31m\\u0000\\u0007\\r"' in text and "on [bold]oops (628 m)" in text
