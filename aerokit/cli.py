@@ -14,7 +14,8 @@ from pathlib import Path
 
 import click
 from rich.console import Console
-from rich.markup import escape
+
+from aerokit.safetext import escape
 
 EXIT_INTERRUPTED = 130
 
@@ -49,9 +50,15 @@ def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
     ps = make_plugin_manager(disabled=disabled)
     if not quiet:
         for f in ps.failures:
-            err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)} "
-                      f"was not loaded: {escape(f.error)}")
+            _warn_failure(err, f, " was not loaded: ")
+        for w in ps.warnings:
+            err.print(f"[yellow]warning:[/] {escape(w)}")
     return ps
+
+
+def _warn_failure(err: Console, f, what: str = ": ") -> None:
+    err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)}"
+              f"{what}{escape(f.error)}")
 
 
 def _version_text() -> str:
@@ -85,7 +92,8 @@ def cli():
 @click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT.h5",
               help="result file (default: results/<config name>.h5)")
 @click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("--max-iter", type=click.IntRange(min=0), help="IPOPT iteration limit per stage")
 @click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
               help="stop the run after this long")
@@ -206,7 +214,7 @@ def show(result, as_json):
         if as_json:
             click.echo(json.dumps(res.summary(), indent=2))
         else:
-            out.print(summary(res, title=f"{result}"))
+            out.print(summary(res, title=escape(str(result))))
     except AerokitError as exc:
         _fail(err, exc)
 
@@ -220,7 +228,8 @@ def show(result, as_json):
               help="folder for one result file per step (CONFIG-<step>m.h5)")
 @click.option("--overwrite", is_flag=True, help="replace existing result files")
 @click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
@@ -288,7 +297,8 @@ def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
 @click.option("--overwrite", is_flag=True, help="replace existing result files")
 @click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
 @click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
@@ -346,7 +356,8 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
               help="worker processes of the local cluster (one solve each)")
 @click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
 @click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
 def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
@@ -406,7 +417,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
                 if row["status"] != "ok":
                     state["failed"] += 1
                     if not (quiet or as_json):
-                        err.print(f"[yellow]point {row['point']}:[/] {row['status']}: {escape(str(row.get('error'))[:300])}")
+                        err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(row['status'])}: "
+                                  f"{escape(str(row.get('error'))[:300])}")
                 prog.update(task["id"], advance=1, failed=state["failed"])
 
             outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,
@@ -605,7 +617,7 @@ def plugins(ctx, as_json, disabled):
                                  "module": p.module, "hooks": list(p.hooks)} for p in ps.plugins],
                     "failures": [{"name": f.name, "distribution": f.distribution, "version": f.version,
                                   "error": f.error} for f in ps.failures],
-                    "disabled": list(ps.disabled)}
+                    "disabled": list(ps.disabled), "warnings": list(ps.warnings)}
             click.echo(json.dumps(data, indent=2))
             return
         from aerokit.report import plugin_table
@@ -666,7 +678,7 @@ def tracks(as_json):
         for col in ("name", "source", "location"):
             tbl.add_column(col)
         for i in infos:
-            tbl.add_row(i.name, i.source, i.location)
+            tbl.add_row(escape(i.name), escape(i.source), escape(i.location))
         out.print(tbl)
         out.print(f"search path (${TRACK_PATH_ENV}, then the user folder): "
                   + ", ".join(escape(str(p)) for p in paths))
@@ -676,7 +688,8 @@ def tracks(as_json):
 
 @cli.command(context_settings=_CONTEXT)
 @click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
-@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
+@click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME",
+              help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable)")
 @click.option("--repair", is_flag=True, help="fix a few bad rows of the track file and list each change")
 def check(config, disabled, repair):
     """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
@@ -735,11 +748,11 @@ def aero_fit(samples, order, element, output, as_json):
                                              "rms": f.rms, "max_abs": f.max_abs, "r2": f.r2} for f in fits]},
                                   indent=2))
         else:
-            tbl = Table(title=f"fit of {samples.name}: order {order}, {angle.size} samples")
+            tbl = Table(title=f"fit of {escape(samples.name)}: order {order}, {angle.size} samples")
             for col in ("component", "P(1..N)", "rms residual", "max residual", "R^2"):
                 tbl.add_column(col)
             for f in fits:
-                tbl.add_row(f.component, ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
+                tbl.add_row(escape(f.component), ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
                             f"{f.max_abs:.2e}", f"{f.r2:.5f}")
             out.print(tbl)
             out.print(escape(text))
@@ -762,13 +775,16 @@ def main():
 def _main():
     import os
 
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.plugins import add_commands, make_plugin_manager
 
     try:
         ps = make_plugin_manager()
-        ps.manager.hook.aerokit_add_commands(cli=cli)
-    except Exception:  # a broken plugin must not break the CLI; `aerokit plugins` reports it
-        pass
+    except Exception:  # e.g. two distributions declare one name: every command that loads plugins says so
+        ps = None
+    if ps is not None:
+        err = Console(stderr=True, soft_wrap=True)
+        for f in add_commands(ps, cli):
+            _warn_failure(err, f)
     try:
         cli(standalone_mode=True)
     except Exception as exc:  # an aerokit bug: say so plainly, keep the traceback for AEROKIT_DEBUG=1

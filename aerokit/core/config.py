@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -96,6 +97,7 @@ class ComponentConfig:
     name: str
     config: Any
     cls: type
+    source: str = ""  # the file its table comes from (of the last file to set a key in it)
 
 
 @attrs.frozen(kw_only=True)
@@ -118,6 +120,23 @@ class RunConfig:
 
 
 TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver", "sensitivities")
+
+
+def _keys(cls) -> str:
+    return ", ".join(f.name for f in attrs.fields(cls))
+
+
+#: the sections that are tables, and the keys each holds (for messages)
+SECTION_KEYS = {
+    "vehicle": _keys(VehicleConfig), "tyre": "plugin and the tyre plugin's own keys",
+    "powertrain": "plugin and the powertrain plugin's own keys", "aero": "map, nominal", "track": _keys(TrackConfig),
+    "grid": _keys(GridConfig), "solver": _keys(SolverConfig), "sensitivities": "values, step",
+}
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _read_toml(path: Path, problems: list[str]) -> dict | None:
@@ -152,16 +171,21 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
     out = dict(base)
     for key, val in over.items():
         path = prefix + (key,)
-        if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key)):
-            merged = [copy.deepcopy(d) for d in out[key]]
+        if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key, [])):
+            merged = [copy.deepcopy(d) for d in out.get(key, [])]
             for dev in val:
                 i = next((i for i, d in enumerate(merged) if d["name"] == dev["name"]), None)
+                dev_path = path + (dev["name"],)  # a device's origins are kept by its name
+                if i is not None and dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
+                    merged[i] = _merge(merged[i], dev, origins, origin, dev_path)
+                    if origins is not None:
+                        origins[dev_path] = origin
+                    continue
                 if i is None:
                     merged.append(copy.deepcopy(dev))
-                elif dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
-                    merged[i] = _merge(merged[i], dev, None, origin)
                 else:
                     merged[i] = copy.deepcopy(dev)
+                _replaced(origins, dev_path, dev, origin)
             out[key] = merged
             if origins is not None:
                 origins[path] = origin
@@ -171,12 +195,7 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
                    and val["plugin"] != out[key].get("plugin"))
         if swapped:  # another plugin: its options replace the old plugin's, they do not merge with them
             out[key] = copy.deepcopy(dict(val))
-            if origins is not None:
-                for k in [k for k in origins if k[: len(path)] == path]:
-                    del origins[k]
-                origins[path] = origin
-                for sub in _leaf_paths(val, path):
-                    origins[sub] = origin
+            _replaced(origins, path, val, origin)
             continue
         if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = _merge(dict(out[key]), val, origins, origin, path)
@@ -193,6 +212,17 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
     return out
 
 
+def _replaced(origins: dict | None, path: tuple, table: Mapping, origin: str) -> None:
+    """Record that ``origin`` replaced the whole table at ``path`` with ``table``."""
+    if origins is None:
+        return
+    for k in [k for k in origins if k[: len(path)] == path]:
+        del origins[k]
+    origins[path] = origin
+    for sub in _leaf_paths(table, path):
+        origins[sub] = origin
+
+
 def _named_tables(value) -> bool:
     return isinstance(value, list) and all(isinstance(d, Mapping) and isinstance(d.get("name"), str) for d in value)
 
@@ -204,7 +234,9 @@ def _leaf_paths(table: Mapping, prefix: tuple):
             yield from _leaf_paths(v, prefix + (k,))
 
 
-def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = ()) -> dict | None:
+def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = (),
+             files: list[str] | None = None) -> dict | None:
+    """The merged data of ``path`` and the files it extends; ``files`` collects them, parents first."""
     path = path.resolve()
     if path in chain:
         problems.append(f"{path}: extends itself (cycle: {' -> '.join(map(str, chain + (path,)))})")
@@ -220,7 +252,7 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
             problems.append(f"{path}: extends: must be a file path or a list of file paths (got {ext!r})")
             return None
         for parent in parents:
-            sub = _resolve(path.parent / parent, problems, origins, chain + (path,))
+            sub = _resolve(path.parent / parent, problems, origins, chain + (path,), files)
             if sub is None:
                 return None
             merged = _merge(merged, sub, None, "")  # origins were recorded while resolving the parent
@@ -232,20 +264,61 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
     for dev in data.get("devices", []) if isinstance(data.get("devices"), list) else []:
         if isinstance(dev, Mapping) and isinstance(dev.get("map"), str):
             dev["map"] = str((path.parent / dev["map"]).resolve())
+    if files is not None:
+        files.append(str(path))
     return _merge(merged, data, origins, str(path))
 
 
-def _origin(origins: dict, key_path: str, default: str) -> str:
-    parts = tuple(p for p in key_path.replace("[", ".[").split(".") if p)
-    clean = []
+def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:
+    """The origins key of a problem's key path: ``devices[2].angle`` -> ("devices", <its name>, "angle")."""
+    parts = [p for p in key_path.replace("[", ".[").split(".") if p]
+    out: list[str] = []
     for p in parts:
         if p.startswith("["):
+            devices = data.get("devices")
+            i = p.strip("[]")
+            if out == ["devices"] and i.isdigit() and isinstance(devices, list) and int(i) < len(devices) \
+                    and isinstance(devices[int(i)], Mapping) and isinstance(devices[int(i)].get("name"), str):
+                out.append(devices[int(i)]["name"])
             continue
-        clean.append(p)
-    for n in range(len(clean), 0, -1):
-        if tuple(clean[:n]) in origins:
-            return origins[tuple(clean[:n])]
+        out.append(p)
+    return tuple(out)
+
+
+def _origin(origins: dict, parts: tuple[str, ...], default: str) -> str:
+    for n in range(len(parts), 0, -1):
+        if parts[:n] in origins:
+            return origins[parts[:n]]
     return default
+
+
+def _last_origin(origins: dict, parts: tuple[str, ...], files: list[str], default: str) -> str:
+    """The last file (in the order of ``files``) to set ``parts`` or a key inside it."""
+    found = [f for k, f in origins.items() if k[: len(parts)] == parts]
+    return max(found, key=lambda f: files.index(f) if f in files else -1) if found else _origin(origins, parts, default)
+
+
+def _attribute(problem: str, data: Mapping, origins: dict, files: list[str], default: str) -> str:
+    """``problem`` ("key.path: message") prefixed with the file that set the key.
+
+    A problem of a whole table (it relates several of its keys, e.g. mass against the sprung and
+    unsprung masses) belongs to the last file that set a key it names; when the keys it names
+    come from several files, each file's keys are listed.
+    """
+    key, _, message = problem.partition(": ")
+    parts = _key_parts(key, data)
+    table = lookup_parts(data, parts)
+    if isinstance(table, Mapping) and message:
+        by_file: dict[str, list[str]] = {}
+        for k in table:
+            if parts + (k,) in origins and re.search(rf"(?<!\w){re.escape(str(k))}(?!\w)", message):
+                by_file.setdefault(origins[parts + (k,)], []).append(str(k))
+        if by_file:
+            last = max(by_file, key=lambda f: files.index(f) if f in files else -1)
+            if len(by_file) > 1:
+                problem += " (" + "; ".join(f"{', '.join(ks)} set in {f}" for f, ks in by_file.items()) + ")"
+            return f"{last}: {problem}"
+    return f"{_origin(origins, parts, default)}: {problem}"
 
 
 def load_config(path: str | Path, registry: Registry) -> RunConfig:
@@ -253,7 +326,8 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     path = Path(path)
     problems: list[str] = []
     origins: dict = {}
-    data = _resolve(path, problems, origins)
+    files: list[str] = []
+    data = _resolve(path, problems, origins, files=files)
     if data is None:
         raise ConfigError(problems, source=str(path))
     src = str(path)
@@ -265,18 +339,23 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     for sect in ("vehicle", "tyre", "powertrain", "track"):
         if sect not in data:
             keyed.append(f"{sect}: missing section [{sect}]")
-        elif not isinstance(data[sect], Mapping):
-            keyed.append(f"{sect}: must be a table")
+    # every section but devices is a table: anything else is an error, not a silent default
+    tables: dict[str, Mapping | None] = {}
+    for sect, keys in SECTION_KEYS.items():
+        val = data.get(sect, {})
+        tables[sect] = val if isinstance(val, Mapping) else None
+        if tables[sect] is None:
+            keyed.append(f"{sect}: must be a table [{sect}] (got {_shown(val)}); its keys: {keys}")
 
-    def table(name):
-        val = data.get(name, {})
-        return val if isinstance(val, Mapping) else {}
+    def structured(cls, sect):
+        tbl = tables[sect]
+        return structure(cls, tbl, path=sect, problems=keyed) if tbl is not None and sect in data else None
 
-    vehicle = structure(VehicleConfig, table("vehicle"), path="vehicle", problems=keyed) if "vehicle" in data else None
-    track = structure(TrackConfig, table("track"), path="track", problems=keyed) if "track" in data else None
-    grid = structure(GridConfig, table("grid"), path="grid", problems=keyed)
-    solver = structure(SolverConfig, table("solver"), path="solver", problems=keyed)
-    aero = table("aero")
+    vehicle = structured(VehicleConfig, "vehicle")
+    track = structured(TrackConfig, "track")
+    grid = structured(GridConfig, "grid") if "grid" in data else GridConfig()
+    solver = structured(SolverConfig, "solver") if "solver" in data else SolverConfig()
+    aero = tables["aero"] or {}
     for key in aero:
         if key not in ("map", "nominal"):
             keyed.append(f"aero.{key}: unknown key; allowed keys here: map, nominal")
@@ -294,7 +373,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
             keyed.append(f"aero.nominal.{key}: must be a finite number (got {val!r})")
         else:
             aero_nominal.append((key, float(val)))
-    sens = table("sensitivities")
+    sens = tables["sensitivities"] or {}
     sens_values: list[str] = []
     sens_step = 1e-3
     for key, val in sens.items():
@@ -338,20 +417,25 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
         cfg = structure(cls.Config, body, path=where, problems=keyed)
         if cfg is attrs.NOTHING:
             return None
-        return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls)
+        return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls,
+                               source=_last_origin(origins, _key_parts(where, data), files, src))
 
-    tyre = component("tyre", table("tyre"), "tyre", "tyre") if "tyre" in data else None
-    powertrain = component("powertrain", table("powertrain"), "powertrain", "powertrain") if "powertrain" in data else None
+    tyre = component("tyre", tables["tyre"], "tyre", "tyre") if tables["tyre"] is not None and "tyre" in data else None
+    powertrain = (component("powertrain", tables["powertrain"], "powertrain", "powertrain")
+                  if tables["powertrain"] is not None and "powertrain" in data else None)
     devices: list[ComponentConfig] = []
     raw_devices = data.get("devices", [])
     if not isinstance(raw_devices, list):
-        keyed.append("devices: must be an array of tables [[devices]]")
+        got = "a table [devices]: write [[devices]] above each device" if isinstance(raw_devices, Mapping) \
+            else f"got {_shown(raw_devices)}"
+        keyed.append(f"devices: must be an array of tables, one [[devices]] per device ({got})")
         raw_devices = []
     seen: set[str] = set()
     for i, dev in enumerate(raw_devices):
         where = f"devices[{i}]"
         if not isinstance(dev, Mapping):
-            keyed.append(f"{where}: must be a table")
+            keyed.append(f"{where}: must be a table of the device's keys: name, plugin and the plugin's own "
+                         f"(got {_shown(dev)})")
             continue
         if "name" not in dev:
             keyed.append(f"{where}.name: missing; give each device a unique name (e.g. \"rear_wing\")")
@@ -365,7 +449,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
         devices.append(comp)
 
     if keyed:
-        problems += [f"{_origin(origins, k.split(':')[0], src)}: {k}" for k in keyed]
+        problems += [_attribute(k, data, origins, files, src) for k in keyed]
         raise ConfigError(problems, source=src)
     cfg = RunConfig(source=src, base_dir=path.resolve().parent, text=tomlwrite.dumps(data), data=data,
                     vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
@@ -415,10 +499,16 @@ def with_sensitivities(cfg: RunConfig, keys, registry) -> RunConfig:
 
 def lookup(data: Mapping, key: str):
     """The value at a dotted key path of resolved config data (``devices.NAME.…`` by device name), or None."""
-    parts = key.split(".")
+    return lookup_parts(data, tuple(key.split(".")))
+
+
+def lookup_parts(data: Mapping, parts: tuple[str, ...]):
+    """:func:`lookup` of a key path already split into its parts."""
     node = data
-    if parts[0] == "devices" and len(parts) > 2:
-        node = next((d for d in data.get("devices", []) if isinstance(d, Mapping) and d.get("name") == parts[1]), None)
+    if parts and parts[0] == "devices" and len(parts) > 1:
+        devices = data.get("devices")
+        node = next((d for d in devices if isinstance(d, Mapping) and d.get("name") == parts[1]), None) \
+            if isinstance(devices, list) else None
         parts = parts[2:]
     for p in parts:
         if not isinstance(node, Mapping) or p not in node:

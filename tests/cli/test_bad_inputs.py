@@ -5,14 +5,22 @@ one config (extending the study's car unless it replaces the whole file) or one 
 checked through `aerokit check` exactly as a user would meet it.
 """
 
+import contextlib
+import io
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from rich.console import Console
 
 from aerokit.cli import cli
-from tests.conftest import CAR, wings
+from aerokit.report import summary
+from tests.conftest import CAR, CONFIGS, ROOT, wings
 
 QUICK = '[track]\nname = "quickstart"\n'
 
@@ -54,6 +62,10 @@ def _eight(rows):  # a figure-eight: the centre line crosses itself
         rows[i][0], rows[i][1] = 300 * math.sin(t), 150 * math.sin(2 * t)
 
 
+def _device(name, elements, plugin="static_wing"):
+    return f'[[devices]]\nname = "{name}"\nplugin = "{plugin}"\nelements = {elements!r}\nangle = 8.0\n'.replace("'", '"')
+
+
 CONFIG_CASES = [
     # (id, config body after `extends = car`, or None to write `raw` as the whole file; expected fragments)
     ("negative mass", "[vehicle]\nmass = -100\n" + QUICK + wings(), ["vehicle.mass", "> 0"]),
@@ -71,6 +83,26 @@ CONFIG_CASES = [
     ("missing track", '[track]\nname = "Atlantis"\n' + wings(), ["Atlantis", "Looked in"]),
     ("no track", wings(), ["track"]),
     ("unknown aero coefficient", "[aero]\nnominal = { CX = 0.3 }\n" + QUICK + wings(), ["aero.nominal.CX", "CD"]),
+    ("mass that does not add up, set in the run file", "[vehicle]\nmass = 1600.0\n" + QUICK + wings(),
+     ["bad.toml: vehicle: mass (1600 kg)", "mass set in", "sprung_mass, unsprung_mass_front, unsprung_mass_rear set in",
+      "drivaer-hpf.toml"]),
+    ("one aero element in two devices", QUICK + wings() + _device("extra_wing", ["RW"]),
+     ["bad.toml: devices[2] (extra_wing)", "element 'RW'", "devices[1] (rear_wing", "counted twice"]),
+    ("one aero element twice in a device", QUICK + _device("rear_wing", ["RW", "RW"]),
+     ["bad.toml: devices[0] (rear_wing)", "element 'RW' twice"]),
+    ("unknown aero element", QUICK + _device("rear_wing", ["RX"]),
+     ["bad.toml: devices.rear_wing.elements", "no element 'RX'", "FW_L, FW_R, RW, TW"]),
+    ("grid given as text", 'grid = "coarse"\n' + QUICK + wings(), ["bad.toml: grid: must be a table", "step"]),
+    ("solver given as a number", "solver = 5\n" + QUICK + wings(), ["bad.toml: solver: must be a table", "tol"]),
+    ("sensitivities given as text", 'sensitivities = "x"\n' + QUICK + wings(),
+     ["bad.toml: sensitivities: must be a table", "values, step"]),
+    ("aero given as a number", "aero = 5\n" + QUICK + wings(), ["bad.toml: aero: must be a table", "map, nominal"]),
+    ("steering given as a number", "[vehicle]\nsteering = 5\n" + QUICK + wings(),
+     ["bad.toml: vehicle.steering: must be a table of max_angle, rate_limit"]),
+    ("solver options given as a number", "[solver]\noptions = 5\n" + QUICK + wings(),
+     ["bad.toml: solver.options: must be a table"]),
+    ("devices given as one table", QUICK + '[devices]\nname = "rear_wing"\nplugin = "static_wing"\n',
+     ["bad.toml: devices: must be an array of tables", "[[devices]]"]),
     ("sensitivity to a value not set", "[sensitivities]\nvalues = [\"vehicle.downforce\"]\n" + QUICK + wings(),
      ["sensitivities.values", "vehicle.downforce", "not set"]),
     ("sensitivity to a design parameter", "[sensitivities]\nvalues = [\"powertrain.brake_balance\"]\n" + QUICK
@@ -89,6 +121,8 @@ TRACK_CASES = [
     ("negative width", _circle_csv(mutate=_set(40, 2, -1.0)), ["width", "42"]),
     ("zero width", _circle_csv(mutate=_set(41, 3, 0.0)), ["width", "43"]),
     ("wrong columns", "x,y\n1,2\n3,4\n", ["4 columns"]),
+    ("only text", "name,kind,colour,owner\nmonza,fast,red,aci\nimola,hilly,red,aci\n",
+     ["no numeric rows", "rows of text", "x_m, y_m, w_tr_right_m, w_tr_left_m"]),
     ("too coarse", _circle_csv(n=12), ["apart", "resample"]),
     ("self-intersecting", _circle_csv(n=400, mutate=_eight), ["crosses itself"]),
     ("tighter than the car can turn", _stadium_csv(radius=3.0, width=1.5), ["tightest turn", "max_angle"]),
@@ -150,3 +184,157 @@ def test_repair_does_not_close_an_open_line(tmp_path):
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n' + wings())
     res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
     assert res.exit_code == 2 and "not closed" in res.output
+
+
+# --- plugins: fake distributions (a *.dist-info with entry_points.txt on sys.path) -------------
+
+WING = """from aerokit import hookimpl
+from aerokit.plugins.static_wing import StaticWing
+
+
+@hookimpl
+def aerokit_register_devices(registry):
+    registry.add_device({name!r}, StaticWing)
+"""
+COMMANDS = """import click
+from aerokit import hookimpl
+
+
+@hookimpl
+def aerokit_add_commands(cli):
+    {body}
+"""
+# a distribution that sorts before aerokit and declares the entry point static_wing (the issue's case)
+SHADOW = {"aerodyne-wings": {"static_wing": ("aerodyne_wings", WING.format(name="aerodyne_wing"))}}
+TWIN = {"aerodyne-twin": {"aerodyne_twin": ("aerodyne_twin", WING.format(name="static_wing"))}}
+PLUGIN_CASES = [
+    # (id, fake distributions, environment, extra options of `aerokit check`, exit code, expected fragments)
+    ("a distribution declaring a built-in's entry-point name", SHADOW, {}, [], 2,
+     ["two distributions declare the aerokit plugin (entry point) 'static_wing'", "aerodyne-wings 1.0",
+      "aerokit 0.", "AEROKIT_PLUGIN_PREFER=aerokit", "--disable-plugin aerodyne-wings:static_wing"]),
+    ("... settled by preferring aerokit", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerokit"}, [], 0, ["ok"]),
+    ("... settled by disabling the other as DIST:NAME", SHADOW, {}, ["--disable-plugin", "aerodyne-wings:static_wing"],
+     0, ["ok"]),
+    ("... settled by preferring the other distribution", SHADOW, {"AEROKIT_PLUGIN_PREFER": "aerodyne-wings"}, [], 2,
+     ["device plugin 'static_wing' is disabled (AEROKIT_PLUGIN_PREFER=aerodyne-wings chose aerodyne-wings's)"]),
+    ("a component name two distributions register", TWIN, {}, [], 2,
+     ["two plugins claim the device name 'static_wing'", "aerodyne-twin 1.0", "'static_wing' from aerokit",
+      "AEROKIT_PLUGIN_PREFER=aerokit"]),
+    ("a disabled plugin asked for", {}, {}, ["--disable-plugin", "static_wing"], 2,
+     ["device plugin 'static_wing' is disabled (--disable-plugin static_wing)"]),
+    ("a plugin disabled by the environment asked for", {}, {"AEROKIT_DISABLE_PLUGINS": "pacejka96"}, [], 2,
+     ["tyre plugin 'pacejka96' is disabled (AEROKIT_DISABLE_PLUGINS=pacejka96)"]),
+    ("an unknown name in the disable list", {}, {}, ["--disable-plugin", "statik_wing"], 0,
+     ["warning: 'statik_wing' is disabled", "no installed plugin is called that", "static_wing, tilt_rear_wing"]),
+]
+COMMAND_CASES = [
+    # (id, fake distributions; `aerokit --help` runs in a fresh process, as a user starts it)
+    ("aerokit_add_commands raises", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
+        body="raise RuntimeError('no commands today')"))}},
+     ["warning: plugin aerodyne_cli from aerodyne-cli 1.0: aerokit_add_commands failed: RuntimeError: "
+      "no commands today; its commands are not available"]),
+    ("aerokit_add_commands replaces a built-in command", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
+        body="cli.add_command(click.Command('run', help='not the real run'))"))}},
+     ["aerokit_add_commands replaced the command run", "Solve the minimum-lap-time problem"]),
+]
+
+
+def write_distributions(folder: Path, dists: dict) -> None:
+    """Installed-looking distributions in ``folder``: {name: {entry point: (module, source)}}."""
+    for dist, eps in dists.items():
+        info = folder / f"{dist.replace('-', '_')}-1.0.dist-info"
+        info.mkdir(parents=True)
+        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
+        (info / "entry_points.txt").write_text("[aerokit]\n" + "".join(f"{ep} = {mod}\n" for ep, (mod, _) in eps.items()))
+        for mod, text in eps.values():
+            (folder / f"{mod}.py").write_text(text)
+
+
+@contextlib.contextmanager
+def installed(folder: Path, dists: dict):
+    """``dists`` importable and found by importlib.metadata while inside."""
+    write_distributions(folder, dists)
+    sys.path.insert(0, str(folder))
+    try:
+        yield
+    finally:
+        sys.path.remove(str(folder))
+        for eps in dists.values():
+            for mod, _ in eps.values():
+                sys.modules.pop(mod, None)
+
+
+def check_with_plugins(folder: Path, dists: dict, env: dict, options: list):
+    with installed(folder, dists):
+        return CliRunner().invoke(cli, ["check", str(CONFIGS / "quickstart.toml"), *options],
+                                  env={"AEROKIT_PLUGIN_PREFER": None, "AEROKIT_DISABLE_PLUGINS": None, **env})
+
+
+def help_with_plugins(folder: Path, dists: dict) -> subprocess.CompletedProcess:
+    write_distributions(folder, dists)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(folder), str(ROOT)])}
+    return subprocess.run([sys.executable, "-m", "aerokit", "run", "--help"], capture_output=True, text=True,
+                          env=env, timeout=120)
+
+
+@pytest.mark.parametrize("case, dists, env, options, code, expected", PLUGIN_CASES, ids=[c[0] for c in PLUGIN_CASES])
+def test_plugin_names(tmp_path, case, dists, env, options, code, expected):
+    res = check_with_plugins(tmp_path, dists, env, options)
+    assert res.exit_code == code, res.output
+    assert "Traceback" not in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
+
+
+@pytest.mark.parametrize("case, dists, expected", COMMAND_CASES, ids=[c[0] for c in COMMAND_CASES])
+def test_plugin_commands(tmp_path, case, dists, expected):
+    res = help_with_plugins(tmp_path, dists)
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    assert "Traceback" not in out
+    for frag in expected:
+        assert frag in " ".join(out.split()), (frag, out)
+
+
+# --- strings from files: rich markup and control characters are printed literally --------------
+
+HOSTILE = "[/oops] [bold]x\x1b[31mred\x07\u202eevil"
+SHOWN = "[/oops] [bold]x\\x1b[31mred\\x07\\u202eevil"  # how it must appear
+
+
+def hostile_result(result):
+    """``result`` with the hostile string as its track name and its return status."""
+    import attrs
+
+    solver = attrs.evolve(result.solver, return_status=HOSTILE)
+    return attrs.evolve(result, track=attrs.evolve(result.track, name=HOSTILE), solver=solver)
+
+
+def _literal(output: str) -> str:
+    assert not any(c in output for c in "\x1b\x07\x00\u202e"), repr(output)
+    return " ".join(output.split())
+
+
+def test_show_prints_a_result_files_strings_literally(tmp_path, quick_result):
+    from aerokit.core.hdf5 import write_result
+
+    path = tmp_path / "hostile.h5"
+    write_result(hostile_result(quick_result), path)
+    res = CliRunner().invoke(cli, ["show", str(path)], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    text = _literal(res.output)
+    assert f"track {SHOWN} (" in text and f"status converged ({SHOWN})" in text
+    console = Console(file=io.StringIO(), width=200)
+    console.print(summary(hostile_result(quick_result)))  # as `aerokit run` prints it, titled by the track
+    assert f"aerokit result: {SHOWN}" in _literal(console.file.getvalue())
+
+
+def test_check_prints_a_configs_strings_literally(tmp_path):
+    (tmp_path / "[bold]oops.csv").write_text(_circle_csv(n=400))
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n[vehicle]\nname = "car\\u001b[31m\\u0000\\u0007\\r"\n'
+                    '[track]\npath = "[bold]oops.csv"\n[grid]\nstep = 20.0\n' + wings())
+    res = CliRunner().invoke(cli, ["check", str(path)], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    text = _literal(res.output)
+    assert 'name = "car\\u001B[31m\\u0000\\u0007\\r"' in text and "on [bold]oops (628 m)" in text
