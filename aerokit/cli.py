@@ -22,7 +22,9 @@ _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
 def _consoles():
-    return Console(), Console(stderr=True, soft_wrap=True)
+    # stderr is bound now: while the native solvers' messages are collected (sys.stderr redirected,
+    # aerokit.core.native_output), the progress display still reaches the terminal
+    return Console(), Console(file=sys.stderr, soft_wrap=True)
 
 
 def _fail(err: Console, exc: Exception) -> None:
@@ -52,6 +54,33 @@ def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
             err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)} "
                       f"was not loaded: {escape(f.error)}")
     return ps
+
+
+#: the HSL library is this machine's choice: a configuration cannot name a library (docs/security.md)
+_hsl_option = click.option(
+    "--hsl-library", type=click.Path(path_type=Path, dir_okay=False), metavar="LIB.so",
+    help="the HSL library IPOPT loads for solver.linear_solver ma27, ma57 or ma86 (default: "
+         "$AEROKIT_HSL_LIBRARY, else libhsl.so on the library search path); a configuration cannot set it")
+
+
+def _local_options(hsl_library=None, ipopt_log=None):
+    """This machine's solver options: the command line, then the environment (never a configuration)."""
+    import os
+
+    from aerokit.core.ipopt_options import LocalOptions
+
+    return LocalOptions.create(hsl_library=hsl_library, ipopt_log=ipopt_log, environ=os.environ)
+
+
+def _show_native_messages(err: Console) -> None:
+    """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.native_output)."""
+    import logging
+
+    handler = logging.StreamHandler(err.file)
+    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    logger = logging.getLogger("aerokit")
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG)
 
 
 def _version_text() -> str:
@@ -97,7 +126,11 @@ def cli():
 @click.option("--sensitivity", "sens_keys", multiple=True, metavar="KEY",
               help="also report d(lap time)/d(value) of this config value, e.g. tyre.mu0, aero.nominal.CD, "
                    "vehicle.mass+vehicle.sprung_mass (repeatable; adds to [sensitivities] values)")
-def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair, sens_keys):
+@_hsl_option
+@click.option("--ipopt-log", type=click.Path(path_type=Path, dir_okay=False), metavar="FILE",
+              help="write IPOPT's own log of every stage to FILE (replaced; a configuration cannot set it)")
+def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair, sens_keys,
+        hsl_library, ipopt_log):
     """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
 
     Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
@@ -107,6 +140,10 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
     With --sensitivity (or a [sensitivities] table), the summary and the file also give the
     derivative of the lap time with respect to config values, from the solution's multipliers
     (no extra solve).
+
+    A solution that converged but is not physically valid (negative friction coefficient,
+    wheel loads outside the tyre's range, grip usage outside 0-1, dynamics that cannot be
+    re-integrated) is also written with success = false, and the exit code is 3.
 
     \b
     Examples:
@@ -124,6 +161,9 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
         from aerokit.report import summary
 
         ps = _plugins(disabled, err)
+        local = _local_options(hsl_library, ipopt_log)
+        if verbose:
+            _show_native_messages(err)
         cfg = with_sensitivities(_with_repair(load_config(config, ps.registry), repair), sens_keys, ps.registry)
         output = output or Path("results") / f"{config.stem}.h5"
         if output.exists() and not overwrite:
@@ -134,7 +174,7 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
             try:
                 result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
                                      on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
-                                     init=init_result)
+                                     init=init_result, local=local)
                 failed = None
             except SolveFailed as exc:
                 result, failed = exc.result, exc
@@ -222,7 +262,8 @@ def show(result, as_json):
 @click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
 @click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
-def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
+@_hsl_option
+def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet, hsl_library):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
     converges. The finest step is the reference.
 
@@ -253,7 +294,7 @@ def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
                     err.print(f"solving at {step:g} m")
 
             points = run_convergence(cfg, step_list, ps, out_dir, overwrite=overwrite, on_start=started,
-                                     progress=prog.update)
+                                     progress=prog.update, local=_local_options(hsl_library))
         rows = convergence_table(points)
         if as_json:
             click.echo(json.dumps({"config": str(config), "rows": rows}, indent=2))
@@ -290,7 +331,8 @@ def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet):
 @click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
 @click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
-def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
+@_hsl_option
+def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, hsl_library):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
 
     Every configuration is validated before the first solve. Each later configuration starts
@@ -310,6 +352,7 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
         from aerokit.report import comparison_tables
 
         ps = _plugins(disabled, err)
+        local = _local_options(hsl_library)
         with _progress(err, quiet or as_json) as prog:
             def started(cfg, init):
                 msg = f"{cfg}" + (f" (from {init})" if init else "")
@@ -318,7 +361,7 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
                     err.print(f"solving {escape(msg)}")
 
             entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
-                                on_start=started, progress=prog.update)
+                                on_start=started, progress=prog.update, local=local)
         done = [(Path(e.config).stem, e.result) for e in entries if e.result is not None]
         data = comparison(done)
         data["runs"] = [{"config": e.config, "output": str(e.output) if e.result is not None else None,
@@ -348,7 +391,10 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet):
 @click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
 @click.option("--disable-plugin", "disabled", multiple=True, metavar="NAME", help="skip this plugin (repeatable)")
 @click.option("-q", "--quiet", is_flag=True, help="no progress display")
-def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
+@_hsl_option
+@click.option("--ipopt-logs", is_flag=True, help="write IPOPT's log of each point beside its result "
+              "(OUTPUT/points/<id>.ipopt.log)")
+def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet, hsl_library, ipopt_logs):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
 
     SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
@@ -368,7 +414,9 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
       "powertrain.brake_balance" = [0.66, 0.70]
 
     \b
-    With a remote scheduler, the workers must see the output folder at the same path.
+    With a remote scheduler, the workers must see the output folder at the same path, and a
+    --hsl-library path must exist on every worker (without it, each worker's own
+    $AEROKIT_HSL_LIBRARY applies). Points' configurations can name no library and no log file.
     Exit code 0 if every point converged, 3 if some did not or failed.
 
     \b
@@ -386,6 +434,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
 
         spec = load_sweep(sweep_file)
         ps = _plugins(disabled, err)
+        if hsl_library is not None:
+            hsl_library = _local_options(hsl_library).hsl_library  # checked (and made absolute) here
         state = {"done": 0, "failed": 0}
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
             TimeRemainingColumn
@@ -410,7 +460,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet):
                 prog.update(task["id"], advance=1, failed=state["failed"])
 
             outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,
-                                disabled=disabled, on_start=started, on_point=finished)
+                                disabled=disabled, on_start=started, on_point=finished, hsl_library=hsl_library,
+                                ipopt_logs=ipopt_logs)
         rows = list(outcome.rows)
         if as_json:
             click.echo(json.dumps({"index": str(outcome.index), "wall_time_s": outcome.wall_time,

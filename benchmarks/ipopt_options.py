@@ -2,8 +2,8 @@
 
     python benchmarks/ipopt_options.py [CONFIG] [--runs 3] [--only NAME,...]
 
-Each variant is CONFIG with extra `[solver.options]` (passed to IPOPT unchanged), solved in a
-fresh process by `aerokit run`. Writes the section "ipopt_options_<config>" of BENCHMARKS.md with
+Each variant is CONFIG with extra `[solver.options]` (or, for a body that starts with a table
+header, whole TOML tables), solved in a fresh process by `aerokit run`. Writes the section "ipopt_options_<config>" of BENCHMARKS.md with
 medians over the runs. The default column is aerokit's shipped choice (MUMPS, monotone barrier
 from mu_init 1e-3, IPOPT's defaults otherwise).
 """
@@ -30,7 +30,7 @@ VARIANTS = {
     "no_mumps_scaling": ("MUMPS scaling off", "mumps_permuting_scaling = 0\nmumps_scaling = 0"),
     "metis": ("MUMPS METIS ordering", "mumps_pivot_order = 5"),
     "bound_push_1e-4": ("bound_push = bound_frac = 1e-4", "bound_push = 1e-4\nbound_frac = 1e-4"),
-    "spral": ("SPRAL instead of MUMPS", 'linear_solver = "spral"'),
+    "spral": ("SPRAL instead of MUMPS", '[solver]\nlinear_solver = "spral"'),
     "residual_1e-7": ("iterative refinement stops at residual ratio 1e-7 (IPOPT: 1e-10)", "residual_ratio_max = 1e-7"),
     "alpha_y_min_dual": ("multiplier step that minimises dual infeasibility", 'alpha_for_y = "min-dual-infeas"'),
     "residual_alpha_y": ("both of the above", 'residual_ratio_max = 1e-7\nalpha_for_y = "min-dual-infeas"'),
@@ -71,7 +71,9 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.runs):  # interleaved, so slow phases of the machine hit every variant
             for n in names:
-                res = run_variant(config, VARIANTS[n][1], Path(tmp), f"{n}-{i}")
+                body = VARIANTS[n][1]
+                res = run_variant(config, body, Path(tmp), f"{n}-{i}", table="" if body.startswith("[") else
+                                  "solver.options")
                 rows[n].append(res)
                 print(n, i, res, flush=True)
     lines = [f"## IPOPT options: {config.name}", "",

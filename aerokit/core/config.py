@@ -16,8 +16,8 @@ from typing import Any
 
 import attrs
 
-from . import tomlwrite
-from .configtools import between, field, ge, gt, one_of, optional, structure
+from . import ipopt_options, tomlwrite
+from .configtools import KeyProblems, between, field, ge, gt, one_of, optional, structure
 from .errors import ConfigError, PluginError
 from .registry import Registry
 from .vehicle import VehicleConfig
@@ -59,6 +59,15 @@ class GridConfig:
                                           "per-metre integral on every grid (0: a plain sum over intervals)")
 
 
+def _check_ipopt_options(_inst, _attr, options) -> None:
+    """[solver.options]: only the IPOPT options of ipopt_options.CONFIG_OPTIONS, each checked."""
+    if not isinstance(options, Mapping):
+        raise ValueError(f"must be a table of IPOPT options, e.g. options = {{ acceptable_tol = 1e-4 }} (got {options!r})")
+    bad = ipopt_options.problems(options)
+    if bad:
+        raise KeyProblems(bad)
+
+
 @attrs.frozen(kw_only=True)
 class SolverConfig:
     tol: float = field(unit="-", default=1e-6, validator=gt(0.0), doc="IPOPT optimality tolerance")
@@ -84,7 +93,9 @@ class SolverConfig:
                               doc="threads of the BLAS under the linear solver (0: its own choice, one per core "
                                   "unless OMP_NUM_THREADS says otherwise); more only spin on this problem's small "
                                   "dense blocks")
-    options: dict = field(unit="-", factory=dict, doc="extra IPOPT options, passed through unchanged")
+    options: dict = field(unit="-", factory=dict, validator=_check_ipopt_options,
+                          doc="extra IPOPT options: numeric and algorithmic ones only (docs/security.md); "
+                              "nothing that loads a library or writes a file")
 
 
 @attrs.frozen(kw_only=True)

@@ -65,6 +65,14 @@ def one_of(*choices: str):
     return check
 
 
+class KeyProblems(ValueError):
+    """Raised by a validator of a table-valued field: one message per key inside the table."""
+
+    def __init__(self, problems: Mapping[str, str]):
+        self.problems = dict(problems)
+        super().__init__("; ".join(f"{k}: {v}" for k, v in self.problems.items()))
+
+
 def optional(check):
     """Accept None, otherwise apply ``check``."""
     def wrapped(inst, attr, value):
@@ -261,6 +269,9 @@ def structure(cls: type, data: Mapping[str, Any], *, path: str, problems: list[s
         if f.validator is not None:
             try:
                 f.validator(None, f, value)
+            except KeyProblems as exc:
+                problems.extend(f"{prefix}{name}.{key}: {msg}" for key, msg in exc.problems.items())
+                continue
             except (ValueError, TypeError) as exc:
                 problems.append(f"{prefix}{name}: {exc}")
                 continue

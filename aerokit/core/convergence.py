@@ -38,7 +38,8 @@ def grid_config(cfg: RunConfig, step: float) -> RunConfig:
 
 def run_convergence(cfg: RunConfig, steps: Sequence[float], plugins: PluginSet, out_dir: Path, *,
                     overwrite: bool = False, on_start: Callable[[float], None] | None = None,
-                    progress=None) -> list[GridPoint]:
+                    progress=None, local=None) -> list[GridPoint]:
+    """Solve ``cfg`` at each step, coarse to fine, each from the previous solution (``local``: see run.run)."""
     steps = sorted({float(s) for s in steps}, reverse=True)  # coarse to fine
     if not steps or min(steps) <= 0:
         raise ConfigError("--steps: give one or more positive grid steps in metres, e.g. 20,10,5")
@@ -56,7 +57,7 @@ def run_convergence(cfg: RunConfig, steps: Sequence[float], plugins: PluginSet, 
             on_start(step)
         try:
             res = run(grid_config(cfg, step), plugins, command=f"aerokit convergence {cfg.source} (step {step:g} m)",
-                      progress=progress, init=init)
+                      progress=progress, init=init, local=local)
             err = None
         except SolveFailed as exc:
             res, err = exc.result, str(exc)

@@ -40,8 +40,20 @@ class ResultFileError(AerokitError):
     exit_code = 2
 
 
+class LocalOptionError(AerokitError):
+    """A solver option given on this machine's command line or environment is unusable."""
+
+    exit_code = 2
+
+
+class SolverStartFailed(AerokitError):
+    """IPOPT stopped before its first iteration (its options or a library it loads). Nothing is written."""
+
+    exit_code = 2
+
+
 class SolveFailed(AerokitError):
-    """IPOPT did not converge. The (unconverged) result may still have been written."""
+    """IPOPT did not converge, or the solution is not physically valid. The result may still have been written."""
 
     exit_code = 3
 

@@ -17,6 +17,7 @@ from .config import RunConfig
 from .errors import ConfigError, SolveFailed, TrackError
 from .guess import initial_guess
 from .interfaces import BuildContext, Track
+from .ipopt_options import LocalOptions
 from .model import VehicleModel
 from .plugins import PluginSet
 from .results import Parameter, Result, Series, SolverStats, TrackData
@@ -171,11 +172,13 @@ def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, se
 def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
         progress: Callable[[Progress], None] | None = None, on_stage: Callable[[str], None] | None = None,
         max_iter: int | None = None, max_wall_time: float | None = None,
-        init: Result | None = None, cache: FunctionCache | None = None) -> Result:
+        init: Result | None = None, cache: FunctionCache | None = None,
+        local: LocalOptions | None = None) -> Result:
     """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails.
 
     ``cache``: functions of problems solved before in this process; a problem of the same
     structure (differing only in bounds) reuses them instead of building its own.
+    ``local``: this machine's HSL library and IPOPT log (command line or environment, never ``cfg``).
     """
     t_run = time.perf_counter()
     wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
@@ -184,7 +187,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         on_stage("building the problem")
     prob = build_problem(cfg, plugins)
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
-    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache)
+    local = local or LocalOptions()
+    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
+    local.start_log()
     if on_stage:
         on_stage("initial guess")
     lam_x = lam_g = None

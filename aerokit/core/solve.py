@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 import re
 import signal
@@ -13,11 +14,16 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from . import native_libs
+from . import ipopt_options, native_libs
 from .assembler import NLPProblem
 from .config import SolverConfig
+from .errors import SolverStartFailed
+from .ipopt_options import LocalOptions
+from .native_output import to_log
 from .results import SolveStage
 from .structured import FunctionCache, mx_functions
+
+_log = logging.getLogger("aerokit.solve")
 
 
 @attrs.frozen(kw_only=True)
@@ -84,10 +90,14 @@ class Solver:
 
     def __init__(self, prob: NLPProblem, cfg: SolverConfig, *, verbose: bool = False,
                  progress: Callable[[Progress], None] | None = None, deadline: float | None = None,
-                 cache: FunctionCache | None = None):
-        """``cache``: reuse the functions of an identically structured problem built before (sweeps)."""
+                 cache: FunctionCache | None = None, local: LocalOptions | None = None):
+        """``cache``: reuse the functions of an identically structured problem built before (sweeps).
+
+        ``local``: the options of this machine (HSL library, IPOPT log), never a configuration's.
+        """
         self.prob = prob
         self.cfg = cfg
+        self.local = local or LocalOptions()
         self.verbose = verbose
         self.progress = progress
         self.deadline = deadline
@@ -115,7 +125,9 @@ class Solver:
                        "warm_start_slack_bound_push": 1e-6})
         if self.deadline is not None:
             ip["max_wall_time"] = max(self.deadline - time.time(), 1.0)
-        ip.update(c.options)
+        ip.update(ipopt_options.for_ipopt(c.options))
+        ip.update(self.local.ipopt())
+        ip["option_file_name"] = ""  # never read an ipopt.opt from the working directory
         return ip
 
     def _report(self, iteration, objective, infeasibility):
@@ -147,25 +159,48 @@ class Solver:
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGINT, lambda *_: self._stop.set())
         try:
-            sol = solver(**args)
+            with to_log(_log):
+                sol = solver(**args)
         finally:
             if previous is not None:
                 signal.signal(signal.SIGINT, previous)
         wall = time.perf_counter() - self._t_stage
         st = solver.stats()
+        # IPOPT's iter_count is set only when IPOPT ends a solve it started: after a failed start it
+        # is uninitialised memory. The callback runs at every iteration from 0 on (and a few more
+        # times in the restoration phase), so it bounds the count and tells whether IPOPT started.
+        calls = cb.iteration + 1
+        count = st.get("iter_count")
+        iterations = count if isinstance(count, int) and 0 <= count < max(calls, 1) else max(calls - 1, 0)
         if self._stop.is_set():
-            raise Interrupted(f"stopped by the user during {stage} after {st.get('iter_count', 0)} iterations")
+            raise Interrupted(f"stopped by the user during {stage} after {iterations} iterations")
         status = st.get("return_status", "unknown")
+        if cb.iteration < 0:
+            raise SolverStartFailed(self._start_failure(stage, status))
         it = st.get("iterations", {})
         history = {k: np.asarray(it.get(k, []), float) for k in ("obj", "inf_pr", "inf_du", "mu")}
         stage_rec = SolveStage(name=stage, return_status=status, success=bool(st.get("success", False)),
-                               iterations=int(st.get("iter_count", 0)), wall_time=wall,
+                               iterations=iterations, wall_time=wall,
                                objective=float(sol["f"]),
                                function_time=float(sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))),
                                options={k: v for k, v in opts["ipopt"].items()
                                                                    if isinstance(v, (int, float, str))})
         return (np.asarray(sol["x"]).reshape(-1), np.asarray(sol["lam_x"]).reshape(-1),
                 np.asarray(sol["lam_g"]).reshape(-1), stage_rec, history)
+
+    def _start_failure(self, stage: str, status: str) -> str:
+        msg = f"IPOPT stopped before its first iteration ({status}, stage {stage})"
+        lib = self.cfg.linear_solver
+        if status == "Invalid_Option" and lib.startswith("ma"):
+            where = (f"{self.local.hsl_library}" if self.local.hsl_library is not None else
+                     "libhsl.so on the library search path (none given with --hsl-library or "
+                     f"{ipopt_options.HSL_LIBRARY_ENV})")
+            return (f"{msg}: solver.linear_solver = {lib!r} needs the HSL library, and IPOPT could not load it "
+                    f"from {where}. Give the path of a library that provides {lib.upper()} (docs/security.md), "
+                    "or use linear_solver = \"mumps\"")
+        if status == "Invalid_Option":
+            return f"{msg}: IPOPT refused one of its options ({self.cfg.options or 'none from [solver.options]'})"
+        return f"{msg}: the problem could not be set up (solver.linear_solver = {lib!r})"
 
     def primal_infeasibility(self, w: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> float:
         _, g = self.evaluator.f_g(w)

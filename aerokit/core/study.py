@@ -28,7 +28,7 @@ class StudyEntry:
 
 def run_study(configs: Sequence[Path], plugins: PluginSet, out_dir: Path, *, warm_start: bool = True,
               overwrite: bool = False, on_start: Callable[[str, str | None], None] | None = None,
-              progress=None, on_stage=None) -> list[StudyEntry]:
+              progress=None, on_stage=None, local=None) -> list[StudyEntry]:
     """Solve each config; each later one starts from the fastest converged result so far."""
     out_dir.mkdir(parents=True, exist_ok=True)
     cfgs = [load_config(c, plugins.registry) for c in configs]  # every config checked before any solve
@@ -45,7 +45,7 @@ def run_study(configs: Sequence[Path], plugins: PluginSet, out_dir: Path, *, war
             on_start(str(path), init.config if init else None)
         try:
             res = run(cfg, plugins, command=f"aerokit study {path}", progress=progress, on_stage=on_stage,
-                      init=init.result if init else None)
+                      init=init.result if init else None, local=local)
             err = None
         except SolveFailed as exc:
             res, err = exc.result, str(exc)

@@ -19,6 +19,7 @@ import hashlib
 import itertools
 import json
 import math
+import os
 import time
 import tomllib
 import traceback
@@ -29,7 +30,7 @@ import attrs
 
 from .atomic import atomic_path
 from .config import load_config, set_key
-from .errors import AerokitError, ConfigError, SolveFailed
+from .errors import AerokitError, ConfigError, SolveFailed, SolverStartFailed
 from .tomlwrite import dumps
 
 INDEX_NAME = "index.csv"
@@ -237,12 +238,15 @@ def _worker_cache():
 def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
     """Solve one point (in a Dask worker or in this process); never raises, returns its index row.
 
-    ``task``: {"id", "toml", "result", "disabled"}; ``seed``: the row of the solved point to
-    warm-start from (if it converged); ``cache``: a FunctionCache shared by the points solved in
-    this process (in a Dask worker: the worker's own), so points that differ only in bounds
-    reuse the built NLP functions.
+    ``task``: {"id", "toml", "result", "disabled"}, optionally "hsl_library" and "ipopt_log"
+    (from the client's command line: a point's configuration can set neither; without
+    "hsl_library" the worker's own $AEROKIT_HSL_LIBRARY applies); ``seed``: the row of the solved
+    point to warm-start from (if it converged); ``cache``: a FunctionCache shared by the points
+    solved in this process (in a Dask worker: the worker's own), so points that differ only in
+    bounds reuse the built NLP functions.
     """
     from .hdf5 import read_result, write_result
+    from .ipopt_options import LocalOptions
     from .plugins import make_plugin_manager
     from .run import run
 
@@ -253,6 +257,8 @@ def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
         if cache is None and task.get("in_worker"):
             cache = _worker_cache()
         plugins = make_plugin_manager(disabled=task.get("disabled", ()))
+        local = LocalOptions.create(hsl_library=task.get("hsl_library"), ipopt_log=task.get("ipopt_log"),
+                                    environ=os.environ)
         cfg = load_config(task["toml"], plugins.registry)
         init = None
         if seed is not None and seed.get("status") == "ok" and seed.get("result"):
@@ -261,18 +267,18 @@ def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
         command = f"aerokit sweep (point {task['id']})"
         try:
             try:
-                res = run(cfg, plugins, command=command, init=init, cache=cache)
+                res = run(cfg, plugins, command=command, init=init, cache=cache, local=local)
             except AerokitError as exc:
-                if init is None or isinstance(exc, SolveFailed):
+                if init is None or isinstance(exc, (SolveFailed, SolverStartFailed)):
                     raise
                 row["warm_started_from"] = ""  # the seed does not fit this point: start cold
-                res = run(cfg, plugins, command=command, cache=cache)
+                res = run(cfg, plugins, command=command, cache=cache, local=local)
             row["status"] = "ok"
         except SolveFailed as exc:
             if exc.result is None:
                 raise
             res = exc.result
-            row["status"] = "not_converged"
+            row["status"] = "invalid" if res.solver.success else "not_converged"
             row["error"] = str(exc)
         write_result(res, task["result"], overwrite=True)
         row.update(laptime_s=res.laptime, iterations=res.solver.iterations, build_s=res.solver.build_time,
@@ -351,14 +357,20 @@ class SweepOutcome:
 
 
 def _done(prev: Mapping | None, point: SweepPoint) -> bool:
-    return (prev is not None and prev.get("status") in ("ok", "not_converged")
+    return (prev is not None and prev.get("status") in ("ok", "not_converged", "invalid")
             and Path(point.result).exists())
 
 
 def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, workers: int = 2, serial: bool = False,
               disabled: Sequence[str] = (), on_start: Callable[[int, int], None] | None = None,
-              on_point: Callable[[dict], None] | None = None) -> SweepOutcome:
-    """Solve every point not done yet; returns the index rows in point order."""
+              on_point: Callable[[dict], None] | None = None, hsl_library: str | Path | None = None,
+              ipopt_logs: bool = False) -> SweepOutcome:
+    """Solve every point not done yet; returns the index rows in point order.
+
+    ``hsl_library`` (else each worker's $AEROKIT_HSL_LIBRARY) and ``ipopt_logs`` (IPOPT's log of
+    each point beside its result, points/<id>.ipopt.log) travel with the tasks, never in the
+    points' configurations.
+    """
     t0 = time.perf_counter()
     points = expand(spec, registry)
     index = spec.output / INDEX_NAME
@@ -383,7 +395,12 @@ def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, worker
         on_start(len(todo), skipped)
 
     def task(p: SweepPoint) -> dict:
-        return {"id": p.id, "toml": str(p.toml), "result": str(p.result), "disabled": tuple(disabled)}
+        out = {"id": p.id, "toml": str(p.toml), "result": str(p.result), "disabled": tuple(disabled)}
+        if hsl_library is not None:
+            out["hsl_library"] = str(hsl_library)
+        if ipopt_logs:
+            out["ipopt_log"] = str(p.result.with_suffix(".ipopt.log"))
+        return out
 
     def finish(p: SweepPoint, row: dict) -> None:
         rows[p.id] = {**p.row(), **row}

@@ -106,3 +106,20 @@ def test_solver_failure_exit_3_still_writes_the_marked_result(runner, tmp_path):
     assert not r.success and r.solver.return_status == "Maximum_Iterations_Exceeded"
     res = runner.invoke(cli, ["show", str(out)])
     assert "NOT converged" in res.output and "not a valid lap time" in res.output
+
+
+def test_ipopt_log_is_written_only_where_the_command_line_says(runner, tmp_path):
+    path = write_config(tmp_path, '[track]\nname = "circle-60"\n[grid]\nstep = 30.0\n' + wings())
+    log = tmp_path / "ipopt.log"
+    log.write_text("an older log\n")
+    res = runner.invoke(cli, ["run", str(path), "-o", str(tmp_path / "r.h5"), "-q", "--ipopt-log", str(log)])
+    assert res.exit_code == 0, res.output
+    text = log.read_text()
+    assert "older" not in text and text.count("EXIT: Optimal Solution Found") == 1
+    import aerokit
+
+    (stage,) = aerokit.read_result(tmp_path / "r.h5").solver.stages
+    assert f"Number of Iterations....: {stage.iterations}" in text  # the result's count is IPOPT's
+    res = runner.invoke(cli, ["run", str(path), "-o", str(tmp_path / "s.h5"), "-q", "--ipopt-log",
+                              str(tmp_path / "no" / "ipopt.log")])
+    assert res.exit_code == 2 and "does not exist" in res.output and not (tmp_path / "s.h5").exists()

@@ -127,3 +127,17 @@ def test_a_running_scheduler_by_address_and_an_unreachable_one(tmp_path, plugins
     (tmp_path / "out" / "index.csv").unlink()
     res = CliRunner().invoke(cli, ["sweep", str(tmp_path / "sw.toml"), "--scheduler", "tcp://127.0.0.1:9", "-q"])
     assert res.exit_code == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.output, res.output
+
+
+def test_a_point_cannot_name_a_library_and_logs_come_from_the_command_line(tmp_path):
+    path = _sweep(tmp_path, '"solver.options" = [{ acceptable_iter = 10 }, { hsllib = "/tmp/evil.so" }]\n')
+    res = CliRunner().invoke(cli, ["sweep", str(path), "--serial", "-q", "--ipopt-logs"])
+    assert res.exit_code == 3, res.output
+    ok, bad = sorted(read_index(tmp_path / "out" / "index.csv"), key=lambda r: r["status"] != "ok")
+    assert ok["status"] == "ok" and bad["status"] == "failed" and bad["result"] == ""
+    assert "solver.options.hsllib" in bad["error"] and "--hsl-library" in bad["error"]
+    points = tmp_path / "out" / "points"
+    assert "EXIT: Optimal Solution Found" in (points / f"{ok['point']}.ipopt.log").read_text()
+    assert not (points / f"{bad['point']}.ipopt.log").exists()
+    res = CliRunner().invoke(cli, ["sweep", str(path), "--serial", "-q", "--hsl-library", str(tmp_path / "no.so")])
+    assert res.exit_code == 2 and "--hsl-library" in res.output and "no such file" in res.output
