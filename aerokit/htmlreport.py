@@ -116,7 +116,8 @@ def _solver_table(results: Sequence[tuple[str, Result]]) -> str:
     rows = []
     for name, r in results:
         st = r.solver
-        status = st.return_status if st.success else ("html", f'<span class="bad">{escape(st.return_status)}</span>')
+        text = st.return_status if r.valid else f"{st.return_status}, not physically valid"
+        status = text if r.success else ("html", f'<span class="bad">{escape(text)}</span>')
         rows.append([name, status, st.iterations, ", ".join(f"{s.name} {s.iterations}" for s in st.stages),
                      f"{st.wall_time:.1f}", f"{st.solve_time:.1f}", f"{st.objective:.4f}",
                      f"{st.primal_infeasibility:.1e}", st.n_variables, st.n_constraints, st.linear_solver,

@@ -21,10 +21,13 @@ def summary(result: Result, title: str | None = None) -> Group:
     """Lap time, status, solver figures, speeds and the design parameters of one result."""
     st = result.solver
     ok = "[green]converged[/]" if st.success else "[bold red]NOT converged[/]"
+    if st.success and not result.valid:
+        ok = "[bold red]converged, but NOT physically valid[/]"
     head = Table(title=title or f"aerokit result: {result.track.name}", show_header=False, box=None, pad_edge=False)
     head.add_column(style="bold")
     head.add_column()
-    lap = f"{result.laptime:.3f} s" + ("" if st.success else "  [red](not a valid lap time: solve failed)[/]")
+    why = "" if result.success else "solve failed" if not st.success else "solution not physically valid"
+    lap = f"{result.laptime:.3f} s" + (f"  [red](not a valid lap time: {why})[/]" if why else "")
     head.add_row("lap time", lap)
     if len(result.sector_times) > 1:
         head.add_row("sectors", "  ".join(f"{t:.3f}" for t in result.sector_times) + " s")
@@ -41,10 +44,17 @@ def summary(result: Result, title: str | None = None) -> Group:
         from aerokit.core.checks import Checks
 
         warnings = Checks.from_dict(ch).warnings()
-        line = (f"defect {ch['dynamics_defect']:.2g} ({ch['dynamics_defect_state']}), grip usage "
-                f"{ch['grip_usage']:.3f}, lowest wheel load {ch['min_wheel_load_N']:.0f} N, edge "
+        defect = ch["dynamics_defect"]
+        line = ((f"defect {defect:.2g} ({ch['dynamics_defect_state']})" if defect == defect else "defect unknown")
+                + f", grip usage {ch['grip_usage']:.3f}, lowest wheel load {ch['min_wheel_load_N']:.0f} N, edge "
                 f"{ch['edge_violation_m']:.3f} m")
-        head.add_row("checks", ("[green]ok[/]: " if not warnings else "[bold yellow]WARNING[/]: ") + line)
+        if "min_friction" in ch:
+            line += f", lowest friction coefficient {ch['min_friction']:.3g}"
+        bad = [r for r in result.invalid_reason.split("; ") if r]
+        head.add_row("checks", ("[bold red]NOT VALID[/]: " if bad else "[green]ok[/]: " if not warnings
+                                else "[bold yellow]WARNING[/]: ") + line)
+        for r in bad:
+            head.add_row("", f"[bold red]x {escape(r)}[/]")
         for w in warnings:
             head.add_row("", f"[bold yellow]! {escape(w)}[/]")
         if ch.get("track_repairs"):
@@ -233,7 +243,7 @@ def sweep_table(rows: list[dict], title: str = "sweep") -> Table:
         tab.add_column(k.removeprefix("devices.").replace(".", " ").replace("_", " "), justify="right")
     for col in ("lap (s)", "vs best (s)", "iter", "wall (s)", "status"):
         tab.add_column(col, justify="right", no_wrap=True)
-    colour = {"ok": "green", "not_converged": "yellow", "failed": "red", "pending": "dim"}
+    colour = {"ok": "green", "not_converged": "yellow", "invalid": "red", "failed": "red", "pending": "dim"}
     for r in rows:
         cells = [str(r["point"])]
         if show_config:

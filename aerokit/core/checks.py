@@ -5,20 +5,36 @@ re-integrated from its mesh state with the optimal (constant) controls by a stif
 integrator (IDAS; the load-transfer equations (41)-(42) as the algebraic part, the curvature
 interpolated through the interval's collocation points), and the end state is compared with
 the next mesh state: the largest difference, relative to each state's scale, is the
-discretisation defect. Also reported: the highest tyre grip usage (Eq. 40 as a ratio, 1 at the
-limit), the lowest vertical wheel load, and the worst track-edge violation (m).
+discretisation defect (over the intervals that could be integrated; NaN if none could). Also
+reported: the tyre grip usage (Eq. 40 as a ratio, 1 at the limit), the vertical wheel loads, the
+tyre's friction coefficient at them, and the worst track-edge violation (m).
+
+Physical validity is part of a run's success: :meth:`Checks.invalid_reasons` lists what makes a
+solution meaningless whatever IPOPT says (a friction coefficient that is not positive, wheel
+loads outside the tyre's valid range, negative grip usage, dynamics that mostly cannot be
+re-integrated); the run reports such a solution as not valid. :meth:`Checks.warnings` lists
+what the user should look at but does not invalidate the lap (e.g. a coarse grid).
 """
 
 from __future__ import annotations
+
+import logging
+import math
 
 import attrs
 import casadi as ca
 import numpy as np
 
 from .assembler import NLPProblem
+from .interfaces import WHEELS
+from .native_output import to_log
 
 #: above these, the run summary warns loudly
 TOLERANCES = {"dynamics_defect": 5e-2, "grip_usage": 1.0 + 1e-3, "edge_violation_m": 1e-3, "min_wheel_load_N": 0.0}
+#: a solution with more than this share of its intervals failing re-integration is not valid
+MAX_INTEGRATION_FAILURE_SHARE = 0.1
+
+_log = logging.getLogger("aerokit.checks")
 
 
 @attrs.frozen(kw_only=True)
@@ -33,18 +49,55 @@ class Checks:
     min_wheel_load_s: float
     edge_violation_m: float  # how far the car's centre goes beyond its allowed band (m, > 0: outside)
     edge_violation_s: float
+    # added later: files written before read with these defaults (nothing known, nothing judged)
+    intervals: int = 0  # intervals re-integrated (0: unknown)
+    min_grip_usage: float = math.nan  # lowest grip usage: < 0 means mu Fz < 0, no meaningful grip
+    min_grip_usage_s: float = math.nan
+    max_wheel_load_N: float = math.nan
+    max_wheel_load_s: float = math.nan
+    min_friction: float = math.nan  # lowest tyre friction coefficient at the solution's wheel loads
+    min_friction_s: float = math.nan
+    tyre_load_min_N: float = 0.0  # the tyre's valid load range (Tyre.load_range)
+    tyre_load_max_N: float = math.inf
+
+    def invalid_reasons(self) -> list[str]:
+        """Why the solution is not physically valid (empty: it is)."""
+        out = []
+        if self.min_friction <= 0:
+            out.append(f"the tyre friction coefficient falls to {self.min_friction:.3g} (not positive) at s = "
+                       f"{self.min_friction_s:.0f} m (wheel loads up to {self.max_wheel_load_N / 1e3:.1f} kN): the "
+                       "tyre model has no meaning there")
+        if self.max_wheel_load_N > self.tyre_load_max_N:
+            out.append(f"a wheel load reaches {self.max_wheel_load_N / 1e3:.1f} kN at s = {self.max_wheel_load_s:.0f} m, "
+                       f"above the tyre's valid load range (up to {self.tyre_load_max_N / 1e3:.1f} kN)")
+        if self.min_wheel_load_N < self.tyre_load_min_N:
+            what = "is negative" if self.min_wheel_load_N < 0 else "falls below the tyre's valid load range"
+            out.append(f"a wheel load {what} ({self.min_wheel_load_N:.0f} N) at s = {self.min_wheel_load_s:.0f} m")
+        if self.min_grip_usage < 0:
+            out.append(f"the tyre grip usage is negative ({self.min_grip_usage:.3g}) at s = "
+                       f"{self.min_grip_usage_s:.0f} m: the grip limit mu Fz of Eq. (40) is negative there")
+        if self.intervals and self.integration_failures > MAX_INTEGRATION_FAILURE_SHARE * self.intervals:
+            out.append(f"{self.integration_failures} of {self.intervals} intervals could not be re-integrated: the "
+                       "dynamics of the solution cannot be checked")
+        return out
+
+    @property
+    def valid(self) -> bool:
+        return not self.invalid_reasons()
 
     def warnings(self) -> list[str]:
+        """What to look at in a valid solution (the reasons of :meth:`invalid_reasons` are not repeated)."""
         out = []
         if self.dynamics_defect > TOLERANCES["dynamics_defect"]:
             out.append(f"re-integrated dynamics differ from the collocation solution by {self.dynamics_defect:.2g} "
                        f"(relative, state {self.dynamics_defect_state}) in the interval at s = "
                        f"{self.dynamics_defect_s:.0f} m: refine the grid (grid.step) there")
-        if self.integration_failures:
+        fatal = self.intervals and self.integration_failures > MAX_INTEGRATION_FAILURE_SHARE * self.intervals
+        if self.integration_failures and not fatal:
             out.append(f"{self.integration_failures} interval(s) could not be re-integrated")
         if self.grip_usage > TOLERANCES["grip_usage"]:
             out.append(f"tyre grip usage reaches {self.grip_usage:.3f} (> 1) at s = {self.grip_usage_s:.0f} m")
-        if self.min_wheel_load_N < TOLERANCES["min_wheel_load_N"]:
+        if self.min_wheel_load_N < TOLERANCES["min_wheel_load_N"] and self.min_wheel_load_N >= self.tyre_load_min_N:
             out.append(f"a wheel load is negative ({self.min_wheel_load_N:.0f} N) at s = {self.min_wheel_load_s:.0f} m")
         if self.edge_violation_m > TOLERANCES["edge_violation_m"]:
             out.append(f"the car leaves its track band by {self.edge_violation_m:.3f} m at s = "
@@ -100,10 +153,12 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
                               prob.kappa_colloc[:, k],
                               [prob.h, prob.s_mesh[k]]])
         try:
-            res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
+            with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
+                res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
             ends[:, k] = np.array(res["xf"]).ravel()
         except RuntimeError:
             failed[k] = True
+        failed[k] |= not np.all(np.isfinite(ends[:, k]))
     return ends, failed
 
 
@@ -115,17 +170,30 @@ def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, traject
     nxt = np.roll(parts["x"], -1, axis=1)
     scales = np.array([v.scale for v in model.states])
     rel = np.abs(ends - nxt) / scales[:, None]
-    rel[:, failed] = 0.0
-    i_state, k_worst = np.unravel_index(int(np.argmax(rel)), rel.shape)
-    usage = np.max([trajectory[f"grip_usage_{w}"].values for w in ("fl", "fr", "rl", "rr")], axis=0)
-    loads = np.min([trajectory[f"Fz_{w}"].values for w in ("fl", "fr", "rl", "rr")], axis=0)
+    if failed.all():  # nothing was integrated: the defect is unknown, not zero
+        defect, i_state, k_worst = math.nan, 0, 0
+    else:
+        rel[:, failed] = -np.inf
+        i_state, k_worst = np.unravel_index(int(np.argmax(rel)), rel.shape)
+        defect = float(rel[i_state, k_worst])
+    usages = np.array([trajectory[f"grip_usage_{w}"].values for w in WHEELS])
+    fz_all = np.array([trajectory[f"Fz_{w}"].values for w in WHEELS])
+    friction = np.array(ca.DM(model.tyre.friction(ca.DM(fz_all.reshape(-1))))).reshape(fz_all.shape)
+    usage, usage_low = usages.max(axis=0), usages.min(axis=0)
+    loads, loads_high, mu_low = fz_all.min(axis=0), fz_all.max(axis=0), friction.min(axis=0)
+    load_lo, load_hi = model.tyre.load_range()
     n = trajectory["n"].values
     half = 0.5 * model.vehicle.width + model.vehicle.edge_margin
     left = prob.track.width_left(s) - half
     right = prob.track.width_right(s) - half
     outside = np.maximum(n - left, -right - n)
-    return Checks(dynamics_defect=float(rel[i_state, k_worst]), dynamics_defect_state=model.states[i_state].name,
+    return Checks(dynamics_defect=defect, dynamics_defect_state=model.states[i_state].name,
                   dynamics_defect_s=float(prob.s_mesh[k_worst]), integration_failures=int(failed.sum()),
                   grip_usage=float(usage.max()), grip_usage_s=float(s[int(np.argmax(usage))]),
                   min_wheel_load_N=float(loads.min()), min_wheel_load_s=float(s[int(np.argmin(loads))]),
-                  edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]))
+                  edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]),
+                  intervals=int(lay.N), min_grip_usage=float(usage_low.min()),
+                  min_grip_usage_s=float(s[int(np.argmin(usage_low))]), max_wheel_load_N=float(loads_high.max()),
+                  max_wheel_load_s=float(s[int(np.argmax(loads_high))]), min_friction=float(mu_low.min()),
+                  min_friction_s=float(s[int(np.argmin(mu_low))]), tyre_load_min_N=float(load_lo),
+                  tyre_load_max_N=float(load_hi))

@@ -80,6 +80,8 @@ def _write(f: h5py.File, r: Result) -> None:
     a["config_source"] = r.config_source
     a["laptime_s"] = r.laptime
     a["success"] = bool(r.success)
+    a["physically_valid"] = bool(r.valid)
+    a["invalid_reason"] = r.invalid_reason
     _ds(f, "config_toml", r.config_text)
     pg = f.create_group("plugins", track_order=True)
     for key in ("name", "distribution", "version"):
@@ -262,7 +264,8 @@ def _read(f: h5py.File) -> Result:
                   groups=groups, mesh=mesh,
                   warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
                   checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
-                  value_sensitivities=_value_sensitivities(f))
+                  value_sensitivities=_value_sensitivities(f),
+                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""))
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:

@@ -11,6 +11,7 @@ otherwise; the vehicle frame is x forward, y left, z up; yaw is positive anticlo
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -129,6 +130,15 @@ class Tyre(Component):
     def nominal_load(self) -> float:
         """A typical vertical load (N) used to scale the tyre's constraints."""
         return 5000.0
+
+    def load_range(self) -> tuple[float, float]:
+        """Vertical loads (N) over which the model is valid: (lowest, highest). Numeric.
+
+        A car whose static wheel loads lie outside is refused before the solve, and a solution
+        whose loads leave it is reported as not valid. Default: any positive load (the
+        friction coefficient is checked on its own, before and after the solve).
+        """
+        return 0.0, math.inf
 
     def peak_slip(self) -> tuple[float, float]:
         """Slip ratio and slip angle (rad) at which the pure-slip forces peak (for initial guesses)."""

@@ -105,10 +105,14 @@ class Result:
     checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.checks), plain values
     #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.sensitivity)
     value_sensitivities: tuple = ()
+    #: physically valid (aerokit.core.checks: friction, wheel loads, grip usage, re-integration)
+    valid: bool = True
+    invalid_reason: str = ""  # why not, "; "-separated
 
     @property
     def success(self) -> bool:
-        return self.solver.success
+        """IPOPT converged and the solution is physically valid: only then is the lap time one."""
+        return self.solver.success and self.valid
 
     def parameter(self, name: str) -> Parameter:
         for p in self.parameters:
@@ -124,7 +128,10 @@ class Result:
         v = self.trajectory["vx"].values
         return {
             "laptime_s": self.laptime,
-            "success": self.solver.success,
+            "success": self.success,
+            "converged": self.solver.success,
+            "physically_valid": self.valid,
+            "invalid_reason": self.invalid_reason,
             "return_status": self.solver.return_status,
             "iterations": self.solver.iterations,
             "wall_time_s": self.solver.wall_time,

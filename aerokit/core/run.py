@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable
 
 import attrs
+import casadi as ca
 import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
@@ -108,8 +109,33 @@ def check_drivable(track: Track, vehicle) -> None:
                          "file, smooth it (track.smoothing) or raise vehicle.steering.max_angle")
 
 
+def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
+    """Refuse a car whose tyres are outside their model at rest: static wheel loads (the first term
+    of Eq. 10) outside the tyre's valid load range, or a friction coefficient there that is not
+    positive. A solve of such a car has no meaning (the solution's own loads are checked after it)."""
+    tyre = model.tyre
+    lo, hi = tyre.load_range()
+    loads = dict(zip(("front", "rear"), model.static_wheel_loads()))
+    mus = {axle: float(ca.DM(tyre.friction(ca.DM(fz)))) for axle, fz in loads.items()}
+    shown = ", ".join(f"{axle} {fz / 1e3:.2f} kN" for axle, fz in loads.items())
+    name = f"the tyre {cfg.tyre.plugin!r}"
+    fix = ("check the masses (vehicle.mass, vehicle.sprung_mass, vehicle.unsprung_mass_front, "
+           "vehicle.unsprung_mass_rear) and the tyre's data (the [tyre] table)")
+    problems = []
+    if not all(lo <= fz <= hi for fz in loads.values()):
+        problems.append(f"{cfg.source}: vehicle.mass: the static wheel loads ({shown}) lie outside the valid load "
+                        f"range of {name}, {lo / 1e3:g} to {hi / 1e3:.2f} kN; {fix}")
+    if not all(mu > 0 for mu in mus.values()):
+        problems.append(f"{cfg.source}: tyre: the friction coefficient of {name} at the static wheel loads "
+                        f"({shown}) is " + ", ".join(f"{mu:.3g} ({axle})" for axle, mu in mus.items())
+                        + f", not positive; {fix}")
+    if problems:
+        raise ConfigError(problems, source=cfg.source)
+
+
 def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
     model = build_model(cfg)
+    check_tyre_loads(model, cfg)
     track = load_track(cfg, plugins)
     try:
         return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme,
@@ -174,7 +200,8 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         max_iter: int | None = None, max_wall_time: float | None = None,
         init: Result | None = None, cache: FunctionCache | None = None,
         local: LocalOptions | None = None) -> Result:
-    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails.
+    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails
+    or the solution is not physically valid.
 
     ``cache``: functions of problems solved before in this process; a problem of the same
     structure (differing only in bounds) reuses them instead of building its own.
@@ -263,7 +290,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")
-    checks = solution_checks(prob, w_phys, s, traj).as_dict()
+    checked = solution_checks(prob, w_phys, s, traj)
+    invalid = checked.invalid_reasons()
+    checks = checked.as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
     value_sens = ()
@@ -287,10 +316,14 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
-        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks)
+        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks,
+        valid=not invalid, invalid_reason="; ".join(invalid))
     if not success:
         raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
                           f"(stage {final.name}); largest constraint violation {inf:.3g}", result=result)
+    if invalid:
+        raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
+                          "is not physically valid: " + "; ".join(invalid), result=result)
     return result
 
 

@@ -88,6 +88,16 @@ class Pacejka96(Tyre):
     def nominal_load(self) -> float:
         return self.config.Fz0
 
+    def load_range(self) -> tuple[float, float]:
+        """Positive loads up to the one at which the peak force D = mu Fz of Eqs. (13)-(14) is greatest.
+
+        With PD2 < 0, dD/dFz = mu0 + PD2 (2 Fz - Fz0) / Fz0 is zero at Fz0 (1 - mu0 / PD2) / 2: above
+        it Eq. (14) makes the peak force fall as the load rises, which no tyre does, and at twice
+        that load the friction coefficient reaches zero.
+        """
+        c = self.config
+        return 0.0, (0.5 * c.Fz0 * (1.0 - c.mu0 / c.PD2) if c.PD2 < 0 else math.inf)
+
     def peak_slip(self) -> tuple[float, float]:
         c = self.config
         return peak_input(c.Bx, c.Cx, c.Ex), peak_input(c.By, c.Cy, c.Ey)

@@ -1,8 +1,9 @@
 """Every bad input gets a message naming the file, the field and what is allowed, and exit code 2.
 
-The table below is also the list of bad inputs documented in docs/bad-inputs.md: each case is
+The tables below are also the list of bad inputs documented in docs/bad-inputs.md: each case is
 one config (extending the study's car unless it replaces the whole file) or one track file,
-checked through `aerokit check` exactly as a user would meet it.
+checked through `aerokit check` exactly as a user would meet it. RUN_CASES are met only by
+solving: each is a small `aerokit run` (about a second), with its exit code and message.
 """
 
 import math
@@ -15,6 +16,8 @@ from aerokit.cli import cli
 from tests.conftest import CAR, wings
 
 QUICK = '[track]\nname = "quickstart"\n'
+HEAVY = "[vehicle]\nmass = 15650.0\nsprung_mass = 15460.0\n"  # ten times the study's car (sprung 15,460 kg)
+CIRCLE = '[track]\nname = "circle-60"\n[grid]\nstep = 30.0\n'  # a solve of about a second
 
 
 def _circle_csv(n=200, radius=100.0, width=6.0, *, close=True, mutate=None):
@@ -77,6 +80,18 @@ CONFIG_CASES = [
      + wings(), ["powertrain.brake_balance", "design parameter"]),
     ("sensitivity that breaks the config", "[sensitivities]\nvalues = [\"vehicle.mass\"]\n" + QUICK + wings(),
      ["changing vehicle.mass", "vehicle.mass+vehicle.sprung_mass"]),
+    ("solver option that loads a library", '[solver]\nlinear_solver = "ma27"\noptions = { hsllib = "/tmp/evil.so" }\n'
+     + QUICK + wings(), ["solver.options.hsllib", "shared library", "--hsl-library", "AEROKIT_HSL_LIBRARY"]),
+    ("solver option that writes a file", '[solver.options]\noutput_file = "/etc/cron.d/x"\n' + QUICK + wings(),
+     ["solver.options.output_file", "writes a file", "--ipopt-log"]),
+    ("solver option that reads an option file", '[solver.options]\noption_file_name = "my.opt"\n' + QUICK + wings(),
+     ["solver.options.option_file_name", "never reads"]),
+    ("unknown solver option", "[solver.options]\nacceptabel_tol = 1e-4\n" + QUICK + wings(),
+     ["solver.options.acceptabel_tol", "did you mean acceptable_tol", "docs/security.md"]),
+    ("solver option out of range", "[solver.options]\nbound_frac = 0.7\n" + QUICK + wings(),
+     ["solver.options.bound_frac", "<= 0.5", "0.7"]),
+    ("car ten times as heavy", HEAVY + QUICK + wings(),
+     ["vehicle.mass", "static wheel loads", "valid load range", "8.22 kN", "not positive"]),
 ]
 RAW_CASES = [
     ("empty file", "", ["empty"]),
@@ -93,6 +108,19 @@ TRACK_CASES = [
     ("self-intersecting", _circle_csv(n=400, mutate=_eight), ["crosses itself"]),
     ("tighter than the car can turn", _stadium_csv(radius=3.0, width=1.5), ["tightest turn", "max_angle"]),
     ("inner edge folds over", _stadium_csv(radius=4.0, width=6.0), ["folds over", "s = "]),
+]
+
+
+RUN_CASES = [
+    # (id, config body after `extends = car`, extra `aerokit run` arguments, files written in the
+    # working directory first, exit code, expected fragments)
+    ("loads beyond the tyre's range in the solution", "[vehicle]\nmass = 2817.0\nsprung_mass = 2627.0\n" + CIRCLE
+     + wings(), [], {}, 3, ["converged", "not physically valid", "above the tyre's valid load range", "8.2 kN"]),
+    ("HSL solver without a usable library", '[solver]\nlinear_solver = "ma27"\n' + CIRCLE + wings(),
+     ["--hsl-library", "not-a-library.so"], {"not-a-library.so": "text, not a shared library\n"}, 2,
+     ["before its first iteration", "Invalid_Option", "'ma27' needs the HSL library", "not-a-library.so"]),
+    ("an ipopt.opt in the working directory", CIRCLE + wings(), [],
+     {"ipopt.opt": "output_file written-by-ipopt.txt\nacceptable_iter 0\n"}, 0, ["converged (Solve_Succeeded)"]),
 ]
 
 
@@ -150,3 +178,43 @@ def test_repair_does_not_close_an_open_line(tmp_path):
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n' + wings())
     res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
     assert res.exit_code == 2 and "not closed" in res.output
+
+
+def run_case(tmp_path, body, args, files):
+    """`aerokit run -q` of a config extending the car, in ``tmp_path`` with ``files`` written there first."""
+    import os
+
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    path = tmp_path / "run.toml"
+    path.write_text(f'extends = "{CAR.as_posix()}"\n' + body)
+    out = tmp_path / "run.h5"
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        res = CliRunner().invoke(cli, ["run", str(path), "-o", str(out), "-q", *args])
+    finally:
+        os.chdir(cwd)
+    return res, out
+
+
+@pytest.mark.parametrize("case, body, args, files, code, expected", RUN_CASES, ids=[c[0] for c in RUN_CASES])
+def test_bad_run(tmp_path, case, body, args, files, code, expected):
+    from aerokit import read_result
+
+    res, out = run_case(tmp_path, body, args, files)
+    assert res.exit_code == code, res.output
+    assert "Traceback" not in res.output
+    for frag in expected:
+        assert frag in res.output, (frag, res.output)
+    if code == 2:  # nothing was solved: nothing is written
+        assert not out.exists()
+        return
+    r = read_result(out)
+    assert r.success == (code == 0) and r.solver.success
+    if code == 3:  # converged, but the file says why the lap is not one
+        assert not r.valid and "valid load range" in r.invalid_reason
+        assert r.checks["max_wheel_load_N"] > r.checks["tyre_load_max_N"]
+    else:  # the ipopt.opt asked IPOPT to write a file: it was not read
+        assert not (tmp_path / "written-by-ipopt.txt").exists()
+        assert all(st.options["option_file_name"] == "" for st in r.solver.stages)

@@ -37,3 +37,76 @@ def test_a_wrong_mesh_state_is_found_where_it_is(tmp_path, session_plugins, quic
     # found in the interval that should end at the wrong state, or the one that starts from it
     assert np.isclose(ch.dynamics_defect_s, prob.s_mesh[[k - 1, k]]).any()
     assert any("re-integrated" in msg for msg in ch.warnings())
+
+
+def test_every_interval_failing_is_an_unknown_defect_and_no_valid_solution(tmp_path, session_plugins, quick_result,
+                                                                            capsys, caplog):
+    import logging
+    import math
+
+    prob = _problem(tmp_path, session_plugins)
+    w = quick_result.warm_start["w"].copy()
+    for k in range(prob.layout.N):
+        w[prob.layout.x(k, 0)] = math.nan  # no interval can start
+    with caplog.at_level(logging.DEBUG, logger="aerokit"):
+        ch = solution_checks(prob, w, quick_result.s, quick_result.trajectory)
+    assert ch.integration_failures == ch.intervals == prob.layout.N
+    assert math.isnan(ch.dynamics_defect)  # unknown, not 0
+    (reason,) = ch.invalid_reasons()
+    assert reason.startswith(f"{prob.layout.N} of {prob.layout.N} intervals could not be re-integrated")
+    assert not ch.valid and not any("re-integrated" in msg for msg in ch.warnings())
+    # CasADi's complaint about each interval went to the log, not to the terminal
+    err = capsys.readouterr().err
+    assert "CasADi" not in err and "NaN detected" not in err
+    logged = [r.getMessage() for r in caplog.records if r.name == "aerokit.checks"]
+    assert sum("NaN detected" in m for m in logged) == prob.layout.N
+
+
+def test_a_few_failing_intervals_are_a_warning_and_the_defect_is_that_of_the_others(tmp_path, session_plugins,
+                                                                                    quick_result, capsys):
+    prob = _problem(tmp_path, session_plugins)
+    w = quick_result.warm_start["w"].copy()
+    for k in range(10, 16):
+        w[prob.layout.x(k, 0)] = -5.0  # driving backwards at six mesh points
+    ch = solution_checks(prob, w, quick_result.s, quick_result.trajectory)
+    assert 0 < ch.integration_failures <= 0.1 * ch.intervals
+    assert ch.valid and f"{ch.integration_failures} interval(s) could not be re-integrated" in ch.warnings()
+    assert 0.5 < ch.dynamics_defect < 10  # the intervals next to the failing ones
+    err = capsys.readouterr().err
+    assert "Newton" not in err and "At t" not in err and "CasADi" not in err
+
+
+def test_the_study_car_on_the_quick_start_circuit_is_valid(quick_result):
+    ch = Checks.from_dict(quick_result.checks)
+    assert ch.valid and quick_result.valid and quick_result.success
+    assert ch.intervals == quick_result.grid["intervals"]
+    assert 0 < ch.min_wheel_load_N < ch.max_wheel_load_N < ch.tyre_load_max_N
+    assert 1.0 < ch.min_friction < 1.41 + 0.6  # Eq. (14) between the heaviest and the lightest load
+    assert 0 <= ch.min_grip_usage <= ch.grip_usage
+
+
+def test_what_makes_a_solution_invalid():
+    ok = dict(dynamics_defect=1e-3, dynamics_defect_state="vx", dynamics_defect_s=0.0, integration_failures=0,
+              grip_usage=1.0, grip_usage_s=0.0, min_wheel_load_N=700.0, min_wheel_load_s=0.0, edge_violation_m=0.0,
+              edge_violation_s=0.0, intervals=121, min_grip_usage=0.1, min_grip_usage_s=0.0,
+              max_wheel_load_N=7500.0, max_wheel_load_s=0.0, min_friction=1.1, min_friction_s=0.0,
+              tyre_load_min_N=0.0, tyre_load_max_N=8216.0)
+    assert Checks(**ok).invalid_reasons() == []
+    # the mass x10 car: friction negative, loads far beyond the range, grip usage negative everywhere
+    heavy = Checks(**{**ok, "min_friction": -5.6, "max_wheel_load_N": 61878.0, "min_wheel_load_N": 17295.0,
+                      "grip_usage": -0.007, "min_grip_usage": -0.99, "integration_failures": 121,
+                      "dynamics_defect": float("nan")})
+    reasons = heavy.invalid_reasons()
+    assert len(reasons) == 4
+    assert "friction coefficient falls to -5.6" in reasons[0] and "61.9 kN" in reasons[1]
+    assert "grip usage is negative (-0.99)" in reasons[2] and "121 of 121 intervals" in reasons[3]
+    assert "a wheel load is negative (-20 N)" in Checks(**{**ok, "min_wheel_load_N": -20.0}).invalid_reasons()[0]
+    # twelve of 121 intervals (just under a tenth) failing is a warning, thirteen make it invalid
+    assert Checks(**{**ok, "integration_failures": 12}).valid
+    assert not Checks(**{**ok, "integration_failures": 13}).valid
+    # a result written before these checks existed is not judged
+    old = {k: v for k, v in ok.items() if k in ("dynamics_defect", "dynamics_defect_state", "dynamics_defect_s",
+                                                "integration_failures", "grip_usage", "grip_usage_s",
+                                                "min_wheel_load_N", "min_wheel_load_s", "edge_violation_m",
+                                                "edge_violation_s")}
+    assert Checks.from_dict({**old, "integration_failures": 60}).valid

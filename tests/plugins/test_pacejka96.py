@@ -2,6 +2,7 @@
 
 import math
 
+import attrs
 import casadi as ca
 import numpy as np
 import pytest
@@ -27,6 +28,16 @@ def test_friction_is_mu0_at_the_nominal_load_and_falls_with_load(tyre):
     # Eq. (14): mu = 1.41 - 0.6 (Fz - 4905) / 4905
     assert float(tyre.friction(2 * 4905.0)) == pytest.approx(1.41 - 0.6)
     assert float(tyre.friction(3000.0)) == pytest.approx(1.41 + 0.6 * 1905 / 4905)
+
+
+def test_valid_loads_end_where_the_peak_force_stops_rising(tyre):
+    lo, hi = tyre.load_range()
+    assert lo == 0.0 and hi == pytest.approx(4905.0 * (1 + 1.41 / 0.6) / 2)  # 8216 N for Table 3
+    peak = [_forces(tyre, tyre.peak_slip()[0], 0.0, fz)[0] for fz in (hi - 10.0, hi, hi + 10.0)]
+    assert peak[1] > peak[0] and peak[1] > peak[2]  # D = mu Fz is greatest at the top of the range
+    assert float(tyre.friction(2 * hi)) == pytest.approx(0.0, abs=1e-12)  # and mu reaches 0 at twice the load
+    rising = Pacejka96(name="t", config=attrs.evolve(tyre.config, PD2=0.1), context=None)
+    assert rising.load_range() == (0.0, math.inf)
 
 
 @pytest.mark.parametrize("fz", [2000.0, 4905.0, 8000.0])
