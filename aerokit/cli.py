@@ -76,9 +76,12 @@ def _show_native_messages(err: Console) -> None:
     """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.native_output)."""
     import logging
 
-    handler = logging.StreamHandler(err.file)
-    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
     logger = logging.getLogger("aerokit")
+    for old in [h for h in logger.handlers if getattr(h, "aerokit_cli", False)]:
+        logger.removeHandler(old)  # one per command, also when the CLI is invoked again in one process
+    handler = logging.StreamHandler(err.file)
+    handler.aerokit_cli = True
+    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
     logger.addHandler(handler)
     logger.setLevel(logging.DEBUG)
 
