@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import attrs
+import casadi as ca
 import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
@@ -18,6 +19,7 @@ from .config import RunConfig
 from .errors import ConfigError, SolveFailed, TrackError
 from .guess import initial_guess
 from .interfaces import BuildContext, Track
+from .ipopt_options import LocalOptions
 from .model import VehicleModel
 from .plugins import PluginSet
 from .results import Parameter, Result, Series, SolverStats, TrackData
@@ -141,8 +143,33 @@ def check_drivable(track: Track, vehicle) -> None:
                          "file, smooth it (track.smoothing) or raise vehicle.steering.max_angle")
 
 
+def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
+    """Refuse a car whose tyres are outside their model at rest: static wheel loads (the first term
+    of Eq. 10) outside the tyre's valid load range, or a friction coefficient there that is not
+    positive. A solve of such a car has no meaning (the solution's own loads are checked after it)."""
+    tyre = model.tyre
+    lo, hi = tyre.load_range()
+    loads = dict(zip(("front", "rear"), model.static_wheel_loads()))
+    mus = {axle: float(ca.DM(tyre.friction(ca.DM(fz)))) for axle, fz in loads.items()}
+    shown = ", ".join(f"{axle} {fz / 1e3:.2f} kN" for axle, fz in loads.items())
+    name = f"the tyre {cfg.tyre.plugin!r}"
+    fix = ("check the masses (vehicle.mass, vehicle.sprung_mass, vehicle.unsprung_mass_front, "
+           "vehicle.unsprung_mass_rear) and the tyre's data (the [tyre] table)")
+    problems = []
+    if not all(lo <= fz <= hi for fz in loads.values()):
+        problems.append(f"{cfg.source}: vehicle.mass: the static wheel loads ({shown}) lie outside the valid load "
+                        f"range of {name}, {lo / 1e3:g} to {hi / 1e3:.2f} kN; {fix}")
+    if not all(mu > 0 for mu in mus.values()):
+        problems.append(f"{cfg.source}: tyre: the friction coefficient of {name} at the static wheel loads "
+                        f"({shown}) is " + ", ".join(f"{mu:.3g} ({axle})" for axle, mu in mus.items())
+                        + f", not positive; {fix}")
+    if problems:
+        raise ConfigError(problems, source=cfg.source)
+
+
 def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
     model = build_model(cfg)
+    check_tyre_loads(model, cfg)
     track = load_track(cfg, plugins)
     try:
         return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme,
@@ -205,11 +232,14 @@ def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, se
 def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
         progress: Callable[[Progress], None] | None = None, on_stage: Callable[[str], None] | None = None,
         max_iter: int | None = None, max_wall_time: float | None = None,
-        init: Result | None = None, cache: FunctionCache | None = None) -> Result:
-    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails.
+        init: Result | None = None, cache: FunctionCache | None = None,
+        local: LocalOptions | None = None) -> Result:
+    """Solve the minimum-lap-time problem of ``cfg``. Raises SolveFailed (carrying the Result) if IPOPT fails
+    or the solution is not physically valid.
 
     ``cache``: functions of problems solved before in this process; a problem of the same
     structure (differing only in bounds) reuses them instead of building its own.
+    ``local``: this machine's HSL library and IPOPT log (command line or environment, never ``cfg``).
     """
     t_run = time.perf_counter()
     wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
@@ -218,7 +248,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         on_stage("building the problem")
     prob = build_problem(cfg, plugins)
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
-    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache)
+    local = local or LocalOptions()
+    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
+    local.start_log()
     if on_stage:
         on_stage("initial guess")
     lam_x = lam_g = None
@@ -292,7 +324,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")
-    checks = solution_checks(prob, w_phys, s, traj).as_dict()
+    checked = solution_checks(prob, w_phys, s, traj)
+    invalid = checked.invalid_reasons()
+    checks = checked.as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
     value_sens = ()
@@ -316,10 +350,14 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
-        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks)
+        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks,
+        valid=not invalid, invalid_reason="; ".join(invalid))
     if not success:
         raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
                           f"(stage {final.name}); largest constraint violation {inf:.3g}", result=result)
+    if invalid:
+        raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
+                          "is not physically valid: " + "; ".join(invalid), result=result)
     return result
 
 
