@@ -1,7 +1,7 @@
 """The ``aerokit`` command line. Thin: every command parses, calls into ``aerokit.core``, and reports.
 
 Exit codes: 0 success; 1 user error; 2 invalid configuration, plugin or input (also click's
-usage errors); 3 the solver did not converge (the unconverged result is still written, marked
+usage errors, and an output that cannot be written, checked before any solve); 3 the solver did not converge (the unconverged result is still written, marked
 success = false); 130 interrupted (Ctrl-C; nothing is written).
 """
 
@@ -117,6 +117,7 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
     from aerokit.core.errors import AerokitError, SolveFailed
 
     try:
+        from aerokit.core.atomic import claim_output
         from aerokit.core.config import load_config, with_sensitivities
         from aerokit.core.hdf5 import read_result, write_result
         from aerokit.core.run import run as run_problem
@@ -128,18 +129,20 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
         output = output or Path("results") / f"{config.stem}.h5"
         if output.exists() and not overwrite:
             raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
-        init_result = read_result(init) if init else None
-        command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-        with _progress(err, quiet or verbose) as prog:
-            try:
-                result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
-                                     on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
-                                     init=init_result)
-                failed = None
-            except SolveFailed as exc:
-                result, failed = exc.result, exc
+        with claim_output(output, overwrite=overwrite):  # writable, and no other run writes it, before solving
+            init_result = read_result(init) if init else None
+            command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+            with _progress(err, quiet or verbose) as prog:
+                try:
+                    result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
+                                         on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
+                                         init=init_result)
+                    failed = None
+                except SolveFailed as exc:
+                    result, failed = exc.result, exc
+            if result is not None:
+                write_result(result, output, overwrite=overwrite)
         if result is not None:
-            write_result(result, output, overwrite=overwrite)
             out.print(summary(result))
             out.print(f"result written to [bold]{escape(str(output))}[/]")
         if failed is not None:
@@ -744,9 +747,11 @@ def aero_fit(samples, order, element, output, as_json):
             out.print(tbl)
             out.print(escape(text))
         if output:
+            from aerokit.core.atomic import write_text
+
             if output.exists():
                 raise click.UsageError(f"{output} already exists")
-            output.write_text(text)
+            write_text(output, text)
     except AerokitError as exc:
         _fail(err, exc)
 

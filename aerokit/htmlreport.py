@@ -15,7 +15,7 @@ from datetime import datetime, timezone
 from html import escape
 from pathlib import Path
 
-from aerokit.core.atomic import atomic_path
+from aerokit.core.atomic import write_text
 from aerokit.core.results import Result
 from aerokit.core.study import comparison
 
@@ -189,6 +189,4 @@ _CAPTIONS = {
 
 def write_report(html: str, path: str | Path, *, overwrite: bool = False) -> Path:
     """Write ``html`` atomically; refuse to replace an existing file unless ``overwrite``."""
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        tmp.write_text(html, encoding="utf-8")
-    return Path(path)
+    return write_text(path, html, overwrite=overwrite)

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 from aerokit import analysis as an
 from aerokit.analysis.aeromap import aero_map, combined_map, element_curves
 from aerokit.core.aero import COMPONENTS
-from aerokit.core.atomic import atomic_path
+from aerokit.core.atomic import atomic_file
 from aerokit.core.errors import ResultFileError
 from aerokit.core.results import Result
 
@@ -347,13 +347,13 @@ def all_figures(result: Result, baseline: Result | None = None, skipped: list[st
 
 
 def save_figure(fig: Figure, path: str | Path, fmt: str | None = None) -> Path:
-    """Write ``fig`` atomically (temporary file in the same folder, then renamed)."""
+    """Write ``fig`` atomically (:func:`aerokit.core.atomic.atomic_file`)."""
     path = Path(path)
     fmt = fmt or path.suffix.lstrip(".") or "png"
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)} (got {fmt!r})")
-    with atomic_path(path, overwrite=True) as tmp:
-        fig.savefig(tmp, format=fmt)
+    with atomic_file(path, overwrite=True) as fh:
+        fig.savefig(fh, format=fmt)
     return path
 
 

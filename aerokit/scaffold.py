@@ -12,6 +12,7 @@ import keyword
 import re
 from pathlib import Path
 
+from aerokit.core.atomic import write_text
 from aerokit.core.errors import AerokitError
 
 KINDS = ("device", "tyre")
@@ -226,7 +227,12 @@ def new_plugin(kind: str, name: str, directory: Path) -> list[Path]:
         root / "src" / module / f"{kind}.py": _BODY[kind].format(**fill),
         root / "tests" / f"test_{name}.py": _TEST.format(**fill),
     }
+    try:
+        root.mkdir(parents=True)  # new, so nothing in it can be someone else's
+    except FileExistsError:
+        raise AerokitError(f"{root} already exists; choose another name or folder (nothing was written)") from None
+    except OSError as exc:
+        raise AerokitError(f"cannot create {root}: {exc.strerror}") from None
     for path, text in files.items():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
+        write_text(path, text)
     return list(files)

@@ -8,10 +8,12 @@ The finest grid is the reference: lap time and objective differences are against
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 import attrs
 
+from .atomic import claim_output
 from .config import RunConfig
 from .errors import ConfigError, ResultFileError, SolveFailed
 from .hdf5 import write_result
@@ -48,7 +50,14 @@ def run_convergence(cfg: RunConfig, steps: Sequence[float], plugins: PluginSet, 
         taken = [str(o) for o in outputs if o.exists()]
         if taken:
             raise ResultFileError(f"result files already exist: {', '.join(taken)}; pass --overwrite")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with ExitStack() as claims:  # every output writable and ours before the first solve
+        for out in outputs:
+            claims.enter_context(claim_output(out, overwrite=overwrite))
+        return _solve_steps(cfg, steps, outputs, plugins, overwrite=overwrite, on_start=on_start,
+                            progress=progress)
+
+
+def _solve_steps(cfg, steps, outputs, plugins, *, overwrite, on_start, progress) -> list[GridPoint]:
     points: list[GridPoint] = []
     init = None
     for step, out in zip(steps, outputs):

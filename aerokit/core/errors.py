@@ -40,6 +40,17 @@ class ResultFileError(AerokitError):
     exit_code = 2
 
 
+class OutputError(ResultFileError):
+    """An output file or folder cannot be written: not creatable, not writable, already there
+    (without --overwrite), or being written by another aerokit process."""
+
+
+class CacheError(AerokitError):
+    """The compiled-function cache folder is not safe to load code from (docs/security.md)."""
+
+    exit_code = 2
+
+
 class SolveFailed(AerokitError):
     """IPOPT did not converge. The (unconverged) result may still have been written."""
 

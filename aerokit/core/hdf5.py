@@ -1,7 +1,8 @@
 """Result files: one HDF5 file per run, layout documented in docs/results-format.md.
 
-Files are written to a temporary file beside the target and moved into place (``os.replace``),
-so a crash or Ctrl-C never leaves half a file where a result should be; an existing file is
+Files are written through :func:`aerokit.core.atomic.atomic_file` (an exclusively created
+temporary file beside the target, moved into place), so a crash, Ctrl-C or SIGTERM never leaves
+half a file where a result should be; an existing file is
 never overwritten unless asked. A SHA-256 of every dataset's bytes is stored at the root and
 checked on reading, so truncation or corruption is reported as such. Reading uses h5py only:
 nothing in a file is ever executed or unpickled.
@@ -16,7 +17,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .atomic import atomic_path
+from .atomic import atomic_file
 from .errors import ResultFileError
 from .results import Parameter, Result, Series, SolverStats, SolveStage, TrackData
 
@@ -63,8 +64,8 @@ def _checksum(f: h5py.File) -> str:
 def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -> Path:
     """Write ``result`` to ``path`` atomically. Refuses to replace an existing file unless ``overwrite``."""
     path = Path(path)
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        with h5py.File(tmp, "w", track_order=True) as f:
+    with atomic_file(path, overwrite=overwrite) as fh:  # h5py writes through this descriptor only
+        with h5py.File(fh, "w", track_order=True) as f:
             _write(f, result)
             f.attrs["content-sha256"] = _checksum(f)
     return path

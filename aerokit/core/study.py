@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 import attrs
 
+from .atomic import claim_output
 from .config import load_config
 from .errors import AerokitError, ResultFileError, SolveFailed
 from .hdf5 import write_result
@@ -29,14 +31,25 @@ class StudyEntry:
 def run_study(configs: Sequence[Path], plugins: PluginSet, out_dir: Path, *, warm_start: bool = True,
               overwrite: bool = False, on_start: Callable[[str, str | None], None] | None = None,
               progress=None, on_stage=None) -> list[StudyEntry]:
-    """Solve each config; each later one starts from the fastest converged result so far."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Solve each config; each later one starts from the fastest converged result so far.
+
+    Every output is claimed (:func:`claim_output`: writable, not there unless ``overwrite``, not
+    being written by another process) before the first solve and held until the last is written."""
     cfgs = [load_config(c, plugins.registry) for c in configs]  # every config checked before any solve
     outputs = [out_dir / f"{Path(c).stem}.h5" for c in configs]
     if not overwrite:
         taken = [str(o) for o in outputs if o.exists()]
         if taken:
             raise ResultFileError(f"result files already exist: {', '.join(taken)}; pass --overwrite")
+    with ExitStack() as claims:
+        for out in outputs:
+            claims.enter_context(claim_output(out, overwrite=overwrite))
+        return _solve_all(configs, cfgs, outputs, plugins, warm_start=warm_start, overwrite=overwrite,
+                          on_start=on_start, progress=progress, on_stage=on_stage)
+
+
+def _solve_all(configs, cfgs, outputs, plugins, *, warm_start, overwrite, on_start, progress,
+               on_stage) -> list[StudyEntry]:
     entries: list[StudyEntry] = []
     for path, cfg, out in zip(configs, cfgs, outputs):
         done = [e for e in entries if e.result is not None and e.result.success]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import itertools
 import json
 import math
@@ -27,7 +28,7 @@ from pathlib import Path
 
 import attrs
 
-from .atomic import atomic_path
+from .atomic import claim_output, ensure_folder, write_text
 from .config import load_config, set_key
 from .errors import AerokitError, ConfigError, SolveFailed
 from .tomlwrite import dumps
@@ -182,7 +183,7 @@ def expand(spec: SweepSpec, registry) -> list[SweepPoint]:
     """Every point of the sweep with its own configuration file written (base configs checked first)."""
     bases = {c: load_config(c, registry) for c in spec.configs}  # ConfigError names the base file
     points_dir = spec.output / "points"
-    points_dir.mkdir(parents=True, exist_ok=True)
+    ensure_folder(points_dir)
     tracks: Sequence[str | None] = spec.tracks or (None,)
     combos = list(itertools.product(*[vals for _, vals in spec.parameters])) or [()]
     points = []
@@ -209,15 +210,10 @@ def expand(spec: SweepSpec, registry) -> list[SweepPoint]:
             head = [f"# point {ident} of the sweep {spec.source}", f"# base configuration: {cpath}"]
             head += [f"# track: {track}"] if track else []
             head += [f"# {k} = {_canonical(v)}" for k, v in values]
-            _write_atomic(toml_path, "\n".join(head) + "\n\n" + dumps(data))
+            write_text(toml_path, "\n".join(head) + "\n\n" + dumps(data), overwrite=True)
             points.append(SweepPoint(id=ident, config=cpath, track=track, values=values, toml=toml_path,
                                      result=points_dir / f"{ident}.h5", group=group))
     return points
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    with atomic_path(path, overwrite=True) as tmp:
-        tmp.write_text(text, encoding="utf-8")
 
 
 def _worker_cache():
@@ -333,11 +329,12 @@ def _cell(v) -> str:
 
 def write_index(path: Path, keys: Sequence[str], rows: Sequence[Mapping]) -> None:
     cols = [*FIXED_COLUMNS, *keys, *RESULT_COLUMNS]
-    with atomic_path(path, overwrite=True) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: _cell(r.get(c, "")) for c in cols})
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: _cell(r.get(c, "")) for c in cols})
+    write_text(path, buf.getvalue(), overwrite=True)
 
 
 # --- running -----------------------------------------------------------------------------------------------
@@ -358,7 +355,17 @@ def _done(prev: Mapping | None, point: SweepPoint) -> bool:
 def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, workers: int = 2, serial: bool = False,
               disabled: Sequence[str] = (), on_start: Callable[[int, int], None] | None = None,
               on_point: Callable[[dict], None] | None = None) -> SweepOutcome:
-    """Solve every point not done yet; returns the index rows in point order."""
+    """Solve every point not done yet; returns the index rows in point order.
+
+    The index is claimed (:func:`claim_output`) before anything is written or solved, so an
+    unwritable output folder, or a second sweep into the same folder, is refused at the start."""
+    with claim_output(spec.output / INDEX_NAME, overwrite=True):
+        return _run_sweep(spec, registry, scheduler=scheduler, workers=workers, serial=serial,
+                          disabled=disabled, on_start=on_start, on_point=on_point)
+
+
+def _run_sweep(spec: SweepSpec, registry, *, scheduler, workers, serial, disabled, on_start,
+               on_point) -> SweepOutcome:
     t0 = time.perf_counter()
     points = expand(spec, registry)
     index = spec.output / INDEX_NAME

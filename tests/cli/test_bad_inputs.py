@@ -2,9 +2,11 @@
 
 The table below is also the list of bad inputs documented in docs/bad-inputs.md: each case is
 one config (extending the study's car unless it replaces the whole file) or one track file,
-checked through `aerokit check` exactly as a user would meet it.
+checked through `aerokit check` exactly as a user would meet it. The output cases go through the
+commands that solve and then write, and must be refused before anything is solved.
 """
 
+import contextlib
 import math
 
 import numpy as np
@@ -12,6 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from aerokit.cli import cli
+from aerokit.core.atomic import claim_output
 from tests.conftest import CAR, wings
 
 QUICK = '[track]\nname = "quickstart"\n'
@@ -150,3 +153,82 @@ def test_repair_does_not_close_an_open_line(tmp_path):
     path.write_text(f'extends = "{CAR.as_posix()}"\n[track]\npath = "track.csv"\n' + wings())
     res = CliRunner().invoke(cli, ["check", str(path), "--repair"])
     assert res.exit_code == 2 and "not closed" in res.output
+
+
+def _file(tmp, name="afile"):
+    (tmp / name).write_text("a file, not a folder\n")
+    return tmp / name
+
+
+def _held(path):
+    """The output claimed by another writer (held while the command runs)."""
+    return claim_output(path, overwrite=True)
+
+
+def _link_lock(tmp):
+    (tmp / ".out.h5.aerokit-lock").symlink_to(_file(tmp, "victim.txt"))
+    return tmp / "out.h5"
+
+
+def _sweep_file(tmp, cfg, output):
+    p = tmp / "sw.toml"
+    p.write_text(f'config = "{cfg.name}"\noutput = "{output}"\n[parameters]\n"vehicle.mass" = [1565.0, 1600.0]\n')
+    return p
+
+
+OUTPUT_CASES = [
+    # (id, setup(tmp, config) -> (command line, context held while it runs), expected fragments)
+    ("run: output folder is a file",
+     lambda t, c: (["run", str(c), "-o", str(_file(t) / "out.h5")], None), ["afile", "exists and is not a folder"]),
+    ("run: output folder under a file",
+     lambda t, c: (["run", str(c), "-o", str(_file(t) / "sub" / "out.h5")], None),
+     ["sub", "a part of its path is a file"]),
+    ("run: output exists", lambda t, c: (["run", str(c), "-o", str(_file(t, "out.h5"))], None),
+     ["out.h5 already exists", "--overwrite"]),
+    ("run: output being written by another run",
+     lambda t, c: (["run", str(c), "-o", str(t / "out.h5"), "--overwrite"], _held(t / "out.h5")),
+     ["out.h5 is being written by another aerokit process", ".out.h5.aerokit-lock"]),
+    ("run: lock file planted as a link", lambda t, c: (["run", str(c), "-o", str(_link_lock(t))], None),
+     ["cannot lock", "is a symbolic link"]),
+    ("study: output folder under a file", lambda t, c: (["study", str(c), "-o", str(_file(t) / "sub")], None),
+     ["afile/sub", "a part of its path is a file"]),
+    ("convergence: an output being written by another run",
+     lambda t, c: (["convergence", str(c), "--steps", "40,20", "-o", str(t / "conv")],
+                   _held(t / "conv" / "run-20m.h5")),
+     ["run-20m.h5 is being written by another aerokit process"]),
+    ("sweep: output folder is a file",
+     lambda t, c: (["sweep", str(_sweep_file(t, c, _file(t).name)), "--serial"], None),
+     ["afile", "exists and is not a folder"]),
+    ("sweep: the same sweep running already",
+     lambda t, c: (["sweep", str(_sweep_file(t, c, "out")), "--serial"], _held(t / "out" / "index.csv")),
+     ["index.csv is being written by another aerokit process"]),
+]
+
+
+def output_case(tmp, setup):
+    """Run one output case in ``tmp``: (exit code, output). Fails the test if a solve starts."""
+    cfg = tmp / "run.toml"
+    cfg.write_text(f'extends = "{CAR.as_posix()}"\n' + QUICK + "[grid]\nstep = 20.0\n" + wings())
+    args, held = setup(tmp, cfg)
+    with held or contextlib.nullcontext():
+        res = CliRunner().invoke(cli, args)
+    return res.exit_code, res.output
+
+
+@pytest.mark.parametrize("case, setup, expected", OUTPUT_CASES, ids=[c[0] for c in OUTPUT_CASES])
+def test_output_refused_before_the_solve(tmp_path, monkeypatch, case, setup, expected):
+    def no_solve(*a, **k):
+        raise AssertionError("the solve started before the output was checked")
+
+    import aerokit.core.convergence
+    import aerokit.core.run
+    import aerokit.core.study  # imported before the patch, so that it is undone everywhere
+
+    for module in (aerokit.core.run, aerokit.core.study, aerokit.core.convergence):
+        monkeypatch.setattr(module, "run", no_solve)
+    code, output = output_case(tmp_path, setup)
+    assert code == 2, output
+    assert "Traceback" not in output and "solve started" not in output
+    for frag in expected:
+        assert frag in output, (frag, output)
+    assert not [p for p in tmp_path.rglob("*") if p.name.endswith((".tmp", ".aerokit-lock")) and not p.is_symlink()]
