@@ -2,10 +2,11 @@
 
 Files are written through :func:`aerokit.core.atomic.atomic_file` (an exclusively created
 temporary file beside the target, moved into place), so a crash, Ctrl-C or SIGTERM never leaves
-half a file where a result should be; an existing file is
-never overwritten unless asked. A SHA-256 of every dataset's bytes is stored at the root and
-checked on reading, so truncation or corruption is reported as such. Reading uses h5py only:
-nothing in a file is ever executed or unpickled.
+half a file where a result should be; an existing file is never overwritten unless asked. Two
+SHA-256 checksums are stored at the root and checked on reading, so truncation, corruption or an
+edit is reported as such: ``content-sha256`` over every dataset's bytes (format 1.0) and
+``full-sha256`` over every group's and dataset's attributes and data (from format 1.1). Reading
+uses h5py only: nothing in a file is ever executed or unpickled.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ from .errors import ResultFileError
 from .results import Parameter, Result, Series, SolverStats, SolveStage, TrackData
 
 ENCODING_TYPE = "aerokit-result"
-ENCODING_VERSION = "1.0"
+ENCODING_VERSION = "1.1"
+FULL_SUM = "full-sha256"  # attribute names of the two checksums (docs/results-format.md)
+DATA_SUM = "content-sha256"
 _STR = h5py.string_dtype("utf-8")
 
 
@@ -61,13 +64,58 @@ def _checksum(f: h5py.File) -> str:
     return h.hexdigest()
 
 
+def _canonical(v, ref_name) -> bytes:
+    """Bytes that stand for one attribute value or dataset content, the same whenever it is read;
+    ``ref_name`` gives the path of the object an HDF5 reference points to."""
+    if isinstance(v, h5py.Reference):  # dimension-scale bookkeeping: the object it points to
+        return b"r" + _canonical(ref_name(v), ref_name)
+    if isinstance(v, str):
+        v = v.encode()
+        return b"s%d:" % len(v) + v
+    if isinstance(v, bytes):
+        return b"b%d:" % len(v) + v
+    arr = np.asarray(v)
+    head = f"{arr.dtype.str}{arr.shape}".encode()
+    if arr.dtype.names:
+        return head + b"".join(_canonical(rec[n], ref_name) for rec in arr.reshape(-1) for n in arr.dtype.names)
+    if arr.dtype == object:
+        return head + b"".join(_canonical(x, ref_name) for x in arr.reshape(-1))
+    return head + np.ascontiguousarray(arr).tobytes()
+
+
+def _full_checksum(f: h5py.File) -> str:
+    """SHA-256 over the root and every group and dataset, sorted by path: the path, then every
+    attribute (but the two checksums) sorted by name, then a dataset's data."""
+    names = [""]
+    f.visit(names.append)
+    objects = {n: (f[n] if n else f) for n in names}
+    paths = {h5py.h5o.get_info(o.id).addr: "/" + n for n, o in objects.items()}
+
+    def ref_name(ref) -> str:
+        return paths.get(h5py.h5o.get_info(h5py.h5r.dereference(ref, f.id)).addr, "?") if ref else ""
+
+    h = hashlib.sha256()
+    for n in sorted(names):
+        obj = objects[n]
+        kind = b"D" if isinstance(obj, h5py.Dataset) else b"G"
+        h.update(kind + _canonical("/" + n, ref_name))
+        for key in sorted(obj.attrs):
+            if n == "" and key in (FULL_SUM, DATA_SUM):
+                continue
+            h.update(_canonical(key, ref_name) + _canonical(obj.attrs[key], ref_name))
+        if kind == b"D":
+            h.update(_canonical(obj[()], ref_name))
+    return h.hexdigest()
+
+
 def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -> Path:
     """Write ``result`` to ``path`` atomically. Refuses to replace an existing file unless ``overwrite``."""
     path = Path(path)
     with atomic_file(path, overwrite=overwrite) as fh:  # h5py writes through this descriptor only
         with h5py.File(fh, "w", track_order=True) as f:
             _write(f, result)
-            f.attrs["content-sha256"] = _checksum(f)
+            f.attrs[DATA_SUM] = _checksum(f)
+            f.attrs[FULL_SUM] = _full_checksum(f)
     return path
 
 
@@ -200,8 +248,10 @@ def read_result(path: str | Path) -> Result:
             raise ResultFileError(f"{path}: result format version {ver} is not supported by this aerokit "
                                   f"(reads {ENCODING_VERSION.split('.')[0]}.x); upgrade aerokit")
         try:
-            stored = _attr(f, "content-sha256")
-            if stored is None or _checksum(f) != stored:
+            stored, full = _attr(f, DATA_SUM), _attr(f, FULL_SUM)
+            if full is None and ver != "1.0":  # from 1.1 on every file has both
+                raise ResultFileError(f"{path}: checksum {FULL_SUM} missing: the file is corrupted or was modified")
+            if stored is None or _checksum(f) != stored or (full is not None and _full_checksum(f) != full):
                 raise ResultFileError(f"{path}: checksum mismatch: the file is corrupted or was modified")
             return _read(f)
         except ResultFileError:

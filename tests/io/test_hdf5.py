@@ -29,8 +29,8 @@ def test_layout_has_units_scales_and_schema(tmp_path, quick_result):
     path = write_result(quick_result, tmp_path / "r.h5")
     with h5py.File(path, "r") as f:
         assert f.attrs["encoding-type"] == ENCODING_TYPE
-        assert f.attrs["encoding-version"] == "1.0"
-        assert "content-sha256" in f.attrs
+        assert f.attrs["encoding-version"] == "1.1"
+        assert "content-sha256" in f.attrs and "full-sha256" in f.attrs
         for group in ("states", "controls", "algebraics", "outputs"):
             for name, d in f["solution"][group].items():
                 assert "units" in d.attrs and "long_name" in d.attrs, name
@@ -78,3 +78,66 @@ def test_detects_modification_and_truncation(tmp_path, quick_result):
         aerokit.read_result(cut)
     with pytest.raises(ResultFileError, match="no such result file"):
         aerokit.read_result(tmp_path / "missing.h5")
+
+
+def _drop(name):
+    def f(h5):
+        del h5[name]
+    return f
+
+
+def _set_attr(obj, key, value):
+    def f(h5):
+        h5[obj].attrs[key] = value
+    return f
+
+
+def _del_attr(obj, key):
+    def f(h5):
+        del h5[obj].attrs[key]
+    return f
+
+
+EDITS = [  # (what, edit of an open file): each must be reported as a checksum mismatch
+    ("root lap time", _set_attr("/", "laptime_s", 42.0)),
+    ("root success", _set_attr("/", "success", False)),
+    ("solver success", _set_attr("solver", "success", False)),
+    ("solver return status", _set_attr("solver", "return_status", "Solve_Succeeded!")),
+    ("grid step", _set_attr("grid", "step", 1.0)),
+    ("a stage's options", lambda h5: h5["solver/stages"][next(iter(h5["solver/stages"]))].attrs.modify(
+        "options_json", "{}")),
+    ("a unit", _set_attr("solution/states/vx", "units", "km/h")),
+    ("a parameter bound", _set_attr("parameters/brake_balance", "upper", 2.0)),
+    ("a check", _set_attr("checks", "dynamics_defect", 0.0)),
+    ("an added attribute", _set_attr("track", "note", "edited")),
+    ("a removed attribute", _del_attr("parameters/brake_balance", "optimised")),
+    ("a removed group", _drop("warm_start")),
+    ("a dimension-scale link", _del_attr("solution/states/vx", "DIMENSION_LIST")),
+]
+
+
+@pytest.mark.parametrize("what, edit", EDITS, ids=[e[0] for e in EDITS])
+def test_checksum_covers_attributes_and_structure(tmp_path, quick_result, what, edit):
+    path = write_result(quick_result, tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    with pytest.raises(ResultFileError, match="checksum mismatch"):
+        aerokit.read_result(path)
+
+
+def test_reads_format_1_0_files_and_refuses_1_1_without_the_full_checksum(tmp_path, quick_result):
+    """A 1.0 file (before full-sha256) still reads, its datasets still checked; a 1.1 file must have both."""
+    path = write_result(quick_result, tmp_path / "old.h5")
+    with h5py.File(path, "r+") as f:  # exactly what 1.0 wrote: the same layout without full-sha256
+        del f.attrs["full-sha256"]
+        f.attrs["encoding-version"] = "1.0"
+    assert aerokit.read_result(path).laptime == quick_result.laptime
+    with h5py.File(path, "r+") as f:
+        f["solution/states/vx"][0] = 1.0
+    with pytest.raises(ResultFileError, match="checksum mismatch"):
+        aerokit.read_result(path)
+    new = write_result(quick_result, tmp_path / "new.h5")
+    with h5py.File(new, "r+") as f:
+        del f.attrs["full-sha256"]
+    with pytest.raises(ResultFileError, match="full-sha256 missing"):
+        aerokit.read_result(new)
