@@ -1,14 +1,16 @@
 """The ``aerokit`` command line. Thin: every command parses, calls into ``aerokit.core``, and reports.
 
 Exit codes: 0 success; 1 user error; 2 invalid configuration, plugin or input (also click's
-usage errors, and an output that cannot be written, checked before any solve); 3 the solver did not converge (the unconverged result is still written, marked
-success = false); 130 interrupted (Ctrl-C; nothing is written).
+usage errors, and an output that cannot be written, checked before any solve); 3 the solver did
+not converge (the unconverged result is still written, marked success = false); 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM): the solve stops, nothing half-written is left.
 """
 
 from __future__ import annotations
 
 import json
 import shlex
+import signal
 import sys
 from pathlib import Path
 
@@ -17,6 +19,7 @@ from rich.console import Console
 from rich.markup import escape
 
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended
 
 _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -31,6 +34,15 @@ def _fail(err: Console, exc: Exception) -> None:
     code = exc.exit_code if isinstance(exc, AerokitError) else 1
     err.print(f"[bold red]error:[/] {escape(str(exc))}")
     sys.exit(code)
+
+
+def _exit_interrupted(err: Console, exc: BaseException, outcome: str) -> None:
+    """Say what stopped the command (Ctrl-C or SIGTERM) and exit with 130 or 143."""
+    term = getattr(exc, "signum", signal.SIGINT) == signal.SIGTERM
+    what = str(exc)
+    err.print(f"[yellow]{'terminated' if term else 'interrupted'}[/]" + (f": {escape(what)}" if what else "")
+              + f"; {outcome}")
+    sys.exit(EXIT_TERMINATED if term else EXIT_INTERRUPTED)
 
 
 def _with_repair(cfg, repair: bool):
@@ -114,14 +126,13 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
       aerokit run configs/quickstart.toml --sensitivity tyre.mu0 --sensitivity aero.nominal.CD
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError, SolveFailed
+    from aerokit.core.errors import AerokitError, Interrupted, SolveFailed
 
     try:
         from aerokit.core.atomic import claim_output
         from aerokit.core.config import load_config, with_sensitivities
         from aerokit.core.hdf5 import read_result, write_result
         from aerokit.core.run import run as run_problem
-        from aerokit.core.solve import Interrupted
         from aerokit.report import summary
 
         ps = _plugins(disabled, err)
@@ -147,12 +158,8 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
             out.print(f"result written to [bold]{escape(str(output))}[/]")
         if failed is not None:
             raise failed
-    except Interrupted as exc:
-        err.print(f"[yellow]interrupted:[/] {escape(str(exc))}; no result was written")
-        sys.exit(EXIT_INTERRUPTED)
-    except KeyboardInterrupt:
-        err.print("[yellow]interrupted[/]; no result was written")
-        sys.exit(EXIT_INTERRUPTED)
+    except (Interrupted, KeyboardInterrupt) as exc:  # Ctrl-C or SIGTERM
+        _exit_interrupted(err, exc, "no result was written")
     except AerokitError as exc:
         _fail(err, exc)
 
@@ -756,12 +763,22 @@ def aero_fit(samples, order, element, output, as_json):
         _fail(err, exc)
 
 
+def _sigterm(signum, _frame):
+    from aerokit.core.errors import Interrupted
+
+    raise Interrupted("SIGTERM received", signum)
+
+
 def main():
+    from aerokit.core.errors import Interrupted
+
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN:  # SIGTERM unwinds like Ctrl-C
+        signal.signal(signal.SIGTERM, _sigterm)
     try:
         _main()
-    except KeyboardInterrupt:  # Ctrl-C before a solve installed its own handler (start-up, build)
-        Console(stderr=True).print("[yellow]interrupted[/]; no result was written")
-        sys.exit(EXIT_INTERRUPTED)
+    except (Interrupted, KeyboardInterrupt) as exc:  # outside `aerokit run` (which says what it kept)
+        _exit_interrupted(Console(stderr=True, soft_wrap=True), exc,
+                          "files finished before it are kept, none is left half-written")
 
 
 def _main():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+
 
 class AerokitError(Exception):
     """Base class: a problem the user can act on. ``exit_code`` is what the CLI exits with."""
@@ -59,3 +61,16 @@ class SolveFailed(AerokitError):
     def __init__(self, message: str, result=None):
         super().__init__(message)
         self.result = result
+
+
+class Interrupted(BaseException):
+    """A signal stopped the work: Ctrl-C (SIGINT) or SIGTERM, in ``signum``. Like KeyboardInterrupt
+    not an Exception, so code that records an Exception and carries on (a sweep point, a study
+    entry) lets it through; the CLI exits with 130 (SIGINT) or 143 (SIGTERM)."""
+
+    def __init__(self, message: str = "interrupted", signum: int = signal.SIGINT):
+        super().__init__(message)
+        self.signum = signum
+
+    def __reduce__(self):
+        return type(self), (str(self), self.signum)

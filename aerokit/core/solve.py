@@ -16,6 +16,7 @@ import numpy as np
 from . import native_libs
 from .assembler import NLPProblem
 from .config import SolverConfig
+from .errors import Interrupted
 from .results import SolveStage
 from .structured import FunctionCache, mx_functions
 
@@ -29,10 +30,6 @@ class Progress:
     objective: float
     infeasibility: float
     elapsed: float
-
-
-class Interrupted(Exception):
-    """The user stopped the solve (Ctrl-C)."""
 
 
 class _IterationCallback(ca.Callback):
@@ -101,6 +98,7 @@ class Solver:
             self.evaluator, self.nlp, self.derivatives = cache.get(prob.structured, cfg.compile)
         self.build_time = time.perf_counter() - t0
         self._stop = threading.Event()
+        self._signal = signal.SIGINT
         self._stage = ""
         self._t_stage = 0.0
 
@@ -117,6 +115,10 @@ class Solver:
             ip["max_wall_time"] = max(self.deadline - time.time(), 1.0)
         ip.update(c.options)
         return ip
+
+    def _on_signal(self, signum, _frame):
+        self._signal = signum
+        self._stop.set()  # IPOPT stops at the end of its current iteration
 
     def _report(self, iteration, objective, infeasibility):
         if self.progress is not None:
@@ -143,18 +145,22 @@ class Solver:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
         self._stage = stage
         self._t_stage = time.perf_counter()
-        previous = None
+        previous = {}  # Ctrl-C and SIGTERM stop IPOPT cleanly (a signal the process ignores stays ignored)
         if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGINT, lambda *_: self._stop.set())
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                if signal.getsignal(sig) is not signal.SIG_IGN:
+                    previous[sig] = signal.signal(sig, self._on_signal)
         try:
             sol = solver(**args)
         finally:
-            if previous is not None:
-                signal.signal(signal.SIGINT, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, signal.SIG_DFL if handler is None else handler)
         wall = time.perf_counter() - self._t_stage
         st = solver.stats()
         if self._stop.is_set():
-            raise Interrupted(f"stopped by the user during {stage} after {st.get('iter_count', 0)} iterations")
+            who = "the user" if self._signal == signal.SIGINT else signal.Signals(self._signal).name
+            raise Interrupted(f"stopped by {who} during {stage} after {st.get('iter_count', 0)} iterations",
+                              self._signal)
         status = st.get("return_status", "unknown")
         it = st.get("iterations", {})
         history = {k: np.asarray(it.get(k, []), float) for k in ("obj", "inf_pr", "inf_du", "mu")}
