@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+
 
 class AerokitError(Exception):
     """Base class: a problem the user can act on. ``exit_code`` is what the CLI exits with."""
@@ -52,6 +54,17 @@ class SolverStartFailed(AerokitError):
     exit_code = 2
 
 
+class OutputError(ResultFileError):
+    """An output file or folder cannot be written: not creatable, not writable, already there
+    (without --overwrite), or being written by another aerokit process."""
+
+
+class CacheError(AerokitError):
+    """The compiled-function cache folder is not safe to load code from (docs/security.md)."""
+
+    exit_code = 2
+
+
 class SolveFailed(AerokitError):
     """IPOPT did not converge, or the solution is not physically valid. The result may still have been written."""
 
@@ -60,3 +73,16 @@ class SolveFailed(AerokitError):
     def __init__(self, message: str, result=None):
         super().__init__(message)
         self.result = result
+
+
+class Interrupted(BaseException):
+    """A signal stopped the work: Ctrl-C (SIGINT) or SIGTERM, in ``signum``. Like KeyboardInterrupt
+    not an Exception, so code that records an Exception and carries on (a sweep point, a study
+    entry) lets it through; the CLI exits with 130 (SIGINT) or 143 (SIGTERM)."""
+
+    def __init__(self, message: str = "interrupted", signum: int = signal.SIGINT):
+        super().__init__(message)
+        self.signum = signum
+
+    def __reduce__(self):
+        return type(self), (str(self), self.signum)

@@ -20,6 +20,7 @@ from .config import SolverConfig
 from .errors import SolverStartFailed
 from .ipopt_options import LocalOptions
 from .native_output import to_log
+from .errors import Interrupted
 from .results import SolveStage
 from .structured import FunctionCache, mx_functions
 
@@ -35,10 +36,6 @@ class Progress:
     objective: float
     infeasibility: float
     elapsed: float
-
-
-class Interrupted(Exception):
-    """The user stopped the solve (Ctrl-C)."""
 
 
 class _IterationCallback(ca.Callback):
@@ -111,6 +108,7 @@ class Solver:
             self.evaluator, self.nlp, self.derivatives = cache.get(prob.structured, cfg.compile)
         self.build_time = time.perf_counter() - t0
         self._stop = threading.Event()
+        self._signal = signal.SIGINT
         self._stage = ""
         self._t_stage = 0.0
 
@@ -129,6 +127,10 @@ class Solver:
         ip.update(self.local.ipopt())
         ip["option_file_name"] = ""  # never read an ipopt.opt from the working directory
         return ip
+
+    def _on_signal(self, signum, _frame):
+        self._signal = signum
+        self._stop.set()  # IPOPT stops at the end of its current iteration
 
     def _report(self, iteration, objective, infeasibility):
         if self.progress is not None:
@@ -155,15 +157,17 @@ class Solver:
             args["lam_x0"], args["lam_g0"] = lam_x0, lam_g0
         self._stage = stage
         self._t_stage = time.perf_counter()
-        previous = None
+        previous = {}  # Ctrl-C and SIGTERM stop IPOPT cleanly (a signal the process ignores stays ignored)
         if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGINT, lambda *_: self._stop.set())
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                if signal.getsignal(sig) is not signal.SIG_IGN:
+                    previous[sig] = signal.signal(sig, self._on_signal)
         try:
             with to_log(_log):
                 sol = solver(**args)
         finally:
-            if previous is not None:
-                signal.signal(signal.SIGINT, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, signal.SIG_DFL if handler is None else handler)
         wall = time.perf_counter() - self._t_stage
         st = solver.stats()
         # IPOPT's iter_count is set only when IPOPT ends a solve it started: after a failed start it
@@ -173,7 +177,8 @@ class Solver:
         count = st.get("iter_count")
         iterations = count if isinstance(count, int) and 0 <= count < max(calls, 1) else max(calls - 1, 0)
         if self._stop.is_set():
-            raise Interrupted(f"stopped by the user during {stage} after {iterations} iterations")
+            who = "the user" if self._signal == signal.SIGINT else signal.Signals(self._signal).name
+            raise Interrupted(f"stopped by {who} during {stage} after {iterations} iterations", self._signal)
         status = st.get("return_status", "unknown")
         if cb.iteration < 0:
             raise SolverStartFailed(self._start_failure(stage, status))

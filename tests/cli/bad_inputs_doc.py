@@ -10,9 +10,9 @@ import tempfile
 from click.testing import CliRunner
 
 from aerokit.cli import cli
-from tests.cli.test_bad_inputs import (CAR, COMMAND_CASES, CONFIG_CASES, PLUGIN_CASES, RAW_CASES, REPAIRABLE,
-                                      RUN_CASES, TRACK_CASES, _circle_csv, check_with_plugins, help_with_plugins,
-                                      hostile_result, run_case, wings)
+from tests.cli.test_bad_inputs import (CAR, COMMAND_CASES, CONFIG_CASES, OUTPUT_CASES, PLUGIN_CASES, RAW_CASES,
+                                      REPAIRABLE, RUN_CASES, TRACK_CASES, _circle_csv, check_with_plugins,
+                                      help_with_plugins, hostile_result, output_case, run_case, wings)
 
 HEAD = """# Bad inputs and what aerokit answers
 
@@ -20,15 +20,18 @@ Every case below is a row of the table-driven test `tests/cli/test_bad_inputs.py
 `aerokit check` as a user meets it (`aerokit run` gives the same message before any solve). The
 first table's cases all exit with code 2 (usage or configuration error) and no traceback; a
 config problem names the file, the key path and what is allowed, and all problems of a file are
-reported at once. Exit codes of `aerokit run`: 0 converged, 2 bad input, 3 IPOPT did not
-converge or the solution is not physically valid (the result is still written, marked
-`success = false`), 130 interrupted (no result file), 1 internal error (set `AEROKIT_DEBUG=1` for
-the traceback). A track with a few bad rows is fixed only when asked (`--repair`), and each
-change is listed (the table "With --repair"). Some inputs are met only by solving (the table
-"Runs"): a car whose solution leaves its tyre's valid load range (exit 3, the result written with
-`success = false`), a solver library that cannot be loaded (exit 2, nothing written), an
-`ipopt.opt` in the working directory (ignored). Messages as printed (temporary folders removed);
-regenerate with `python -m tests.cli.bad_inputs_doc > docs/bad-inputs.md`.
+reported at once. Exit codes of `aerokit run`: 0 converged, 2 bad input (or an output that cannot
+be written, found before the solve), 3 IPOPT did not converge or the solution is not physically
+valid (the result is still written, marked `success = false`), 130 interrupted by Ctrl-C and 143
+terminated by SIGTERM (the solve stops, no result file, nothing half-written), 1 internal error
+(set `AEROKIT_DEBUG=1` for the traceback). A track with a few bad rows is fixed only when asked
+(`--repair`), and each change is listed (the table "With --repair"). Some inputs are met only by
+solving (the table "Runs"): a car whose solution leaves its tyre's valid load range (exit 3, the
+result written with `success = false`), a solver library that cannot be loaded (exit 2, nothing
+written), an `ipopt.opt` in the working directory (ignored). Output locations are checked by the
+commands that solve and then write, before they solve (the table "Output locations"). Messages
+as printed (temporary folders removed); regenerate with
+`python -m tests.cli.bad_inputs_doc > docs/bad-inputs.md`.
 
 Large track files are checked in seconds: `aerokit check` of a 1,000,000-point centre line (a
 40 MB CSV, a 3.26 km stadium at 3 mm spacing) takes 2.0 s, median of 3 on a shared 2-core machine
@@ -136,6 +139,12 @@ def main():
     lines = [" ".join(line.split()) for line in r.output.splitlines() if line.startswith(("status", "track"))]
     print(f"| result: track name and status `[/oops] [bold]x` with ESC, BEL and U+202E | {r.exit_code} | "
           f"`{_clean(' ... '.join(lines))}` |")
+    print("\n## Output locations, checked before the solve\n\n| case | exit code | message |\n|---|---|---|")
+    for case, setup, _ in OUTPUT_CASES:
+        d = pathlib.Path(tempfile.mkdtemp())
+        code, out = output_case(d, setup)
+        out = re.sub(r"(Usage:|Try ').*?\n", "", out.replace(str(d) + "/", "")).strip()
+        print(f"| {case} | {code} | `{out.replace(chr(10), ' ').replace('|', '/')[:420]}` |")
 
 
 if __name__ == "__main__":
