@@ -28,6 +28,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _md import write_section  # noqa: E402
 
+from aerokit.analysis.sign import difference, percent_difference  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = [ROOT / "configs" / "paper" / f"c{i}.toml" for i in range(1, 5)]
 PAPER6 = {"C1": (120.196, [32.953, 45.085, 42.158]), "C2": (119.502, [32.721, 44.795, 41.986]),
@@ -74,7 +76,7 @@ def tables(data: dict) -> list[str]:
         plap = PAPER6.get(key, (float("nan"),))[0]
         sec = row["sector_times_s"] + [float("nan")] * (3 - len(row["sector_times_s"]))
         lines.append(f"| {row['configuration']} | {sec[0]:.3f} | {sec[1]:.3f} | {sec[2]:.3f} | {row['laptime_s']:.3f} "
-                     f"| {row['delta_s']:.3f} | {row['delta_percent']:.2f} | {plap:.3f} | {base_paper - plap:.3f} "
+                     f"| {row['delta_s']:.3f} | {row['delta_percent']:.2f} | {plap:.3f} | {difference(plap, base_paper):.3f} "
                      f"| {row.get('iterations', '')} | {row.get('wall_time_s', float('nan')):.0f} "
                      f"| {row.get('status', '')} |")
     lines += ["", "| config | brake balance | paper | torque split | paper | roll-stiffness split | paper "
@@ -152,7 +154,7 @@ def cmd_sensitivity(args):
     rows = [tuple(r) if len(r) == 5 else (*r, "constant") for r in merged]
     lines = ["## Sensitivity of the C4 gain to open modelling choices", "",
              f"Written by `python benchmarks/study.py sensitivity`: C1 and C4 on Catalunya (C4 warm-started from C1, "
-             "as `aerokit study` does), one setting changed per row. Paper: Δ = 0.915 s (0.76 %). `controls` is the "
+             "as `aerokit study` does), one setting changed per row; Δ is C4 − C1 (negative: C4 faster). Paper: Δ = −0.915 s (−0.76 %). `controls` is the "
              "control parametrisation the row was solved with: rows measured before linear controls became the default "
              "changed one setting from the piecewise-constant default (compare them with `controls_constant`).", "",
              "| variant | change | controls | C1 lap (s) | C4 lap (s) | Δ C4 vs C1 (s) | Δ (%) | iterations C1 / C4 | "
@@ -163,8 +165,9 @@ def cmd_sensitivity(args):
             lines.append(f"| {name} | {desc} | {controls} | failed | | | | | no | {wall:.0f} |")
             continue
         c1, c4 = pair
-        lines.append(f"| {name} | {desc} | {controls} | {c1['laptime_s']:.3f} | {c4['laptime_s']:.3f} | {c4['delta_s']:.3f} | "
-                     f"{c4['delta_percent']:.2f} | {c1.get('iterations')} / {c4.get('iterations')} | "
+        lines.append(f"| {name} | {desc} | {controls} | {c1['laptime_s']:.3f} | {c4['laptime_s']:.3f} | "
+                     f"{difference(c4['laptime_s'], c1['laptime_s']):.3f} | "
+                     f"{percent_difference(c4['laptime_s'], c1['laptime_s']):.2f} | {c1.get('iterations')} / {c4.get('iterations')} | "
                      f"{c1['success'] and c4['success']} | {wall:.0f} |")
     write_section("sensitivity", lines)
 

@@ -32,12 +32,15 @@ from .lap import (
     speed,
     time_at,
 )
+from .sign import TIME_NOTE, delta_label, difference, percent_difference
 from .summary import corner_comparison, gg_rows
 
 __all__ = [
-    "CLASSES", "GG_KEYS", "Corner", "Delta", "DetectionSettings", "Envelope", "GGPoints", "LoadTransfer",
-    "by_class", "classify", "corner_comparison", "corner_table", "corner_time", "delta", "detect_corners",
+    "CLASSES", "GG_KEYS", "TIME_NOTE", "Corner", "Delta", "DetectionSettings", "Envelope", "GGPoints", "LoadTransfer",
+    "by_class", "classify", "corner_comparison", "corner_table", "corner_time", "delta", "delta_label",
+    "detect_corners", "difference",
     "detect_corners_on", "envelope", "gg_change", "gg_points", "gg_rows", "gg_summary", "gravity", "hull_area",
-    "interp_periodic", "lap_length", "load_transfer", "mean_speed", "sector_times", "segments", "span_time",
+    "interp_periodic", "lap_length", "load_transfer", "mean_speed", "percent_difference", "sector_times",
+    "segments", "span_time",
     "speed", "time_at",
 ]

@@ -37,6 +37,7 @@ import numpy as np
 from aerokit.core.results import Result
 
 from .lap import delta, lap_length, speed, time_at
+from .sign import difference
 
 CLASSES = ("low", "medium", "high")
 
@@ -229,9 +230,9 @@ def corner_table(result: Result, baseline: Result | None = None, corners: Sequen
                "time_s": corner_time(result, c), "segment_start_m": a % L, "segment_end_m": b % L}
         if baseline is not None:
             row["baseline_mean_speed_ms"] = vr
-            row["dv_mean_ms"] = v - vr
-            row["dt_corner_s"] = corner_time(result, c) - corner_time(baseline, c)
-            row["dt_segment_s"] = span_time(result, a, b) - span_time(baseline, a, b)
+            row["dv_mean_ms"] = difference(v, vr)
+            row["dt_corner_s"] = difference(corner_time(result, c), corner_time(baseline, c))
+            row["dt_segment_s"] = difference(span_time(result, a, b), span_time(baseline, a, b))
         rows.append(row)
     return rows
 

@@ -13,6 +13,8 @@ import numpy as np
 
 from aerokit.core.results import Result
 
+from .sign import difference
+
 #: gravitational acceleration used for g units when the result's config does not say otherwise
 STANDARD_GRAVITY = 9.81
 
@@ -76,7 +78,8 @@ class Delta:
     """A result against a baseline on a common distance grid ``s`` (m).
 
     ``speed`` (result, m/s), ``baseline_speed``, ``dspeed`` = result - baseline (m/s, positive:
-    faster) and ``dtime`` = t_result(s) - t_baseline(s) (s, negative: the result is ahead).
+    faster) and ``dtime`` = t_result(s) - t_baseline(s) (s, negative: the result is ahead); the
+    sign convention of :mod:`aerokit.analysis.sign`.
     """
 
     s: np.ndarray
@@ -98,7 +101,8 @@ def delta(result: Result, baseline: Result, s: np.ndarray | None = None) -> Delt
     s = baseline.s if s is None else np.asarray(s, float)
     v = np.interp(s, result.s, speed(result), period=La)
     vb = np.interp(s, baseline.s, speed(baseline), period=Lb)
-    return Delta(s=s, speed=v, baseline_speed=vb, dspeed=v - vb, dtime=time_at(result, s) - time_at(baseline, s))
+    return Delta(s=s, speed=v, baseline_speed=vb, dspeed=difference(v, vb),
+                 dtime=difference(time_at(result, s), time_at(baseline, s)))
 
 
 @attrs.frozen(kw_only=True, eq=False)

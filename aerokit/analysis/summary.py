@@ -8,7 +8,8 @@ from collections.abc import Sequence
 from aerokit.core.results import Result
 
 from .corners import CLASSES, by_class, corner_table, detect_corners
-from .gg import GG_KEYS, gg_summary, percent_change
+from .gg import GG_KEYS, gg_summary
+from .sign import difference, percent_difference
 
 
 def gg_rows(results: Sequence[tuple[str, Result]], unit: str = "g") -> list[dict]:
@@ -19,7 +20,7 @@ def gg_rows(results: Sequence[tuple[str, Result]], unit: str = "g") -> list[dict
         g = gg_summary(r, unit)
         base = base or g
         g = {"configuration": name, **g,
-             "change_percent": {k: percent_change(g[k], base[k]) for k in GG_KEYS}}
+             "change_percent": {k: percent_difference(g[k], base[k]) for k in GG_KEYS}}
         rows.append(g)
     return rows
 
@@ -49,6 +50,6 @@ def corner_comparison(results: Sequence[tuple[str, Result]]) -> dict:
             row["dt_corner_s"][name] = x["dt_corner_s"]
         classes[name] = {c: v["total"] for c, v in by_class(rr).items()}
         within = sum(x["dt_corner_s"] for x in rr)
-        classes[name].update({"within_corners": within, "between_corners": (r.laptime - base.laptime) - within,
-                              "lap": r.laptime - base.laptime})
+        lap = difference(r.laptime, base.laptime)
+        classes[name].update({"within_corners": within, "between_corners": lap - within, "lap": lap})
     return {"baseline": base_name, "corners": rows, "by_class": classes, "classes": list(CLASSES)}

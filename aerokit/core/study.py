@@ -92,15 +92,18 @@ def device_settings(result: Result) -> dict[str, str]:
 
 
 def comparison(results: Sequence[tuple[str, Result]]) -> dict:
-    """Table 6 and Table 7 as plain data: lap and sector times, deltas to the first, setup."""
+    """Table 6 and Table 7 as plain data: lap and sector times, deltas to the first (run minus the
+    first: negative is faster, :mod:`aerokit.analysis.sign`), setup."""
+    from aerokit.analysis.sign import difference, percent_difference
+
     if not results:
         return {"table6": [], "table7": []}
     base = results[0][1]
     t6, t7 = [], []
     for label, r in results:
-        d = base.laptime - r.laptime
         t6.append({"configuration": label, "devices": device_settings(r), "sector_times_s": list(r.sector_times),
-                   "laptime_s": r.laptime, "delta_s": d, "delta_percent": 100 * d / base.laptime,
+                   "laptime_s": r.laptime, "delta_s": difference(r.laptime, base.laptime),
+                   "delta_percent": percent_difference(r.laptime, base.laptime),
                    "success": r.success, "iterations": r.solver.iterations, "wall_time_s": r.solver.wall_time,
                    "status": r.solver.return_status})
         t7.append({"configuration": label,

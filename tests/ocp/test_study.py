@@ -19,6 +19,6 @@ def test_c4_is_not_slower_than_c1_on_a_short_track(tmp_path, session_plugins):
     # C4 can reproduce any C1 lap (static wings are a special case of active ones)
     assert r4.laptime <= r1.laptime + 1e-3
     data = comparison([("c1", r1), ("c4", r4)])
-    assert data["table6"][1]["delta_s"] == pytest.approx(r1.laptime - r4.laptime)
+    assert data["table6"][1]["delta_s"] == pytest.approx(r4.laptime - r1.laptime)  # run minus the first
     assert data["table6"][1]["devices"]["rear_wing"].startswith("active")
     assert (tmp_path / "out" / "c4.h5").exists()
