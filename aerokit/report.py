@@ -13,10 +13,6 @@ from aerokit.core.results import Result
 from aerokit.safetext import escape, visible
 
 
-def _fmt_param(value: float, unit: str) -> str:
-    return f"{value:.3f}" if unit in ("-", "deg") else f"{value:.4g}"
-
-
 def summary(result: Result, title: str | None = None) -> Group:
     """Lap time, status, solver figures, speeds and the design parameters of one result.
 
@@ -67,19 +63,18 @@ def summary(result: Result, title: str | None = None) -> Group:
             head.add_row("", f"[bold yellow]! {escape(w)}[/]")
         if ch.get("track_repairs"):
             head.add_row("track repairs", f"[yellow]{escape(str(ch['track_repairs']))}[/]")
+    from aerokit.analysis.parameters import format_value, parameter_rows, sensitivity_text
+
     params = Table(title="design parameters", title_justify="left")
     params.add_column("parameter")
     params.add_column("value", justify="right")
     params.add_column("unit")
-    params.add_column("")
+    params.add_column("how it was set")
     params.add_column("d lap / d value", justify="right")
-    for p in result.parameters:
-        at_bound = p.optimised and (abs(p.value - p.lower) < 1e-6 * max(1, abs(p.lower))
-                                    or abs(p.value - p.upper) < 1e-6 * max(1, abs(p.upper)))
-        sens = "" if (p.optimised and not at_bound) or p.sensitivity != p.sensitivity else \
-            f"{p.sensitivity:+.3g} s/{escape(p.unit)}" + (" (of the bound)" if at_bound else "")
-        params.add_row(escape(p.name), _fmt_param(p.value, p.unit), escape(p.unit),
-                       f"optimised in [{p.lower:g}, {p.upper:g}]" if p.optimised else "fixed", sens)
+    for row in parameter_rows(result):
+        setting = row["setting"] + (f", at the {row['bound']} bound" if row["bound"] else "")
+        params.add_row(escape(row["name"]), format_value(row["value"], row["unit"]), escape(row["unit"]),
+                       escape(setting), escape(sensitivity_text(row)))
     extra = []
     if result.value_sensitivities:
         vs = Table(title="sensitivities to config values (at the optimum, no re-solve)", title_justify="left")
@@ -206,22 +201,23 @@ def comparison_tables(data: dict) -> Group:
     t6 = data["table6"]
     devices = sorted({d for row in t6 for d in row["devices"]})
     n_sec = max((len(row["sector_times_s"]) for row in t6), default=1)
-    tab6 = Table(title="lap times (Table 6)", title_justify="left")
+    first = escape(t6[0]["configuration"]) if t6 else "the first"
+    tab6 = Table(title=f"lap times (Table 6); Δ: run − {first}, negative is faster", title_justify="left")
     tab6.add_column("configuration")
     for d in devices:
         tab6.add_column(f"{escape(d)} (deg)")
     if n_sec > 1:
         for i in range(n_sec):
             tab6.add_column(f"sector {i + 1} (s)", justify="right")
-    for col in ("lap time (s)", "delta (s)", "delta (%)"):
+    for col in ("lap time (s)", "Δ lap time (s)", "Δ lap time (%)"):
         tab6.add_column(col, justify="right")
     for i, row in enumerate(t6):
         cells = [escape(row["configuration"]) + ("" if row["success"] else " [red](not converged)[/]")]
         cells += [escape(row["devices"].get(d, "-")) for d in devices]
         if n_sec > 1:
             cells += [f"{t:.3f}" for t in row["sector_times_s"]] + [""] * (n_sec - len(row["sector_times_s"]))
-        cells += [f"{row['laptime_s']:.3f}", "-" if i == 0 else f"{row['delta_s']:.3f}",
-                  "-" if i == 0 else f"{row['delta_percent']:.2f}"]
+        cells += [f"{row['laptime_s']:.3f}", "-" if i == 0 else f"{row['delta_s']:+.3f}",
+                  "-" if i == 0 else f"{row['delta_percent']:+.2f}"]
         tab6.add_row(*cells)
     tab7 = Table(title="optimised setup (Table 7)", title_justify="left")
     for col in ("configuration", "brake balance (-)", "torque split (-)", "roll-stiffness split (-)"):

@@ -5,17 +5,20 @@ outputs ``ay`` and ``ax`` of the result, in m/s^2 or in g (divided by the run's 
 
 **Envelope** (:func:`envelope`): polar binning about the origin. The plane is cut into
 ``bins`` equal sectors of direction (default 72, 5 deg each), the envelope radius of a sector is
-the largest distance from the origin of the points in it, and sectors without points take the
-radius interpolated (in angle) from their neighbours. The envelope is the polygon through the
-sector centres at those radii; its **area** is sum(r_i^2 * dtheta / 2). Unlike a convex hull this
-follows the dent of the diagram between pure braking and pure cornering, which is where active
-aerodynamics gains (Section 6.2); :func:`hull_area` gives the convex-hull area for comparison.
+the largest distance from the origin of the points in it. A sector without points has no radius
+(NaN): it is not measured, so it is neither drawn like a measured one nor counted in the area.
+The envelope is the polygon through the sector centres at those radii; its **area** is
+sum(r_i^2 * dtheta / 2) over the measured sectors, and ``coverage`` says how many sectors that is.
+Unlike a convex hull this follows the dent of the diagram between pure braking and pure
+cornering, which is where active aerodynamics gains (Section 6.2); :func:`hull_area` gives the
+convex-hull area for comparison.
 
 **Limits** (:func:`gg_summary`): the envelope radius at pure lateral acceleration (mean of the
-sectors within ``pure_width`` of +-90 deg, left and right averaged), at pure braking and pure
-acceleration (within ``pure_width`` of -90/+90 deg of longitudinal), and the **combined limits**
-of each quadrant: the mean radius over the directions 20-70 deg away from the axes, i.e. trail
-braking (lower quadrants, ax < 0) and acceleration out of corners (upper, ax > 0).
+measured sectors within ``pure_width`` of +-90 deg, left and right averaged, or the one side
+measured), at pure braking and pure acceleration (within ``pure_width`` of -90/+90 deg of
+longitudinal), and the **combined limits** of each quadrant: the mean radius over the directions
+20-70 deg away from the axes, i.e. trail braking (lower quadrants, ax < 0) and acceleration out of
+corners (upper, ax > 0). A limit whose directions hold no measured sector is NaN.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import numpy as np
 from aerokit.core.results import Result
 
 from .lap import gravity
+from .sign import percent_difference
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -48,15 +52,34 @@ def gg_points(result: Result, unit: str = "g") -> GGPoints:
 @attrs.frozen(kw_only=True, eq=False)
 class Envelope:
     """Outer envelope by polar binning: radius ``r`` at the sector-centre directions ``theta``
-    (rad, measured from +ay, counter-clockwise towards +ax)."""
+    (rad, measured from +ay, counter-clockwise towards +ax); NaN in a sector without points."""
 
     theta: np.ndarray
     r: np.ndarray
     unit: str
 
     @property
+    def measured(self) -> np.ndarray:
+        """Boolean mask of the sectors that hold points."""
+        return ~np.isnan(self.r)
+
+    @property
+    def coverage(self) -> tuple[int, int]:
+        """(measured sectors, all sectors)."""
+        return int(self.measured.sum()), int(self.r.size)
+
+    @property
     def area(self) -> float:
-        return float(0.5 * np.sum(self.r ** 2) * (2 * np.pi / self.theta.size))
+        """Σ r² Δθ / 2 over the measured sectors only."""
+        return float(0.5 * np.sum(self.r[self.measured] ** 2) * (2 * np.pi / self.theta.size))
+
+    def interpolated(self) -> np.ndarray:
+        """The radius with the unmeasured sectors interpolated in angle from their measured
+        neighbours: only for drawing the gaps as such (dotted), never for a figure."""
+        have = self.measured
+        if not np.any(have):
+            return np.zeros_like(self.r)
+        return np.interp(self.theta, self.theta[have], self.r[have], period=2 * np.pi)
 
     @property
     def ay(self) -> np.ndarray:
@@ -67,15 +90,30 @@ class Envelope:
         return self.r * np.sin(self.theta)
 
     def closed(self) -> tuple[np.ndarray, np.ndarray]:
-        """(ay, ax) of the polygon, first point repeated at the end (for plotting)."""
+        """(ay, ax) of the polygon, first point repeated at the end (for plotting); NaN where a
+        sector is not measured, so a plotted line has a gap there."""
         return np.append(self.ay, self.ay[0]), np.append(self.ax, self.ax[0])
 
+    def gaps(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ay, ax) of the stretches of :meth:`closed` that are not measured, through the
+        interpolated radius and NaN elsewhere (to draw them dotted)."""
+        r = self.interpolated()
+        gap = ~self.measured
+        near = gap | np.roll(gap, 1) | np.roll(gap, -1)  # each gap joined to its measured ends
+        r = np.where(near, r, np.nan)
+        ay, ax = r * np.cos(self.theta), r * np.sin(self.theta)
+        return np.append(ay, ay[0]), np.append(ax, ax[0])
+
     def mean_radius(self, centre_deg: float, half_width_deg: float) -> float:
-        """Mean envelope radius over the directions within ``half_width_deg`` of ``centre_deg``."""
+        """Mean radius of the measured sectors within ``half_width_deg`` of ``centre_deg`` (NaN if none)."""
         d = (np.degrees(self.theta) - centre_deg + 180.0) % 360.0 - 180.0
-        sel = np.abs(d) <= half_width_deg + 1e-9
-        return float(np.mean(self.r[sel])) if np.any(sel) else float(np.interp(
-            np.radians(centre_deg) % (2 * np.pi), self.theta, self.r, period=2 * np.pi))
+        sel = (np.abs(d) <= half_width_deg + 1e-9) & self.measured
+        if not np.any(sel):
+            # narrower than a sector: the sector that holds the direction
+            sel = np.zeros_like(sel)
+            sel[int(np.radians(centre_deg) % (2 * np.pi) / (2 * np.pi) * self.r.size) % self.r.size] = True
+            sel &= self.measured
+        return float(np.mean(self.r[sel])) if np.any(sel) else float("nan")
 
 
 def envelope(points: GGPoints, bins: int = 72) -> Envelope:
@@ -86,11 +124,6 @@ def envelope(points: GGPoints, bins: int = 72) -> Envelope:
     r = np.full(bins, np.nan)
     np.fmax.at(r, idx, r_pts)
     theta = (np.arange(bins) + 0.5) * 2 * np.pi / bins
-    have = ~np.isnan(r)
-    if not np.any(have):
-        r = np.zeros(bins)
-    elif not np.all(have):
-        r = np.interp(theta, theta[have], r[have], period=2 * np.pi)
     return Envelope(theta=theta, r=r, unit=points.unit)
 
 
@@ -122,12 +155,16 @@ def gg_summary(result: Result, unit: str = "g", bins: int = 72, pure_width: floa
     """Area and limits of the GG envelope, as plain data (see the module docstring)."""
     pts = gg_points(result, unit)
     env = envelope(pts, bins)
-    lat = 0.5 * (env.mean_radius(0.0, pure_width) + env.mean_radius(180.0, pure_width))
+    sides = [env.mean_radius(0.0, pure_width), env.mean_radius(180.0, pure_width)]
+    sides = [x for x in sides if x == x]
+    lat = float(np.mean(sides)) if sides else float("nan")
     combined = {name: env.mean_radius(c, 25.0) for name, c in
                 (("accel_left", 45.0), ("accel_right", 135.0), ("brake_right", 225.0), ("brake_left", 315.0))}
     return {
         "unit": unit,
         "area": env.area,
+        "sectors_measured": env.coverage[0],
+        "sectors": env.coverage[1],
         "hull_area": hull_area(pts),
         "pure_lateral": lat,
         "pure_braking": env.mean_radius(270.0, pure_width),
@@ -148,11 +185,4 @@ GG_KEYS = ("area", "hull_area", "pure_lateral", "pure_braking", "pure_accelerati
 def gg_change(result: Result, baseline: Result, unit: str = "g") -> dict:
     """Relative change (%) of each GG figure of ``result`` against ``baseline``."""
     a, b = gg_summary(result, unit), gg_summary(baseline, unit)
-    return {k: percent_change(a[k], b[k]) for k in GG_KEYS}
-
-
-def percent_change(value: float, reference: float) -> float:
-    """100 (value - reference) / reference; 0 when both are 0, NaN when only the reference is."""
-    if reference == 0.0:
-        return 0.0 if value == 0.0 else float("nan")
-    return 100.0 * (value - reference) / reference
+    return {k: percent_difference(a[k], b[k]) for k in GG_KEYS}

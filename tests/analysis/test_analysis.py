@@ -24,8 +24,12 @@ def test_circle_is_one_corner_with_known_gg_point_and_sectors():
     np.testing.assert_allclose(pts.ax, 0.0)
     gg = an.gg_summary(res)
     assert gg["max_lateral"] == pytest.approx(v ** 2 / R / G)
-    assert gg["pure_lateral"] == pytest.approx(v ** 2 / R / G)  # one point: the envelope is a circle
-    assert gg["area"] == pytest.approx(np.pi * (v ** 2 / R / G) ** 2, rel=1e-9)
+    # every point in one direction: one measured sector of 72, the only one in the area; pure lateral
+    # is the side that was measured (the circle turns left only)
+    assert gg["pure_lateral"] == pytest.approx(v ** 2 / R / G)
+    assert (gg["sectors_measured"], gg["sectors"]) == (1, 72)
+    assert gg["area"] == pytest.approx(0.5 * (v ** 2 / R / G) ** 2 * 2 * np.pi / 72, rel=1e-9)
+    assert np.isnan(gg["pure_braking"]) and np.isnan(gg["combined_braking"])
     lap = 2 * np.pi * R / v
     assert res.laptime == pytest.approx(lap)
     np.testing.assert_allclose(an.sector_times(res), [lap / 4, lap / 4, lap / 2], rtol=1e-9)
@@ -39,7 +43,9 @@ def test_delta_of_a_run_against_itself_is_zero():
     np.testing.assert_allclose(d.dtime, 0.0, atol=1e-12)
     np.testing.assert_allclose(d.dspeed, 0.0, atol=1e-12)
     assert all(r["dt_segment_s"] == 0.0 and r["dt_corner_s"] == 0.0 for r in an.corner_table(res, res))
-    assert all(v == 0.0 for v in an.gg_change(res, res).values())
+    gg = an.gg_summary(res)  # a car that never brakes: its braking limits are not measured (NaN)
+    assert all(v == 0.0 or (np.isnan(v) and np.isnan(gg[k])) for k, v in an.gg_change(res, res).items())
+    assert an.gg_change(res, res)["area"] == 0.0
 
 
 def test_delta_time_grows_linearly_at_constant_speeds():
@@ -126,3 +132,18 @@ def test_load_transfer_and_gravity_come_from_the_result():
 def test_results_on_different_tracks_are_refused():
     with pytest.raises(ValueError, match="different tracks"):
         an.delta(circle(100.0), circle(150.0))
+
+
+def test_sectors_without_points_are_neither_interpolated_nor_in_the_area():
+    # points in two opposite quadrants only: half the sectors of 4 are measured
+    pts = an.GGPoints(ay=np.array([1.0, -1.0]), ax=np.array([1.0, -1.0]), unit="g")
+    env = an.envelope(pts, bins=4)
+    assert env.coverage == (2, 4)
+    np.testing.assert_allclose(env.r[env.measured], np.sqrt(2.0))
+    assert np.all(np.isnan(env.r[~env.measured]))
+    assert env.area == pytest.approx(0.5 * 2.0 * (np.pi / 2) * 2)  # two quarter-discs of radius sqrt(2)
+    ey, ex = env.closed()
+    assert np.isnan(ey).sum() == 2  # the drawn envelope has gaps there
+    gy, gx = env.gaps()  # and the gaps, for a dotted line, run through the interpolated radius
+    assert np.nanmax(np.hypot(gy, gx)) == pytest.approx(np.sqrt(2.0))
+    assert np.isnan(env.mean_radius(135.0, 10.0)) and env.mean_radius(45.0, 10.0) == pytest.approx(np.sqrt(2.0))
