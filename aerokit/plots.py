@@ -19,12 +19,25 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.collections import LineCollection
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from aerokit import analysis as an
-from aerokit.analysis.aeromap import aero_map, combined_map, element_curves
+from aerokit.analysis.aeromap import aero_map, combined_map, element_curves, element_title
+from aerokit.analysis.sign import delta_label, difference
+from aerokit.analysis.traces import (
+    device_controls,
+    label,
+    racing_line,
+    readable,
+    static_angles,
+    static_counterpart,
+    subject,
+    unless_unreadable,
+    wheel_torque,
+)
 from aerokit.core.aero import COMPONENTS
 from aerokit.core.atomic import atomic_file
 from aerokit.core.errors import ResultFileError
@@ -34,11 +47,8 @@ FORMATS = ("png", "svg", "pdf")
 BASE_STYLE = {"color": "0.45", "lw": 1.0, "ls": "--"}
 RESULT_COLOUR = "C0"
 DPI = 110
-
-
-def label(result: Result) -> str:
-    """Short name of a result: its config file's stem, else the track name."""
-    return Path(result.config_source).stem if result.config_source else result.track.name
+#: text in SVG files stays text (selectable, searchable, editable), not glyph outlines
+SAVE_STYLE = {"svg.fonttype": "none"}
 
 
 def _corners(result: Result, corners):
@@ -68,20 +78,9 @@ def _distance_axes(fig: Figure, n: int):
     return axes
 
 
-def _racing_line(result: Result) -> tuple[np.ndarray, np.ndarray]:
-    tr = result.track
-    L = tr.length
-    heading = np.unwrap(tr.heading)
-    h = np.interp(result.s, tr.s, heading)
-    xc = np.interp(result.s, tr.s, tr.x, period=L)
-    yc = np.interp(result.s, tr.s, tr.y, period=L)
-    n = result["n"]
-    return xc - n * np.sin(h), yc + n * np.cos(h)
-
-
-def track_map(result: Result, *, corners=None, cmap: str = "turbo") -> Figure:
+def track_map(result: Result, baseline: Result | None = None, *, corners=None, cmap: str = "turbo") -> Figure:
     """Fig. 9: the racing line on the track map coloured by speed, corners numbered (start and end
-    marked), sector boundaries and the start line drawn."""
+    marked), sector boundaries and the start line drawn; the baseline's racing line dashed."""
     tr = result.track
     fig = _figure(8.0, 7.0)
     ax = fig.subplots()
@@ -89,13 +88,19 @@ def track_map(result: Result, *, corners=None, cmap: str = "turbo") -> Figure:
     for sign, w in ((1.0, tr.width_left), (-1.0, tr.width_right)):
         ax.plot(np.append(tr.x + sign * w * nx, tr.x[0] + sign * w[0] * nx[0]),
                 np.append(tr.y + sign * w * ny, tr.y[0] + sign * w[0] * ny[0]), color="0.55", lw=0.7)
-    x, y = _racing_line(result)
+    x, y = racing_line(result)
     v = an.speed(result) * 3.6
     pts = np.column_stack([np.append(x, x[0]), np.append(y, y[0])])
     lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap=cmap, norm=Normalize(v.min(), v.max()), lw=2.2)
     lc.set_array(v)
+    lc.set_label(f"{label(result)} (colour: speed)")
     ax.add_collection(lc)
-    fig.colorbar(lc, ax=ax, label="speed (km/h)", shrink=0.8)
+    fig.colorbar(lc, ax=ax, label=f"speed of {label(result)} (km/h)", shrink=0.8)
+    if baseline is not None:
+        bx, by = racing_line(baseline)
+        ax.plot(np.append(bx, bx[0]), np.append(by, by[0]), zorder=2.5, label=f"{label(baseline)} (baseline)",
+                **{**BASE_STYLE, "color": "k", "lw": 0.8})
+        ax.legend(loc="best", fontsize=8)
     span = max(np.ptp(tr.x), np.ptp(tr.y))
     L = tr.length
 
@@ -122,15 +127,10 @@ def track_map(result: Result, *, corners=None, cmap: str = "turbo") -> Figure:
     ax.autoscale_view()
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{label(result)}: racing line on {tr.name}, lap {result.laptime:.3f} s")
+    lap = f"lap {result.laptime:.3f} s" + (
+        f" ({difference(result.laptime, baseline.laptime):+.3f} s)" if baseline is not None else "")
+    ax.set_title(f"racing line: {subject(result, baseline)}, {lap}")
     return fig
-
-
-def _wheel_torque(result: Result) -> np.ndarray:
-    names = [f"torque_{w}" for w in ("fl", "fr", "rl", "rr")]
-    if all(n in result.trajectory for n in names):
-        return sum(result[n] for n in names)
-    return sum(result[n] for n in result.groups.get("controls", ()) if result.trajectory[n].unit == "N m")
 
 
 def speed_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
@@ -153,23 +153,28 @@ def speed_traces(result: Result, baseline: Result | None = None, *, corners=None
         d = an.delta(result, baseline)
         axes[1].plot(d.s, d.dspeed * 3.6, color=RESULT_COLOUR, lw=1.0)
         axes[1].axhline(0.0, color="k", lw=0.6)
-        axes[1].set_ylabel("Δspeed (km/h)")
+        axes[1].set_ylabel(_two_lines(delta_label("speed", label(result), label(baseline), "km/h")))
         axes[2].plot(d.s, d.dtime, color=RESULT_COLOUR, lw=1.2)
         axes[2].axhline(0.0, color="k", lw=0.6)
-        axes[2].set_ylabel("Δtime (s)\n(< 0: ahead)")
+        axes[2].set_ylabel(_two_lines(delta_label("time", label(result), label(baseline), "s"))
+                           + f"\n(< 0: {label(result)} ahead)")
         i = 2
     for r, style, name in runs:
         axes[i + 1].plot(r.s, np.degrees(r["delta"]), **style)
-        axes[i + 2].plot(r.s, _wheel_torque(r) / 1000.0, **style)
+        axes[i + 2].plot(r.s, wheel_torque(r) / 1000.0, **style)
     axes[i + 1].set_ylabel("steering δ (deg)")
     axes[i + 2].set_ylabel("wheel torque (kN m)")
     for k, ax in enumerate(axes):
         _mark_corners(ax, cs, lap, ref.track.sectors, numbers=(k == 0))
         ax.grid(alpha=0.3)
     axes[-1].set_xlim(0.0, lap)
-    title = label(result) + (f" against {label(baseline)}" if has_base else "")
-    fig.suptitle(f"{title} on {result.track.name}")
+    fig.suptitle(f"speed and driver inputs: {subject(result, baseline)}")
     return fig
+
+
+def _two_lines(text: str) -> str:
+    """An axis label ``Δx (unit): a − b`` on two lines (it is written beside a short axis)."""
+    return text.replace(": ", "\n", 1)
 
 
 def gg_diagram(result: Result, baseline: Result | None = None, *, unit: str = "g", bins: int = 72) -> Figure:
@@ -186,52 +191,40 @@ def gg_diagram(result: Result, baseline: Result | None = None, *, unit: str = "g
         ax.scatter(pts.ay, pts.ax, s=4, color=colour, alpha=0.35, lw=0)
         ey, ex = env.closed()
         name = label(r) + (" (baseline)" if r is baseline else "")
-        ax.plot(ey, ex, color=colour, ls=ls, lw=1.6, label=f"{name}: area {env.area:.3f} {unit}²")
+        have, n = env.coverage
+        cover = "" if have == n else f", {have} of {n} sectors with data"
+        ax.plot(ey, ex, color=colour, ls=ls, lw=1.6, label=f"{name}: area {env.area:.3f} {unit}²{cover}")
+        if have < n:  # sectors without data: the gap is shown as such, thin and dotted, not as envelope
+            gy, gx = env.gaps()
+            ax.plot(gy, gx, color=colour, ls=":", lw=0.8,
+                    label="no data in these directions (not in the area)" if r is result else None)
     if baseline is not None:
         ch = 100.0 * (areas[id(result)] - areas[id(baseline)]) / areas[id(baseline)]
-        ax.set_title(f"GG diagram: envelope area {ch:+.2f} % against {label(baseline)}")
+        ax.set_title(f"GG diagram: {subject(result, baseline)}\nenvelope area {ch:+.2f} % ("
+                     f"{label(result)} − {label(baseline)})")
     else:
-        ax.set_title(f"GG diagram of {label(result)}")
+        ax.set_title(f"GG diagram: {subject(result)}")
     ax.axhline(0.0, color="k", lw=0.5)
     ax.axvline(0.0, color="k", lw=0.5)
     ax.set_xlabel(f"lateral acceleration a_y ({unit}, left +)")
     ax.set_ylabel(f"longitudinal acceleration a_x ({unit}, forward +)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower center", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8)  # below the axes, off the points
     return fig
 
 
-def _device_controls(result: Result) -> list[str]:
-    return [n for n in result.groups.get("controls", ()) if "." in n]
-
-
-def _static_counterpart(result: Result, control: str):
-    """The static design parameter of ``result`` that plays the part of another run's aero
-    control ``<device>.<name>``: the parameter of the same name, or for an angle of attack
-    (``aoa``, ``angle``, ``angle_left``, ``angle_right``) the device's static ``angle``/``aoa``
-    (a static front wing's ``front_wing.angle`` beside an active ``front_wing.angle_left``).
-    A tilt has no counterpart in a wing that does not tilt."""
-    device, name = control.split(".", 1)
-    base = name.removesuffix("_left").removesuffix("_right")
-    wanted = [control, f"{device}.{base}"] + ([f"{device}.angle", f"{device}.aoa"] if base in ("aoa", "angle") else [])
-    for w in wanted:
-        for p in result.parameters:
-            if p.name == w:
-                return p
-    return None
-
-
 def aero_controls(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
-    """Fig. 12: each aero control over distance (static devices as constant lines), then the
-    longitudinal (Γx, to the rear) and lateral (Γy, to the right) load transfer."""
+    """Fig. 12: each aero control over distance (static devices as constant lines, the baseline's
+    dashed), then the longitudinal (Γx, to the rear) and lateral (Γy, to the right) load transfer.
+    Without active controls in either run, one panel shows the static wing angles of both on the
+    scale of their bounds."""
     runs = [(result, {"color": RESULT_COLOUR, "lw": 1.1}, label(result))]
     if baseline is not None:
         runs.append((baseline, BASE_STYLE, f"{label(baseline)} (baseline)"))
     names: list[str] = []
     for r, _, _ in runs:
-        names += [n for n in _device_controls(r) if n not in names]
-    static = [p.name for p in result.parameters if "." in p.name and p.unit == "deg"]
+        names += [n for n in device_controls(r) if n not in names]
     n_aero = max(len(names), 1)
     fig = _figure(11.0, 2.0 * (n_aero + 2) + 0.6)
     axes = _distance_axes(fig, n_aero + 2)
@@ -241,17 +234,13 @@ def aero_controls(result: Result, baseline: Result | None = None, *, corners=Non
         for r, style, lbl in runs:
             if name in r.trajectory:
                 ax.plot(r.s, r[name], label=lbl, **style)
-            elif (p := _static_counterpart(r, name)) is not None:
-                ax.axhline(p.value, label=f"{lbl}: {p.name} static", **style)
+            elif (p := static_counterpart(r, name)) is not None:
+                ax.axhline(p.value, label=f"{lbl}: {readable(p.name)} {p.value:.2f} (static)", **style)
         unit = result.trajectory[name].unit if name in result.trajectory else "deg"
-        ax.set_ylabel(f"{name} ({unit})", fontsize=8)
+        ax.set_ylabel(f"{readable(name)} ({unit})", fontsize=8)
+        ax.legend(loc="upper right", fontsize=7)
     if not names:
-        ax = axes[0]
-        for k, pname in enumerate(static):
-            ax.axhline(result.parameter(pname).value, color=f"C{k}", label=f"{pname} (static)")
-        ax.set_ylabel("wing angle (deg)")
-        ax.text(0.01, 0.9, "no active aero controls in this run", transform=ax.transAxes, fontsize=8)
-    axes[0].legend(loc="upper right", fontsize=7)
+        _static_angles(axes[0], runs)
     for r, style, lbl in runs:
         lt = an.load_transfer(r)
         axes[-2].plot(lt.s, lt.gamma_x / 1000.0, **style)
@@ -262,9 +251,34 @@ def aero_controls(result: Result, baseline: Result | None = None, *, corners=Non
         _mark_corners(ax, cs, ref.track.length, ref.track.sectors, numbers=(k == 0))
         ax.grid(alpha=0.3)
     axes[-1].set_xlim(0.0, ref.track.length)
-    fig.suptitle(f"aero controls and load transfer: {label(result)}"
-                 + (f" against {label(baseline)}" if baseline is not None else ""))
+    fig.suptitle(f"aero controls and load transfer: {subject(result, baseline)}")
     return fig
+
+
+def _static_angles(ax, runs) -> None:
+    """The static wing angles of every run as constant lines (one colour per parameter, the
+    baseline's dashed), with the y-axis over the parameters' bounds so that an angle is seen
+    against the range it could take; the panel's title says there are no active controls."""
+    names: list[str] = []
+    for r, _, _ in runs:
+        names += [p.name for p in static_angles(r) if p.name not in names]
+    lows, highs = [0.0], []
+    for k, pname in enumerate(names):
+        for r, style, lbl in runs:
+            p = next((q for q in r.parameters if q.name == pname), None)
+            if p is None:
+                continue
+            ax.axhline(p.value, **{**style, "color": f"C{k}"}, label=f"{readable(pname)}: {p.value:.2f} deg ({lbl})")
+            lows += [p.value] + ([p.lower] if np.isfinite(p.lower) else [])
+            highs += [p.value] + ([p.upper] if np.isfinite(p.upper) else [])
+    if highs:
+        lo, hi = min(lows), max(highs)
+        pad = 0.05 * (hi - lo or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+    ax.set_ylabel("static wing angle (deg)", fontsize=8)
+    if names:
+        ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, title_fontsize=7,
+                  title="no active aero controls:\nstatic angles (axis: their bounds)")
 
 
 def aero_elements(result: Result) -> Figure | None:
@@ -283,7 +297,7 @@ def aero_elements(result: Result) -> Figure | None:
         for comp, vals in curves.items():
             ax.plot(angle, vals, label=f"Δ{comp}", color=f"C{COMPONENTS.index(comp)}")  # one colour per component
         ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_title(e.name, fontsize=10)
+        ax.set_title(element_title(e), fontsize=10)
         ax.set_xlabel(f"angle ({e.unit})")
         ax.set_ylabel("coefficient increment (-)")
         ax.grid(alpha=0.3)
@@ -317,7 +331,7 @@ def aero_combined(result: Result, levels: int = 14) -> Figure | None:
 
 #: figure name -> (function, takes a baseline)
 FIGURES = {
-    "track_map": (track_map, False),
+    "track_map": (track_map, True),
     "speed": (speed_traces, True),
     "gg": (gg_diagram, True),
     "aero_controls": (aero_controls, True),
@@ -335,12 +349,8 @@ def all_figures(result: Result, baseline: Result | None = None, skipped: list[st
     out = {}
     for name, (fn, takes_base) in FIGURES.items():
         kwargs = {"corners": cs} if name in ("track_map", "speed", "aero_controls") else {}
-        try:
-            fig = fn(result, baseline, **kwargs) if takes_base else fn(result, **kwargs)
-        except ResultFileError as exc:
-            if skipped is not None:
-                skipped.append(f"{name}: {exc}")
-            continue
+        args = (result, baseline) if takes_base else (result,)
+        fig = unless_unreadable(name, lambda: fn(*args, **kwargs), skipped)  # noqa: B023 (called at once)
         if fig is not None:
             out[name] = fig
     return out
@@ -352,7 +362,7 @@ def save_figure(fig: Figure, path: str | Path, fmt: str | None = None) -> Path:
     fmt = fmt or path.suffix.lstrip(".") or "png"
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)} (got {fmt!r})")
-    with atomic_file(path, overwrite=True) as fh:
+    with atomic_file(path, overwrite=True) as fh, rc_context(SAVE_STYLE):
         fig.savefig(fh, format=fmt)
     return path
 

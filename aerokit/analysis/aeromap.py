@@ -62,6 +62,24 @@ def wing_groups(amap: PolynomialAeroMap) -> tuple[list[MapElement], list[MapElem
     return front, rear
 
 
+def element_title(element: MapElement) -> str:
+    """A readable name of an aero-map element, read from what it does (as :func:`wing_groups`):
+    front or rear wing by its larger lift increment on the front or rear axle, a left or right
+    element when it loads one side (at least twice the other), a tilt when its range is about
+    zero, else an angle of attack; the map's own name follows in brackets, e.g. ``front wing, left
+    element: angle of attack (FW_L)``."""
+    _, curves = element_curves(element)
+
+    def peak(component):
+        return float(np.max(np.abs(curves.get(component, [0.0]))))
+
+    where = "front wing" if peak("CL_front") > peak("CL_rear") else "rear wing"
+    left, right = peak("CL_left"), peak("CL_right")
+    side = ", left element" if left > 2 * right else ", right element" if right > 2 * left else ""
+    kind = "tilt" if element.range[0] < 0.0 < element.range[1] else "angle of attack"
+    return f"{where}{side}: {kind} ({element.name})"
+
+
 @attrs.frozen(kw_only=True, eq=False)
 class CombinedMap:
     """Totals over a grid of front angle ``front`` (deg, columns) and rear angle ``rear`` (deg, rows):

@@ -7,6 +7,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import attrs  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.contour import QuadContourSet  # noqa: E402
@@ -16,8 +17,10 @@ from aerokit import plots  # noqa: E402
 
 @pytest.fixture(scope="module")
 def pair(quick_result):
-    """The quick-start solution and a copy labelled as a second configuration (its baseline)."""
-    return quick_result, attrs.evolve(quick_result, config_source="/x/baseline.toml")
+    """The quick-start solution and a copy labelled as a second configuration (its baseline), with
+    its static wing angles 1 deg lower so that both runs' lines can be told apart."""
+    params = tuple(attrs.evolve(p, value=p.value - 1.0) if p.unit == "deg" else p for p in quick_result.parameters)
+    return quick_result, attrs.evolve(quick_result, config_source="/x/baseline.toml", parameters=params)
 
 
 def _labels(fig):
@@ -97,8 +100,75 @@ def test_vector_formats(quick_result, tmp_path, fmt):
 
 
 def test_static_wing_stands_in_for_an_active_angle_but_not_for_a_tilt(quick_result):
-    from aerokit.plots import _static_counterpart
+    from aerokit.analysis.traces import static_counterpart
 
-    assert _static_counterpart(quick_result, "front_wing.angle_left").name == "front_wing.angle"
-    assert _static_counterpart(quick_result, "rear_wing.aoa").name == "rear_wing.angle"
-    assert _static_counterpart(quick_result, "rear_wing.tilt") is None
+    assert static_counterpart(quick_result, "front_wing.angle_left").name == "front_wing.angle"
+    assert static_counterpart(quick_result, "rear_wing.aoa").name == "rear_wing.angle"
+    assert static_counterpart(quick_result, "rear_wing.tilt") is None
+
+
+def test_track_map_draws_the_baseline_its_title_says(pair):
+    from aerokit.analysis.traces import racing_line
+
+    res, base = pair
+    ax = plots.track_map(res, base).axes[0]
+    line = next(ln for ln in ax.lines if ln.get_label() == "baseline (baseline)")
+    x, y = racing_line(base)
+    np.testing.assert_allclose(line.get_xdata()[:-1], x)
+    np.testing.assert_allclose(line.get_ydata()[:-1], y)
+    assert line.get_linestyle() == "--"
+    assert "against baseline" in ax.get_title() and "+0.000 s" in ax.get_title()
+    assert "baseline (baseline)" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_titles_name_the_track_once(quick_result):
+    named = attrs.evolve(quick_result, config_source="/x/quickstart.toml")  # run named like its track
+    for fig in (plots.track_map(named), plots.speed_traces(named), plots.aero_controls(named)):
+        title = fig.axes[0].get_title() + (fig._suptitle.get_text() if fig._suptitle else "")
+        assert title.count("quickstart") == 1, title
+
+
+def test_delta_axes_say_which_run_is_subtracted(pair):
+    res, base = pair
+    ylabels = [ax.get_ylabel() for ax in plots.speed_traces(res, base).axes]
+    assert ylabels[1] == "Δspeed (km/h)\nrun − baseline"
+    assert ylabels[2].startswith("Δtime (s)\nrun − baseline") and "run ahead" in ylabels[2]
+
+
+def test_static_wings_of_both_runs_on_the_scale_of_their_bounds(pair):
+    res, base = pair
+    ax = plots.aero_controls(res, base).axes[0]
+    values = sorted(round(float(ln.get_ydata()[0]), 6) for ln in ax.lines)
+    expected = sorted(round(p.value, 6) for r in (res, base) for p in r.parameters if p.unit == "deg")
+    assert values == expected  # front and rear wing of the run and of the baseline
+    assert sorted(ln.get_linestyle() for ln in ax.lines) == ["-", "-", "--", "--"]
+    lo, hi = ax.get_ylim()
+    assert lo <= 0.0 and hi >= 30.0  # the bounds of both angles, not a 1-degree window
+    assert not [t for t in ax.texts if not t.get_text().isdigit()]  # only corner numbers on the axes
+    assert "no active aero controls" in ax.get_legend().get_title().get_text()
+
+
+def test_gg_sectors_without_points_are_dotted_and_not_counted():
+    from .synthetic import circle
+
+    fig = plots.gg_diagram(circle())  # every point in one direction
+    ax = fig.axes[0]
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("1 of 72 sectors with data" in t for t in legend)
+    assert any("no data" in t for t in legend)
+    envelope = next(ln for ln in ax.lines if ln.get_linestyle() == "-")
+    assert np.isnan(envelope.get_xdata()).sum() == 71  # drawn only where measured
+    dotted = [ln for ln in ax.lines if ln.get_linestyle() == ":"]
+    assert len(dotted) == 1 and np.isfinite(dotted[0].get_xdata()).sum() > 71
+
+
+def test_aero_element_panels_have_readable_names(quick_result):
+    titles = {ax.get_title() for ax in plots.aero_elements(quick_result).axes if ax.get_visible()}
+    assert titles == {"front wing, left element: angle of attack (FW_L)",
+                      "front wing, right element: angle of attack (FW_R)",
+                      "rear wing: angle of attack (RW)", "rear wing: tilt (TW)"}
+
+
+def test_svg_text_stays_text(quick_result, tmp_path):
+    svg = plots.save_figure(plots.gg_diagram(quick_result), tmp_path / "gg.svg").read_text(encoding="utf-8")
+    assert "<text" in svg and "GG diagram" in svg and "lateral acceleration" in svg
