@@ -555,7 +555,7 @@ def _read_all(paths) -> list:
     return [(p.stem, read_result(p)) for p in paths]
 
 
-@cli.command(context_settings=_CONTEXT)
+@cli.command(context_settings=_CONTEXT, short_help="Write every figure of a result (the study's Figs. 7-12).")
 @click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5|index.csv")
 @click.option("--baseline", type=click.Path(path_type=Path, dir_okay=False), metavar="B.h5",
               help="draw the differences against this result (same track)")
@@ -622,11 +622,15 @@ def plot(result, baseline, out_dir, fmt, overwrite):
 @click.option("--overwrite", is_flag=True, help="replace REPORT.html if it exists")
 @click.option("--title", help="the report's title")
 def report(results, baseline, output, overwrite, title):
-    """Write one self-contained HTML report of RESULT.h5... (opens offline, images embedded).
+    """Write one self-contained, interactive HTML report of RESULT.h5... (opens offline).
 
-    Lap and sector times and the optimised setup (Tables 6 and 7 of the study), the GG envelope,
-    the corner table with the time gained per corner and corner class, solver figures and every
-    figure of `aerokit plot`. Differences are against --baseline, else the first result.
+    Lap and sector times and the optimised setup (Tables 6 and 7 of the study), the design
+    parameters with their lap-time sensitivities, the physics checks, the GG envelope, the corner
+    table with the time gained per corner and corner class, solver figures, the resolved
+    configurations and the figures of `aerokit plot`, interactive: every trace over distance
+    zooms and pans together, hovering reads the values and marks the place on the track map.
+    Differences are run minus --baseline (else the first result): negative is faster. Needs
+    the optional Bokeh: pip install 'aerokit[report]'.
 
     \b
     Example:
@@ -774,7 +778,7 @@ def check(config, disabled, repair):
         _fail(err, exc)
 
 
-@cli.group(context_settings=_CONTEXT)
+@cli.group(context_settings=_CONTEXT, short_help="Aero maps: fit the Eq. (25) polynomials to CFD samples.")
 def aero():
     """Aero maps: fit Eq. (25) polynomials to CFD samples."""
 

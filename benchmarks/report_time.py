@@ -56,7 +56,7 @@ def main() -> int:
           f"{'met' if med < TARGET_S else 'NOT met'}")
     update_section("report", "\n".join([
         "## HTML report", "",
-        f"Written by `python benchmarks/report_time.py`: `aerokit report {what}` (every figure, the tables, "
+        f"Written by `python benchmarks/report_time.py`: `aerokit report {what}` (the tables and the interactive figures, "
         f"one self-contained HTML file of {size / 1e6:.1f} MB), each run a fresh process.", "",
         "| runs | median (s) | min (s) | max (s) | target |", "|---|---|---|---|---|",
         f"| {len(times)} | {med:.2f} | {min(times):.2f} | {max(times):.2f} | < {TARGET_S:.0f} s: "

@@ -23,21 +23,27 @@ def runner():
 
 
 class _Collect(HTMLParser):
+    """Tags, every attribute that could load something (src, href, srcset, data), style sheets and
+    inline scripts of a page."""
+
     def __init__(self):
         super().__init__()
-        self.tags, self.srcs, self.hrefs, self.tables = [], [], [], 0
+        self.tags, self.refs, self.styles, self.scripts, self.tables = [], [], [], 0, 0
+        self._in = None
 
     def handle_starttag(self, tag, attrs):
         self.tags.append(tag)
-        a = dict(attrs)
-        if tag == "img":
-            self.srcs.append(a.get("src", ""))
-        if "href" in a:
-            self.hrefs.append(a["href"])
+        self.refs += [v for k, v in attrs if k in ("src", "href", "srcset", "data", "poster") and v]
         self.tables += tag == "table"
+        self.scripts += tag == "script"
+        self._in = tag
+
+    def handle_data(self, data):
+        if self._in == "style":
+            self.styles.append(data)
 
 
-def test_report_is_self_contained_html(runner, result_file, tmp_path):
+def test_report_is_self_contained_interactive_html(runner, result_file, tmp_path):
     out = tmp_path / "report.html"
     res = runner.invoke(cli, ["report", str(result_file), "--baseline", str(result_file), "-o", str(out)])
     assert res.exit_code == 0, res.output
@@ -46,12 +52,27 @@ def test_report_is_self_contained_html(runner, result_file, tmp_path):
     p.feed(text)
     p.close()
     assert p.tags[0] == "html" and "body" in p.tags
-    assert len(p.srcs) >= 6 and all(s.startswith("data:image/png;base64,") for s in p.srcs)
-    assert p.tables >= 6 and not p.hrefs
-    assert "http://" not in text and "https://" not in text
-    for heading in ("Lap and sector times", "Optimised setup", "GG envelope", "Corners", "Solver"):
-        assert heading in text
+    assert not p.refs  # no script, style sheet, image or link is loaded from anywhere
+    assert "link" not in p.tags and "img" not in p.tags and "iframe" not in p.tags
+    assert not [s for s in p.styles if "url(http" in s or "@import" in s]
+    assert p.scripts >= 2 and "Bokeh" in text  # Bokeh's own code, inlined, and the document
+    assert p.tables >= 8
+    for heading in ("Lap and sector times", "Optimised setup", "Design parameters", "Physics checks", "GG envelope",
+                    "Corners", "Solver", "Resolved configurations", "Figures"):
+        assert f"<h2>{heading}" in text
+    for fig in ("fig-traces", "fig-track_map", "fig-gg", "fig-aero_elements", "fig-aero_combined"):
+        assert f'id="{fig}"' in text
+    assert "show the baseline" in text
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_report_without_bokeh_says_how_to_install_it(runner, result_file, tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "bokeh", None)  # import bokeh now raises ImportError
+    out = tmp_path / "r.html"
+    res = runner.invoke(cli, ["report", str(result_file), "-o", str(out)])
+    assert res.exit_code == 1 and "pip install 'aerokit[report]'" in res.output and not out.exists()
 
 
 def test_report_refuses_to_overwrite(runner, result_file, tmp_path):
@@ -103,10 +124,11 @@ def test_show_and_compare_print_corners_and_gg(runner, result_file):
     assert data["analysis"]["corners"]["corners"]
 
 
-def test_matplotlib_is_not_imported_with_aerokit():
+def test_matplotlib_and_bokeh_are_not_imported_with_aerokit():
     import subprocess
     import sys
 
-    code = "import sys, aerokit, aerokit.analysis, aerokit.report; print('matplotlib' in sys.modules)"
+    code = ("import sys, aerokit, aerokit.analysis, aerokit.report, aerokit.htmlreport; "
+            "print('matplotlib' in sys.modules, 'bokeh' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True).stdout.strip() == "False"
+                          check=True).stdout.strip() == "False False"
