@@ -132,3 +132,20 @@ def test_matplotlib_and_bokeh_are_not_imported_with_aerokit():
             "print('matplotlib' in sys.modules, 'bokeh' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.strip() == "False False"
+
+
+def test_help_summaries_are_not_cut_after_an_abbreviation(runner):
+    import click
+
+    def commands(group, prefix=""):
+        for name, cmd in group.commands.items():
+            yield prefix + name, cmd
+            if isinstance(cmd, click.Group):
+                yield from commands(cmd, f"{prefix}{name} ")
+
+    cut = [(name, cmd.get_short_help_str(limit=200)) for name, cmd in commands(cli)
+           if cmd.get_short_help_str(limit=200).rsplit(" ", 1)[-1] in ("Eq.", "Eqs.", "Fig.", "Figs.", "e.g.", "cf.")]
+    assert not cut
+    res = runner.invoke(cli, ["--help"], terminal_width=120)
+    assert "Aero maps: fit the Eq. (25) polynomials to CFD samples." in res.output
+    assert "Write every figure of a result (the study's Figs. 7-12)." in res.output
