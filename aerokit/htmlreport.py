@@ -254,6 +254,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
     from bokeh.resources import INLINE
 
     from aerokit import __version__
+    from aerokit.analysis.parameters import BOUND_TOLERANCE
     from aerokit.interactive import report_models, runs_of
     from aerokit.report import analysis_comparison
 
@@ -278,7 +279,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
         "<h2>Design parameters and their lap-time sensitivities</h2>",
         "<p class=\"note\">d lap / d value from the bound multipliers at the optimum, no re-solve: for a fixed "
         "parameter the effect of changing it, for an optimised one at a bound the effect of moving that bound "
-        "(at a bound: within 10<sup>-4</sup> of the range), zero for an optimised one inside its bounds.</p>",
+        f"(at a bound: within {BOUND_TOLERANCE:g} of the range), zero for an optimised one inside its bounds.</p>",
         _parameter_table(runs),
         "<h2>Sensitivities to config values</h2>", _value_sensitivity_table(runs),
         "<h2>Physics checks</h2>", _checks_section(runs),
