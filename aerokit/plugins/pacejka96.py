@@ -9,7 +9,7 @@ import attrs
 import casadi as ca
 
 from aerokit import Constraint, Tyre, hookimpl
-from aerokit.config import field, gt, one_of
+from aerokit.config import field, gt, one_of, optional
 
 
 @attrs.frozen(kw_only=True)
@@ -25,6 +25,10 @@ class Pacejka96Config:
     Ey: float = field(unit="-", doc="curvature factor, lateral")
     limit_slip_to_peak: bool = field(default=False,
                                      doc="keep slip ratio and slip angle within the peaks of their force curves")
+    max_load: float | None = field(unit="N", default=None, validator=optional(gt(0.0)),
+                                   doc="highest vertical load the fit is valid at, like FZMAX of a tyre property "
+                                       "file (default: twice Fz0); never beyond the load at which Eq. (14) makes "
+                                       "the friction coefficient zero")
     slip_limit_points: str = field(default="all", validator=one_of("interval", "all"),
                                    doc="where the slip limits hold: once per interval (a guard, the middle "
                                        "collocation point) or at every collocation point")
@@ -89,14 +93,17 @@ class Pacejka96(Tyre):
         return self.config.Fz0
 
     def load_range(self) -> tuple[float, float]:
-        """Positive loads up to the one at which the peak force D = mu Fz of Eqs. (13)-(14) is greatest.
+        """Positive loads up to ``max_load`` (twice Fz0 unless set), capped where Eq. (14)'s friction is zero.
 
-        With PD2 < 0, dD/dFz = mu0 + PD2 (2 Fz - Fz0) / Fz0 is zero at Fz0 (1 - mu0 / PD2) / 2: above
-        it Eq. (14) makes the peak force fall as the load rises, which no tyre does, and at twice
-        that load the friction coefficient reaches zero.
+        Tyre data are measured up to about twice the nominal load, so that is where the fit is
+        trusted by default. With PD2 < 0 the friction coefficient mu0 + PD2 (Fz - Fz0) / Fz0 reaches
+        zero at Fz0 (1 - mu0 / PD2): no load beyond that can be valid, whatever ``max_load`` says.
         """
         c = self.config
-        return 0.0, (0.5 * c.Fz0 * (1.0 - c.mu0 / c.PD2) if c.PD2 < 0 else math.inf)
+        top = 2.0 * c.Fz0 if c.max_load is None else c.max_load
+        if c.PD2 < 0:
+            top = min(top, c.Fz0 * (1.0 - c.mu0 / c.PD2))
+        return 0.0, top
 
     def peak_slip(self) -> tuple[float, float]:
         c = self.config

@@ -126,7 +126,7 @@ CONFIG_CASES = [
     ("solver option out of range", "[solver.options]\nbound_frac = 0.7\n" + QUICK + wings(),
      ["solver.options.bound_frac", "<= 0.5", "0.7"]),
     ("car ten times as heavy", HEAVY + QUICK + wings(),
-     ["vehicle.mass", "static wheel loads", "valid load range", "8.22 kN", "not positive"]),
+     ["vehicle.mass", "static wheel loads", "valid load range", "9.81 kN", "not positive"]),
 ]
 RAW_CASES = [
     ("empty file", "", ["empty"]),
@@ -152,7 +152,7 @@ RUN_CASES = [
     # (id, config body after `extends = car`, extra `aerokit run` arguments, files written in the
     # working directory first, exit code, expected fragments)
     ("loads beyond the tyre's range in the solution", "[vehicle]\nmass = 2817.0\nsprung_mass = 2627.0\n" + CIRCLE
-     + wings(), [], {}, 3, ["converged", "not physically valid", "above the tyre's valid load range", "8.2 kN"]),
+     + wings(), [], {}, 3, ["converged", "not physically valid", "above the tyre's valid load range", "9.8 kN"]),
     ("HSL solver without a usable library", '[solver]\nlinear_solver = "ma27"\n' + CIRCLE + wings(),
      ["--hsl-library", "not-a-library.so"], {"not-a-library.so": "text, not a shared library\n"}, 2,
      ["before its first iteration", "Invalid_Option", "'ma27' needs the HSL library", "not-a-library.so"]),

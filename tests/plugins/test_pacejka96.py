@@ -30,14 +30,18 @@ def test_friction_is_mu0_at_the_nominal_load_and_falls_with_load(tyre):
     assert float(tyre.friction(3000.0)) == pytest.approx(1.41 + 0.6 * 1905 / 4905)
 
 
-def test_valid_loads_end_where_the_peak_force_stops_rising(tyre):
+def test_valid_loads_end_at_twice_the_nominal_load_and_never_beyond_zero_friction(tyre):
     lo, hi = tyre.load_range()
-    assert lo == 0.0 and hi == pytest.approx(4905.0 * (1 + 1.41 / 0.6) / 2)  # 8216 N for Table 3
-    peak = [_forces(tyre, tyre.peak_slip()[0], 0.0, fz)[0] for fz in (hi - 10.0, hi, hi + 10.0)]
-    assert peak[1] > peak[0] and peak[1] > peak[2]  # D = mu Fz is greatest at the top of the range
-    assert float(tyre.friction(2 * hi)) == pytest.approx(0.0, abs=1e-12)  # and mu reaches 0 at twice the load
+    assert lo == 0.0 and hi == pytest.approx(2 * 4905.0)  # the fit's default range: up to twice Fz0
+    assert float(tyre.friction(hi)) == pytest.approx(1.41 - 0.6)  # Eq. (14) still well above zero there
+    zero = 4905.0 * (1 + 1.41 / 0.6)  # Eq. (14): mu = 0 at 16.43 kN
+    assert float(tyre.friction(zero)) == pytest.approx(0.0, abs=1e-12)
+    wide = Pacejka96(name="t", config=attrs.evolve(tyre.config, max_load=30000.0), context=None)
+    assert wide.load_range() == (0.0, pytest.approx(zero))  # a wider max_load is capped at zero friction
+    narrow = Pacejka96(name="t", config=attrs.evolve(tyre.config, max_load=7000.0), context=None)
+    assert narrow.load_range() == (0.0, 7000.0)
     rising = Pacejka96(name="t", config=attrs.evolve(tyre.config, PD2=0.1), context=None)
-    assert rising.load_range() == (0.0, math.inf)
+    assert rising.load_range() == (0.0, 2 * 4905.0)
 
 
 @pytest.mark.parametrize("fz", [2000.0, 4905.0, 8000.0])
