@@ -8,9 +8,9 @@ from importlib.metadata import PackageNotFoundError, version
 
 import pluggy
 
-from aerokit.core.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
-from aerokit.core.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
-from aerokit.core.interfaces import (
+from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
+from aerokit.core.contract.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
+from aerokit.core.contract.interfaces import (
     WHEELS,
     BuildContext,
     Device,
@@ -21,7 +21,7 @@ from aerokit.core.interfaces import (
     TrackSource,
     Tyre,
 )
-from aerokit.core.variables import Constraint, Output, ParamSpec, VarSpec
+from aerokit.core.contract.variables import Constraint, Output, ParamSpec, VarSpec
 
 try:
     __version__ = version("aerokit")
@@ -37,7 +37,7 @@ PLUGIN_API_VERSION = 1
 
 def read_result(path):
     """Read a result file written by ``aerokit run`` (see docs/results-format.md)."""
-    from aerokit.core.hdf5 import read_result as _read
+    from aerokit.core.results.hdf5 import read_result as _read
 
     return _read(path)
 

@@ -27,12 +27,12 @@ _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 def _consoles():
     # stderr is bound now: while the native solvers' messages are collected (sys.stderr redirected,
-    # aerokit.core.native_output), the progress display still reaches the terminal
+    # aerokit.core.ocp.native_output), the progress display still reaches the terminal
     return Console(), Console(file=sys.stderr, soft_wrap=True)
 
 
 def _fail(err: Console, exc: Exception) -> None:
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     code = exc.exit_code if isinstance(exc, AerokitError) else 1
     err.print(f"[bold red]error:[/] {escape(str(exc))}")
@@ -59,7 +59,7 @@ def _with_repair(cfg, repair: bool):
 
 
 def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     ps = make_plugin_manager(disabled=disabled)
     if not quiet:
@@ -84,13 +84,13 @@ def _local_options(hsl_library=None, ipopt_log=None):
     """This machine's solver options: the command line, then the environment (never a configuration)."""
     import os
 
-    from aerokit.core.ipopt_options import LocalOptions
+    from aerokit.core.config.ipopt_options import LocalOptions
 
     return LocalOptions.create(hsl_library=hsl_library, ipopt_log=ipopt_log, environ=os.environ)
 
 
 def _show_native_messages(err: Console) -> None:
-    """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.native_output)."""
+    """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.ocp.native_output)."""
     import logging
 
     logger = logging.getLogger("aerokit")
@@ -172,13 +172,13 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
       aerokit run configs/quickstart.toml --sensitivity tyre.mu0 --sensitivity aero.nominal.CD
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError, Interrupted, SolveFailed
+    from aerokit.core.contract.errors import AerokitError, Interrupted, SolveFailed
 
     try:
-        from aerokit.core.atomic import claim_output
-        from aerokit.core.config import load_config, with_sensitivities
-        from aerokit.core.hdf5 import read_result, write_result
-        from aerokit.core.run import run as run_problem
+        from aerokit.core.results.atomic import claim_output
+        from aerokit.core.config.load import load_config, with_sensitivities
+        from aerokit.core.results.hdf5 import read_result, write_result
+        from aerokit.core.studies.run import run as run_problem
         from aerokit.report import summary
 
         ps = _plugins(disabled, err)
@@ -255,10 +255,10 @@ class _progress:
 def show(result, as_json):
     """Print the summary of a result file (lap time, solver status, setup)."""
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.hdf5 import read_result
+        from aerokit.core.results.hdf5 import read_result
         from aerokit.report import summary
 
         res = read_result(result)
@@ -292,13 +292,13 @@ def convergence(config, steps, out_dir, overwrite, as_json, disabled, quiet, hsl
       aerokit convergence configs/quickstart.toml --steps 20,10,5,2.5
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         from rich.table import Table
 
-        from aerokit.core.config import load_config
-        from aerokit.core.convergence import convergence_table, run_convergence
+        from aerokit.core.config.load import load_config
+        from aerokit.core.studies.convergence import convergence_table, run_convergence
 
         try:
             step_list = [float(x) for x in steps.split(",") if x.strip()]
@@ -366,10 +366,10 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, 
                     configs/paper/c4.toml -o results/
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.study import comparison, run_study
+        from aerokit.core.studies.study import comparison, run_study
         from aerokit.report import comparison_tables
 
         ps = _plugins(disabled, err)
@@ -448,10 +448,10 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet, hsl_
       aerokit compare results/my-sweep/index.csv     # lap time against the swept values
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.sweep import load_sweep, run_sweep
+        from aerokit.core.studies.sweep import load_sweep, run_sweep
         from aerokit.report import sweep_table
 
         spec = load_sweep(sweep_file)
@@ -511,11 +511,11 @@ def compare(results, as_json):
     swept values, status and lap time against the best point.
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         if len(results) == 1 and results[0].suffix.lower() == ".csv":
-            from aerokit.core.sweep import index_keys, read_index
+            from aerokit.core.studies.sweep import index_keys, read_index
             from aerokit.report import sweep_table
 
             rows = read_index(results[0])
@@ -525,8 +525,8 @@ def compare(results, as_json):
             else:
                 out.print(sweep_table(rows, title=f"sweep index {escape(str(results[0]))}"))
             return
-        from aerokit.core.hdf5 import read_result
-        from aerokit.core.study import comparison
+        from aerokit.core.results.hdf5 import read_result
+        from aerokit.core.studies.study import comparison
         from aerokit.report import comparison_tables
 
         from aerokit.report import analysis_comparison, analysis_comparison_tables
@@ -550,7 +550,7 @@ def compare(results, as_json):
 
 def _read_all(paths) -> list:
     """(label, Result) for each path; a missing or damaged file raises ResultFileError naming it."""
-    from aerokit.core.hdf5 import read_result
+    from aerokit.core.results.hdf5 import read_result
 
     return [(p.stem, read_result(p)) for p in paths]
 
@@ -578,12 +578,12 @@ def plot(result, baseline, out_dir, fmt, overwrite):
       aerokit plot results/c4.h5 --baseline results/c1.h5 --out figs/ --format svg
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         if result.suffix.lower() == ".csv":  # a sweep index: lap time against each swept value
             from aerokit import plots
-            from aerokit.core.sweep import read_index
+            from aerokit.core.studies.sweep import read_index
 
             out_dir = out_dir or Path("figures") / result.parent.name
             paths = plots.save_sweep_figures(read_index(result), out_dir, fmt=fmt, overwrite=overwrite)
@@ -633,7 +633,7 @@ def report(results, baseline, output, overwrite, title):
       aerokit report results/c2.h5 results/c3.h5 results/c4.h5 --baseline results/c1.h5 -o study.html
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         from aerokit.htmlreport import build_report, write_report
@@ -667,7 +667,7 @@ def plugins(ctx, as_json, disabled):
     if ctx.invoked_subcommand is not None:
         return
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         ps = _plugins(disabled, err, quiet=as_json)
@@ -703,7 +703,7 @@ def plugins_new(kind, name, directory):
       aerokit plugins new device gurney_flap && pip install -e ./aerokit-gurney-flap
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
     from aerokit.scaffold import new_plugin
 
     try:
@@ -721,12 +721,12 @@ def plugins_new(kind, name, directory):
 def tracks(as_json):
     """List the tracks aerokit can open by name (search path and generated circuits)."""
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         from rich.table import Table
 
-        from aerokit.core.tracks import TRACK_PATH_ENV, search_path
+        from aerokit.core.host.tracks import TRACK_PATH_ENV, search_path
 
         ps = _plugins((), err, quiet=as_json)
         paths = search_path()
@@ -756,11 +756,11 @@ def tracks(as_json):
 def check(config, disabled, repair):
     """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.config import load_config
-        from aerokit.core.run import build_problem
+        from aerokit.core.config.load import load_config
+        from aerokit.core.studies.run import build_problem
 
         ps = _plugins(disabled, err)
         cfg = _with_repair(load_config(config, ps.registry), repair)
@@ -794,12 +794,12 @@ def aero_fit(samples, order, element, output, as_json):
     P(1..N) and the fit residuals; -o writes an [elements.NAME] table for an aero-map file.
     """
     out, err = _consoles()
-    from aerokit.core.errors import AerokitError
+    from aerokit.core.contract.errors import AerokitError
 
     try:
         from rich.table import Table
 
-        from aerokit.core.aerofit import element_toml, fit, read_samples
+        from aerokit.core.config.aerofit import element_toml, fit, read_samples
 
         angle, values = read_samples(samples)
         fits = fit(angle, values, order)
@@ -819,7 +819,7 @@ def aero_fit(samples, order, element, output, as_json):
             out.print(tbl)
             out.print(escape(text))
         if output:
-            from aerokit.core.atomic import write_text
+            from aerokit.core.results.atomic import write_text
 
             if output.exists():
                 raise click.UsageError(f"{output} already exists")
@@ -829,13 +829,13 @@ def aero_fit(samples, order, element, output, as_json):
 
 
 def _sigterm(signum, _frame):
-    from aerokit.core.errors import Interrupted
+    from aerokit.core.contract.errors import Interrupted
 
     raise Interrupted("SIGTERM received", signum)
 
 
 def main():
-    from aerokit.core.errors import Interrupted
+    from aerokit.core.contract.errors import Interrupted
 
     if signal.getsignal(signal.SIGTERM) is not signal.SIG_IGN:  # SIGTERM unwinds like Ctrl-C
         signal.signal(signal.SIGTERM, _sigterm)
@@ -849,7 +849,7 @@ def main():
 def _main():
     import os
 
-    from aerokit.core.plugins import add_commands, make_plugin_manager
+    from aerokit.core.host.plugins import add_commands, make_plugin_manager
 
     try:
         ps = make_plugin_manager()

@@ -1,6 +1,6 @@
 """Figures of a result, after Figures 7-12 of the study (matplotlib, imported only when used).
 
-Every function takes :class:`aerokit.core.results.Result` objects (as from
+Every function takes :class:`aerokit.core.results.record.Result` objects (as from
 :func:`aerokit.read_result`) and returns a :class:`matplotlib.figure.Figure`. Figures are built
 without ``pyplot``, so they work under any backend (Agg included), keep no global state and
 are freed with the object; in a notebook a returned figure displays itself.
@@ -25,10 +25,10 @@ from matplotlib.figure import Figure
 
 from aerokit import analysis as an
 from aerokit.analysis.aeromap import aero_map, combined_map, element_curves
-from aerokit.core.aero import COMPONENTS
-from aerokit.core.atomic import atomic_file
-from aerokit.core.errors import ResultFileError
-from aerokit.core.results import Result
+from aerokit.core.contract.aero import COMPONENTS
+from aerokit.core.results.atomic import atomic_file
+from aerokit.core.contract.errors import ResultFileError
+from aerokit.core.results.record import Result
 
 FORMATS = ("png", "svg", "pdf")
 BASE_STYLE = {"color": "0.45", "lw": 1.0, "ls": "--"}
@@ -347,7 +347,7 @@ def all_figures(result: Result, baseline: Result | None = None, skipped: list[st
 
 
 def save_figure(fig: Figure, path: str | Path, fmt: str | None = None) -> Path:
-    """Write ``fig`` atomically (:func:`aerokit.core.atomic.atomic_file`)."""
+    """Write ``fig`` atomically (:func:`aerokit.core.results.atomic.atomic_file`)."""
     path = Path(path)
     fmt = fmt or path.suffix.lstrip(".") or "png"
     if fmt not in FORMATS:
@@ -373,7 +373,7 @@ def save_figures(result: Result, out_dir: str | Path, baseline: Result | None = 
 
 def sweep_laptime(rows: Sequence[dict], key: str) -> Figure:
     """Lap time against one swept value; one line per combination of the other swept values."""
-    from aerokit.core.sweep import index_keys
+    from aerokit.core.studies.sweep import index_keys
 
     others = [k for k in index_keys(rows) if k != key]
     series: dict[tuple, list[tuple[float, float]]] = {}
@@ -404,7 +404,7 @@ def sweep_laptime(rows: Sequence[dict], key: str) -> Figure:
 def save_sweep_figures(rows: Sequence[dict], out_dir: str | Path, fmt: str = "png",
                        overwrite: bool = False) -> list[Path]:
     """One figure per numeric swept value of a sweep index: ``sweep_<key>.<fmt>``."""
-    from aerokit.core.sweep import index_keys
+    from aerokit.core.studies.sweep import index_keys
 
     keys = [k for k in index_keys(rows) if any(isinstance(r.get(k), (int, float)) for r in rows)]
     if not keys:

@@ -12,8 +12,8 @@ import keyword
 import re
 from pathlib import Path
 
-from aerokit.core.atomic import write_text
-from aerokit.core.errors import AerokitError
+from aerokit.core.results.atomic import write_text
+from aerokit.core.contract.errors import AerokitError
 
 KINDS = ("device", "tyre")
 

@@ -22,10 +22,10 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from aerokit.core.aero import COMPONENTS, AeroCoefficients, PolynomialAeroMap
-from aerokit.core.configtools import load_component_config
-from aerokit.core.interfaces import BuildContext, Device, PointState, Powertrain, Tyre
-from aerokit.core.variables import ParamSpec, VarSpec
+from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, PolynomialAeroMap
+from aerokit.core.contract.fields import load_component_config
+from aerokit.core.contract.interfaces import BuildContext, Device, PointState, Powertrain, Tyre
+from aerokit.core.contract.variables import ParamSpec, VarSpec
 
 __all__ = ["ContractError", "build", "check_device", "check_powertrain", "check_tyre", "default_context"]
 
@@ -38,8 +38,8 @@ class ContractError(AssertionError):
 
 def default_context() -> BuildContext:
     """The study's car and Table 4 aero map (from the aerokit checkout), for building components in tests."""
-    from aerokit.core.config import load_config
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.config.load import load_config
+    from aerokit.core.host.plugins import make_plugin_manager
 
     cfg = load_config(_ROOT / "configs" / "quickstart.toml", make_plugin_manager().registry)
     amap = PolynomialAeroMap.load(cfg.aero_map) if cfg.aero_map else None

@@ -42,9 +42,9 @@ def aerokit_run(cfg: Path, out: Path, init: Path | None = None) -> tuple[float, 
 
 
 def in_process(cfg_path: Path, base, plugins, cache) -> tuple[float, object]:
-    """One warm re-solve through aerokit.core.run.run in this process, reusing ``cache``."""
-    from aerokit.core.config import load_config
-    from aerokit.core.run import run
+    """One warm re-solve through aerokit.core.studies.run.run in this process, reusing ``cache``."""
+    from aerokit.core.config.load import load_config
+    from aerokit.core.studies.run import run
 
     t0 = time.perf_counter()
     r = run(load_config(cfg_path, plugins.registry), plugins, init=base, cache=cache)
@@ -66,11 +66,11 @@ def main():
             wall, r = aerokit_run(C1, base)
             cold = (wall, r)
         from aerokit import read_result
-        from aerokit.core.config import load_config
-        from aerokit.core.plugins import make_plugin_manager
-        from aerokit.core.run import build_problem
-        from aerokit.core.solve import Solver
-        from aerokit.core.structured import FunctionCache
+        from aerokit.core.config.load import load_config
+        from aerokit.core.host.plugins import make_plugin_manager
+        from aerokit.core.studies.run import build_problem
+        from aerokit.core.solve.ipopt import Solver
+        from aerokit.core.ocp.structured import FunctionCache
 
         b = read_result(base)
         plugins = make_plugin_manager()

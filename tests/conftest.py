@@ -14,14 +14,14 @@ CAR = CONFIGS / "cars" / "drivaer-hpf.toml"
 
 @pytest.fixture
 def plugins():
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     return make_plugin_manager()
 
 
 @pytest.fixture(scope="session")
 def session_plugins():
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     return make_plugin_manager()
 
@@ -35,7 +35,7 @@ def write_config(tmp_path: Path, body: str, name: str = "run.toml") -> Path:
 
 def quickstart_config(tmp_path: Path, plugins, name: str, body: str = "", step: float = 20.0):
     """The quick-start config at ``step`` (coarse by default, for speed) with ``body`` appended, loaded."""
-    from aerokit.core.config import load_config
+    from aerokit.core.config.load import load_config
 
     path = tmp_path / f"{name}.toml"
     path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[grid]\nstep = {step}\n{body}',
@@ -65,8 +65,8 @@ def wings(front="10.0", rear="8.0") -> str:
 @pytest.fixture(scope="session")
 def quick_result(tmp_path_factory, session_plugins):
     """The quick-start car on the generated circuit at a coarse 20 m step (a few seconds)."""
-    from aerokit.core.config import load_config
-    from aerokit.core.run import run
+    from aerokit.core.config.load import load_config
+    from aerokit.core.studies.run import run
 
     tmp = tmp_path_factory.mktemp("quick")
     cfg_path = write_config(tmp, '[track]\nname = "quickstart"\n[grid]\nstep = 20.0\n'

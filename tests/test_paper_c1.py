@@ -2,8 +2,8 @@
 
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.run import run
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import run
 from tests.conftest import CONFIGS, shared_tracks
 
 PAPER_C1_LAPTIME = 120.196  # s, Table 6

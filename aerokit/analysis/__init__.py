@@ -1,6 +1,6 @@
 """Analysis of results (numpy only): sector times, corners, GG diagrams, load transfer, deltas.
 
-Every function takes :class:`aerokit.core.results.Result` objects, as returned by
+Every function takes :class:`aerokit.core.results.record.Result` objects, as returned by
 :func:`aerokit.read_result`; see docs/analysis.md for the definitions. Figures of the same
 quantities are in :mod:`aerokit.plots` (matplotlib, imported only when used).
 """

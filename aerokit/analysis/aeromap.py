@@ -2,7 +2,7 @@
 and the car's total coefficients over symmetric front and rear wing angles (numpy only).
 
 The map is the ``[aero] map`` file named in the result's resolved config (paths there are
-absolute), read with :class:`aerokit.core.aero.PolynomialAeroMap`. Which elements form the front
+absolute), read with :class:`aerokit.core.contract.aero.PolynomialAeroMap`. Which elements form the front
 and the rear wing of Fig. 8 is read from the map itself: elements whose range starts at 0 deg
 (angles of attack, not the +-tilt) are *front* when their largest increment of front-axle lift
 exceeds that of rear-axle lift, else *rear*; all front elements move together (symmetric
@@ -17,9 +17,9 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from aerokit.core.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap
-from aerokit.core.errors import ResultFileError
-from aerokit.core.results import Result
+from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap
+from aerokit.core.contract.errors import ResultFileError
+from aerokit.core.results.record import Result
 
 
 def aero_map(result: Result) -> PolynomialAeroMap | None:

@@ -34,7 +34,7 @@ from collections.abc import Sequence
 import attrs
 import numpy as np
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 from .lap import delta, lap_length, speed, time_at
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 #: gravitational acceleration used for g units when the result's config does not say otherwise
 STANDARD_GRAVITY = 9.81

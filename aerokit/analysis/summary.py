@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 from .corners import CLASSES, by_class, corner_table, detect_corners
 from .gg import GG_KEYS, gg_summary, percent_change

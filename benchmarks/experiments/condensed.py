@@ -31,9 +31,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from aerokit.core.assembler import NLPProblem
-from aerokit.core.compiled import compile_function
-from aerokit.core.structured import _triplets, sparse_dm
+from aerokit.core.ocp.assembler import NLPProblem
+from aerokit.core.ocp.compiled import compile_function
+from aerokit.core.ocp.structured import _triplets, sparse_dm
 
 
 class NewtonFailed(RuntimeError):
@@ -525,11 +525,11 @@ def main():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from _md import write_section
 
-    from aerokit.core.config import load_config
-    from aerokit.core.guess import initial_guess
-    from aerokit.core.plugins import make_plugin_manager
-    from aerokit.core.run import build_problem
-    from aerokit.core.solve import Solver
+    from aerokit.core.config.load import load_config
+    from aerokit.core.ocp.guess import initial_guess
+    from aerokit.core.host.plugins import make_plugin_manager
+    from aerokit.core.studies.run import build_problem
+    from aerokit.core.solve.ipopt import Solver
 
     root = Path(__file__).resolve().parents[2]
     config = sys.argv[1] if len(sys.argv) > 1 else str(root / "configs" / "quickstart.toml")

@@ -43,7 +43,7 @@ SIGMA_MIN = 1e-6
 
 def predictor_step(ev, w0, lx0, lg0, old, new, reg: float = 0.0, eps: float = 1e-12):
     """(dw, dlam_g, dlam_x, seconds, linear residual) from the base optimum to the new bounds."""
-    from aerokit.core.structured import _triplets, sparse_dm
+    from aerokit.core.ocp.structured import _triplets, sparse_dm
 
     t0 = time.perf_counter()
     lbx0, ubx0, lbg0, ubg0 = old
@@ -106,10 +106,10 @@ def main():
     ap.add_argument("--reg", default="0,10", help="Hessian regularisations of the predictor to try")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
-    from aerokit.core.config import load_config
-    from aerokit.core.plugins import make_plugin_manager
-    from aerokit.core.run import build_problem, run
-    from aerokit.core.solve import Solver
+    from aerokit.core.config.load import load_config
+    from aerokit.core.host.plugins import make_plugin_manager
+    from aerokit.core.studies.run import build_problem, run
+    from aerokit.core.solve.ipopt import Solver
 
     plugins = make_plugin_manager()
     cfg0 = load_config(args.config, plugins.registry)

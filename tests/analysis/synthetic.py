@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from aerokit.core.results import Result, Series, SolverStats, TrackData
+from aerokit.core.results.record import Result, Series, SolverStats, TrackData
 
 G = 9.81
 CONFIG = "[vehicle]\nmass = 1000.0\ngravity = 9.81\n"

@@ -12,7 +12,7 @@ from aerokit.cli import cli
 
 @pytest.fixture(scope="module")
 def result_file(quick_result, tmp_path_factory):
-    from aerokit.core.hdf5 import write_result
+    from aerokit.core.results.hdf5 import write_result
 
     return write_result(quick_result, tmp_path_factory.mktemp("res") / "quick.h5")
 

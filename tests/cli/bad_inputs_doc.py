@@ -128,9 +128,9 @@ def main():
     lines = [line for line in r.output.splitlines() if line.startswith(("name = \"car", "ok:"))]
     print(f"| config: vehicle.name with ESC, NUL, BEL and CR; track file [bold]oops.csv | {r.exit_code} | "
           f"`{_clean(' ... '.join(lines))}` |")
-    from aerokit.core.hdf5 import write_result
-    from aerokit.core.plugins import make_plugin_manager
-    from aerokit.core.run import run
+    from aerokit.core.results.hdf5 import write_result
+    from aerokit.core.host.plugins import make_plugin_manager
+    from aerokit.core.studies.run import run
     from tests.conftest import quickstart_config
 
     ps = make_plugin_manager()

@@ -22,7 +22,7 @@ from click.testing import CliRunner
 from rich.console import Console
 
 from aerokit.cli import cli
-from aerokit.core.atomic import claim_output
+from aerokit.core.results.atomic import claim_output
 from aerokit.report import summary
 from tests.conftest import CAR, CONFIGS, ROOT, wings
 
@@ -347,7 +347,7 @@ def _literal(output: str) -> str:
 
 
 def test_show_prints_a_result_files_strings_literally(tmp_path, quick_result):
-    from aerokit.core.hdf5 import write_result
+    from aerokit.core.results.hdf5 import write_result
 
     path = tmp_path / "hostile.h5"
     write_result(hostile_result(quick_result), path)
@@ -476,11 +476,11 @@ def test_output_refused_before_the_solve(tmp_path, monkeypatch, case, setup, exp
     def no_solve(*a, **k):
         raise AssertionError("the solve started before the output was checked")
 
-    import aerokit.core.convergence
-    import aerokit.core.run
-    import aerokit.core.study  # imported before the patch, so that it is undone everywhere
+    import aerokit.core.studies.convergence
+    import aerokit.core.studies.run
+    import aerokit.core.studies.study  # imported before the patch, so that it is undone everywhere
 
-    for module in (aerokit.core.run, aerokit.core.study, aerokit.core.convergence):
+    for module in (aerokit.core.studies.run, aerokit.core.studies.study, aerokit.core.studies.convergence):
         monkeypatch.setattr(module, "run", no_solve)
     code, output = output_case(tmp_path, setup)
     assert code == 2, output

@@ -10,7 +10,7 @@ import time
 import pytest
 
 from aerokit import read_result
-from aerokit.core.hdf5 import write_result
+from aerokit.core.results.hdf5 import write_result
 from tests.conftest import wings, write_config
 
 
@@ -60,7 +60,7 @@ def test_interrupted_run_leaves_the_previous_result_intact(tmp_path, quick_resul
 
 _KILL_IN_WRITE = """
 import os, signal, sys
-from aerokit.core import hdf5
+from aerokit.core.results import hdf5
 write = hdf5._write
 def stopped(f, r):  # the signal arrives when the data is in, before the file is closed and renamed
     write(f, r)
@@ -92,8 +92,8 @@ def test_a_signal_during_the_write_leaves_the_previous_result_and_no_temporary(t
 def test_sigterm_or_ctrl_c_in_other_commands_says_so(tmp_path, monkeypatch, capsys):
     """study, convergence and sweep stop with 143 or 130 and a message, not an internal error."""
     from aerokit import cli as cli_module
-    from aerokit.core import study
-    from aerokit.core.errors import Interrupted
+    from aerokit.core.studies import study
+    from aerokit.core.contract.errors import Interrupted
 
     def terminated(*a, **k):
         raise Interrupted("stopped by SIGTERM during solve after 3 iterations", signal.SIGTERM)
@@ -115,9 +115,9 @@ def test_sigterm_or_ctrl_c_in_other_commands_says_so(tmp_path, monkeypatch, caps
 
 def test_a_serial_sweep_stops_at_an_interrupted_point(tmp_path, monkeypatch):
     """A point records an error and the sweep carries on; an interruption stops the sweep."""
-    from aerokit.core import run as run_module
-    from aerokit.core.errors import Interrupted
-    from aerokit.core.sweep import solve_point
+    from aerokit.core.studies import run as run_module
+    from aerokit.core.contract.errors import Interrupted
+    from aerokit.core.studies.sweep import solve_point
 
     def interrupted(*a, **k):
         raise Interrupted("stopped by the user during solve after 3 iterations")

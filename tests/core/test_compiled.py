@@ -7,8 +7,8 @@ import stat
 import casadi as ca
 import pytest
 
-from aerokit.core import compiled
-from aerokit.core.errors import CacheError
+from aerokit.core.ocp import compiled
+from aerokit.core.contract.errors import CacheError
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 
@@ -86,7 +86,7 @@ def test_a_cache_folder_that_is_a_file_is_refused(cache):
 
 
 def test_a_cache_that_cannot_be_written_is_used_read_only(cache, monkeypatch):
-    from aerokit.core.errors import OutputError
+    from aerokit.core.contract.errors import OutputError
 
     def refuse(path, *a, **k):
         raise OutputError(f"cannot write {path}: Read-only file system")

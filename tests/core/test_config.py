@@ -2,8 +2,8 @@
 
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.errors import ConfigError
+from aerokit.core.config.load import load_config
+from aerokit.core.contract.errors import ConfigError
 from tests.conftest import CONFIGS, CAR, wings, write_config
 
 

@@ -4,8 +4,8 @@ from importlib.metadata import entry_points
 
 import pytest
 
-from aerokit.core.errors import PluginError
-from aerokit.core.plugins import ENTRY_POINT_GROUP, make_plugin_manager
+from aerokit.core.contract.errors import PluginError
+from aerokit.core.host.plugins import ENTRY_POINT_GROUP, make_plugin_manager
 
 BUILTINS = {"static_wing", "split_front_wing", "tilt_rear_wing", "pacejka96", "electric_4wd", "csv_track",
             "generated_tracks"}
@@ -114,7 +114,7 @@ def test_add_commands_reports_a_raising_or_replacing_plugin_and_keeps_the_others
     import click
 
     from aerokit import hookimpl
-    from aerokit.core.plugins import add_commands
+    from aerokit.core.host.plugins import add_commands
 
     class Adds:
         @hookimpl

@@ -2,7 +2,7 @@
 
 import inspect
 
-from aerokit.core import hookspecs
+from aerokit.core.host import hookspecs
 
 
 def _specs():

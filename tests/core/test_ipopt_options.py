@@ -6,7 +6,7 @@ import re
 import casadi as ca
 import pytest
 
-from aerokit.core.ipopt_options import CONFIG_OPTIONS, REFUSED, SOLVER_KEYS, LocalOptions, for_ipopt, problems
+from aerokit.core.config.ipopt_options import CONFIG_OPTIONS, REFUSED, SOLVER_KEYS, LocalOptions, for_ipopt, problems
 from tests.conftest import ROOT
 
 

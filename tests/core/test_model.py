@@ -5,14 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.run import build_model
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import build_model
 from tests.conftest import CONFIGS
 
 
 @pytest.fixture(scope="module")
 def model():
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     cfg = load_config(CONFIGS / "paper" / "c1.toml", make_plugin_manager().registry)
     return build_model(cfg)

@@ -15,8 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aerokit.core.config import load_config
-from aerokit.core.run import build_model
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import build_model
 from tests.conftest import C4_DEVICES, write_config
 
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -24,7 +24,7 @@ SETTINGS = settings(max_examples=60, deadline=None)
 
 @pytest.fixture(scope="module")
 def c4(tmp_path_factory):
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     tmp = tmp_path_factory.mktemp("c4")
     cfg = load_config(write_config(tmp, '[track]\nname = "quickstart"\n' + C4_DEVICES), make_plugin_manager().registry)

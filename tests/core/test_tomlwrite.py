@@ -6,7 +6,7 @@ import tomllib
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aerokit.core import tomlwrite
+from aerokit.core.config import tomlwrite
 
 scalars = st.one_of(st.text(), st.booleans(), st.integers(-2 ** 63, 2 ** 63 - 1),
                     st.floats(allow_nan=False), st.lists(st.text(), max_size=3))

@@ -9,10 +9,10 @@ import h5py
 import pytest
 
 import aerokit
-from aerokit.core import atomic
-from aerokit.core.atomic import atomic_file, claim_output, remove_stale_temporaries, write_text
-from aerokit.core.errors import OutputError
-from aerokit.core.hdf5 import write_result
+from aerokit.core.results import atomic
+from aerokit.core.results.atomic import atomic_file, claim_output, remove_stale_temporaries, write_text
+from aerokit.core.contract.errors import OutputError
+from aerokit.core.results.hdf5 import write_result
 
 
 def _victim(tmp_path):
@@ -111,7 +111,7 @@ def test_a_killed_writer_leaves_a_temporary_that_the_next_write_removes(tmp_path
     out = tmp_path / "out.h5"
     script = ("import os, signal, sys\n"
               "from aerokit import read_result\n"
-              "from aerokit.core import hdf5\n"
+              "from aerokit.core.results import hdf5\n"
               "res = read_result(sys.argv[1])\n"
               "write = hdf5._write\n"
               "def killed(f, r):\n"
@@ -148,7 +148,7 @@ def test_a_claimed_output_is_refused_to_a_second_claim(tmp_path):
 def test_a_claim_held_by_another_process_is_refused(tmp_path):
     path = tmp_path / "out.h5"
     holder = subprocess.Popen([sys.executable, "-c",
-                               "import sys, time\nfrom aerokit.core.atomic import claim_output\n"
+                               "import sys, time\nfrom aerokit.core.results.atomic import claim_output\n"
                                "with claim_output(sys.argv[1]):\n    print('held', flush=True)\n    time.sleep(60)\n",
                                str(path)], stdout=subprocess.PIPE, text=True)
     try:

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import aerokit
-from aerokit.core.errors import ResultFileError
-from aerokit.core.hdf5 import ENCODING_TYPE, write_result
+from aerokit.core.contract.errors import ResultFileError
+from aerokit.core.results.hdf5 import ENCODING_TYPE, write_result
 
 
 def test_round_trip(tmp_path, quick_result):

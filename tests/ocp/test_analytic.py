@@ -12,8 +12,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.run import build_model, run
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import build_model, run
 from tests.conftest import wings, write_config
 
 FIXED_SETUP = """

@@ -4,7 +4,7 @@ keep aerokit's own scaling either way)."""
 
 import pytest
 
-from aerokit.core.run import run
+from aerokit.core.studies.run import run
 from tests.conftest import quickstart_config
 
 

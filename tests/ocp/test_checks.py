@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from aerokit.core.checks import TOLERANCES, Checks, solution_checks
-from aerokit.core.config import load_config
-from aerokit.core.run import build_problem
+from aerokit.core.ocp.checks import TOLERANCES, Checks, solution_checks
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import build_problem
 from tests.conftest import wings, write_config
 
 
@@ -16,7 +16,7 @@ def _problem(tmp_path, plugins):
 
 
 def test_checks_are_recorded_and_the_defect_shrinks_with_the_step(tmp_path, session_plugins, quick_result):
-    from aerokit.core.run import run
+    from aerokit.core.studies.run import run
 
     ch = quick_result.checks  # 20 m step
     assert ch["grip_usage"] <= TOLERANCES["grip_usage"] and ch["min_wheel_load_N"] > 0

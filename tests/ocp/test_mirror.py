@@ -10,8 +10,8 @@ run is the right element of the other, and the tilt changes sign.
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.run import load_track, run
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import load_track, run
 from tests.conftest import C4_DEVICES, wings, write_config
 
 SETUP = "[vehicle]\nroll_stiffness_split = 0.46\n[powertrain]\ntorque_split = 0.73\nbrake_balance = 0.68\n"

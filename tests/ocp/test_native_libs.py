@@ -5,7 +5,7 @@ import platform
 
 import pytest
 
-from aerokit.core import native_libs
+from aerokit.core.solve import native_libs
 
 
 def test_system_mode_leaves_the_allocator_alone():
@@ -34,7 +34,7 @@ def test_retain_mode_serves_a_large_block_from_the_heap_and_keeps_it_after_free(
 
 
 def test_bad_allocator_value_is_refused_with_the_allowed_ones(tmp_path, plugins):
-    from aerokit.core.errors import ConfigError
+    from aerokit.core.contract.errors import ConfigError
     from tests.conftest import quickstart_config
 
     with pytest.raises(ConfigError, match=r"solver.allocator: must be one of 'retain', 'system'"):
@@ -55,7 +55,7 @@ def test_blas_threads_sets_the_openblas_that_mumps_calls():
 
 
 def test_negative_blas_threads_is_refused(tmp_path, plugins):
-    from aerokit.core.errors import ConfigError
+    from aerokit.core.contract.errors import ConfigError
     from tests.conftest import quickstart_config
 
     with pytest.raises(ConfigError, match=r"solver.blas_threads"):

@@ -3,8 +3,8 @@ of two warm-started solves (issue: sensitivities at the cost of one solve)."""
 
 import pytest
 
-from aerokit.core.config import load_config
-from aerokit.core.run import run
+from aerokit.core.config.load import load_config
+from aerokit.core.studies.run import run
 from tests.conftest import wings, write_config
 
 SETUP = "[vehicle]\nroll_stiffness_split = 0.46\n[powertrain]\ntorque_split = 0.73\nbrake_balance = 0.68\n"

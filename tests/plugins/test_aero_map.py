@@ -6,7 +6,7 @@ import casadi as ca
 import pytest
 
 from aerokit import PolynomialAeroMap, polynomial
-from aerokit.core.model import VehicleModel
+from aerokit.core.ocp.model import VehicleModel
 from tests.conftest import CONFIGS
 
 MAP = CONFIGS / "aero" / "drivaer-hpf-table4.toml"
@@ -69,7 +69,7 @@ def test_wheel_lift_shares_sum_to_the_total_and_keep_the_axle_loads(amap):
 
 
 def test_map_errors_name_the_key(tmp_path):
-    from aerokit.core.errors import ConfigError
+    from aerokit.core.contract.errors import ConfigError
 
     bad = tmp_path / "m.toml"
     bad.write_text('[nominal]\nCL_front = "x"\n[elements.A]\nrange = [1, 0]\nCLX = [1]\n')
@@ -87,7 +87,7 @@ def test_map_errors_name_the_key(tmp_path):
     ("[elements.A]\nrange = [0, 1]\nunit = 5\n", "elements.A.unit: must be a string"),
 ])
 def test_map_tables_of_the_wrong_type_are_named(tmp_path, text, message):
-    from aerokit.core.errors import ConfigError
+    from aerokit.core.contract.errors import ConfigError
 
     bad = tmp_path / "m.toml"
     bad.write_text(text)
@@ -96,8 +96,8 @@ def test_map_tables_of_the_wrong_type_are_named(tmp_path, text, message):
 
 
 def test_static_wing_symbolic_angle(plugins):
-    from aerokit.core.config import load_config
-    from aerokit.core.run import build_model
+    from aerokit.core.config.load import load_config
+    from aerokit.core.studies.run import build_model
 
     cfg = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
     model = build_model(cfg)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from aerokit import BuildContext, PolynomialAeroMap
-from aerokit.core.config import load_config
-from aerokit.core.configtools import Param, load_component_config
+from aerokit.core.config.load import load_config
+from aerokit.core.contract.fields import Param, load_component_config
 from aerokit.plugins.split_front_wing import SplitFrontWing
 from aerokit.plugins.tilt_rear_wing import TiltRearWing
 from tests.conftest import CONFIGS, wings
@@ -20,7 +20,7 @@ MAP = PolynomialAeroMap.load(CONFIGS / "aero" / "drivaer-hpf-table4.toml")
 
 @pytest.fixture(scope="module")
 def ctx():
-    from aerokit.core.plugins import make_plugin_manager
+    from aerokit.core.host.plugins import make_plugin_manager
 
     cfg = load_config(CONFIGS / "paper" / "c1.toml", make_plugin_manager().registry)
     return BuildContext(vehicle=cfg.vehicle, aero_map=MAP, base_dir=Path("."))
@@ -96,7 +96,7 @@ def test_static_modes_make_parameters(ctx):
 
 
 def test_config_errors(ctx):
-    from aerokit.core.errors import ConfigError
+    from aerokit.core.contract.errors import ConfigError
 
     with pytest.raises(ConfigError, match="cannot both be 'linked'"):
         device(SplitFrontWing, ctx, left="linked", right="linked")
@@ -107,7 +107,7 @@ def test_config_errors(ctx):
 
 
 def test_table_5_rate_limits_and_bounds_reach_the_nlp(session_plugins, tmp_path):
-    from aerokit.core.run import build_problem
+    from aerokit.core.studies.run import build_problem
     from tests.conftest import C4_DEVICES, write_config
 
     path = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 20.0\n' + C4_DEVICES)
@@ -134,9 +134,9 @@ def test_each_device_declares_the_elements_it_drives(ctx):
 def test_one_element_one_device_goes_through_the_interface(tmp_path):
     """A third-party device that declares RW cannot join a rear wing on RW; one that declares none can."""
     from aerokit import AeroCoefficients, Device, hookimpl
-    from aerokit.core.errors import ConfigError
-    from aerokit.core.plugins import make_plugin_manager
-    from aerokit.core.run import build_model
+    from aerokit.core.contract.errors import ConfigError
+    from aerokit.core.host.plugins import make_plugin_manager
+    from aerokit.core.studies.run import build_model
     from tests.conftest import write_config
 
     @attrs.frozen(kw_only=True)

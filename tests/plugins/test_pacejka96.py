@@ -7,7 +7,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from aerokit.core.config import load_config
+from aerokit.core.config.load import load_config
 from aerokit.plugins.pacejka96 import Pacejka96, peak_input
 from tests.conftest import CONFIGS
 

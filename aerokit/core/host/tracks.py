@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .errors import TrackError
-from .interfaces import Track
+from ..contract.errors import TrackError
+from ..contract.interfaces import Track
 from .registry import Registry
 
 TRACK_PATH_ENV = "AEROKIT_TRACK_PATH"

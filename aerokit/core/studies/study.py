@@ -8,12 +8,12 @@ from pathlib import Path
 
 import attrs
 
-from .atomic import claim_output
-from .config import load_config
-from .errors import AerokitError, ResultFileError, SolveFailed
-from .hdf5 import write_result
-from .plugins import PluginSet
-from .results import Result
+from ..results.atomic import claim_output
+from ..config.load import load_config
+from ..contract.errors import AerokitError, ResultFileError, SolveFailed
+from ..results.hdf5 import write_result
+from ..host.plugins import PluginSet
+from ..results.record import Result
 from .run import run
 
 SETUP_PARAMETERS = ("brake_balance", "torque_split", "roll_stiffness_split")

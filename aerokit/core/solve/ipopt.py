@@ -14,15 +14,16 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from . import ipopt_options, native_libs
-from .assembler import NLPProblem
-from .config import SolverConfig
-from .errors import SolverStartFailed
-from .ipopt_options import LocalOptions
-from .native_output import to_log
-from .errors import Interrupted
-from .results import SolveStage
-from .structured import FunctionCache, mx_functions
+from ..config import ipopt_options
+from . import native_libs
+from ..ocp.assembler import NLPProblem
+from ..config.load import SolverConfig
+from ..contract.errors import SolverStartFailed
+from ..config.ipopt_options import LocalOptions
+from ..ocp.native_output import to_log
+from ..contract.errors import Interrupted
+from ..results.record import SolveStage
+from ..ocp.structured import FunctionCache, mx_functions
 
 _log = logging.getLogger("aerokit.solve")
 

@@ -3,7 +3,7 @@
 Plugins are found through the entry-point group ``aerokit``: each entry point names a module
 (or object) holding ``@aerokit.hookimpl`` functions. aerokit's own built-ins are registered the
 same way, from its own ``pyproject.toml``. Every registration hook receives a
-:class:`~aerokit.core.registry.Registry` and adds named component classes to it; a name claimed
+:class:`~aerokit.core.host.registry.Registry` and adds named component classes to it; a name claimed
 twice is an error that names both plugins.
 """
 

@@ -10,7 +10,7 @@ import math
 
 import attrs
 
-from .configtools import Param, between, field, ge, gt, one_of, optional, weights3
+from ..contract.fields import Param, between, field, ge, gt, one_of, optional, weights3
 
 
 @attrs.frozen(kw_only=True)

@@ -18,9 +18,9 @@ from typing import Any
 import attrs
 
 from . import ipopt_options, tomlwrite
-from .configtools import KeyProblems, between, field, ge, gt, one_of, optional, structure
-from .errors import ConfigError, PluginError
-from .registry import Registry
+from ..contract.fields import KeyProblems, between, field, ge, gt, one_of, optional, structure
+from ..contract.errors import ConfigError, PluginError
+from ..host.registry import Registry
 from .vehicle import VehicleConfig
 
 
@@ -370,7 +370,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
     for key in aero:
         if key not in ("map", "nominal"):
             keyed.append(f"aero.{key}: unknown key; allowed keys here: map, nominal")
-    from .aero import COMPONENTS
+    from ..contract.aero import COMPONENTS
 
     aero_nominal = []
     nominal = aero.get("nominal", {})
@@ -467,7 +467,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
                     track=track, grid=grid, solver=solver, aero_nominal=tuple(aero_nominal),
                     sensitivities=tuple(sens_values), sensitivity_step=sens_step)
     if cfg.sensitivities:  # each requested change must itself be a valid configuration
-        from .sensitivity import check_sensitivity_keys
+        from ..studies.sensitivity import check_sensitivity_keys
 
         check_sensitivity_keys(cfg, registry)
     return cfg
@@ -475,7 +475,7 @@ def load_config(path: str | Path, registry: Registry) -> RunConfig:
 
 def sensitivity_key_problems(data: Mapping, keys, aero_map: Path | None) -> list[str]:
     """Why each sensitivity key cannot be used (it must name a number the configuration sets)."""
-    from .aero import COMPONENTS
+    from ..contract.aero import COMPONENTS
 
     out = []
     for key in keys:
@@ -502,7 +502,7 @@ def with_sensitivities(cfg: RunConfig, keys, registry) -> RunConfig:
     if problems:
         raise ConfigError([f"--sensitivity: {p.split(': ', 1)[1]}" for p in problems], source=cfg.source)
     out = attrs.evolve(cfg, sensitivities=cfg.sensitivities + tuple(keys))
-    from .sensitivity import check_sensitivity_keys
+    from ..studies.sensitivity import check_sensitivity_keys
 
     check_sensitivity_keys(out, registry)
     return out

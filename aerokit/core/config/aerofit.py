@@ -14,8 +14,8 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from .aero import COMPONENTS
-from .errors import ConfigError
+from ..contract.aero import COMPONENTS
+from ..contract.errors import ConfigError
 from .tomlwrite import dumps
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import attrs
 
-from .errors import LocalOptionError
+from ..contract.errors import LocalOptionError
 
 HSL_LIBRARY_ENV = "AEROKIT_HSL_LIBRARY"
 

@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from .assembler import NLPProblem
-from .interfaces import WHEELS
+from ..contract.interfaces import WHEELS
 
 #: share of the quasi-steady grip limit the guess uses, leaving room for transients
 GRIP_MARGIN = 0.92

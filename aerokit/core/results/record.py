@@ -102,10 +102,10 @@ class Result:
     groups: dict[str, tuple[str, ...]]  # which trajectory names are states, controls, algebraics, outputs
     mesh: dict[str, np.ndarray]  # s and states at the mesh points (N + 1, closed)
     warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
-    checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.checks), plain values
-    #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.sensitivity)
+    checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.ocp.checks), plain values
+    #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.studies.sensitivity)
     value_sensitivities: tuple = ()
-    #: physically valid (aerokit.core.checks: friction, wheel loads, grip usage, re-integration)
+    #: physically valid (aerokit.core.ocp.checks: friction, wheel loads, grip usage, re-integration)
     valid: bool = True
     invalid_reason: str = ""  # why not, "; "-separated
 

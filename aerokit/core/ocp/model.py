@@ -15,10 +15,10 @@ from typing import Any
 import attrs
 import casadi as ca
 
-from .aero import AeroCoefficients
-from .interfaces import WHEELS, Device, PointState, Powertrain, Tyre
-from .variables import Constraint, Output, ParamSpec, VarSpec
-from .vehicle import VehicleConfig
+from ..contract.aero import AeroCoefficients
+from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
+from ..contract.variables import Constraint, Output, ParamSpec, VarSpec
+from ..config.vehicle import VehicleConfig
 
 
 def _state_specs(v: VehicleConfig) -> list[VarSpec]:

@@ -29,10 +29,10 @@ from pathlib import Path
 
 import attrs
 
-from .atomic import claim_output, ensure_folder, write_text
-from .config import load_config, set_key
-from .errors import AerokitError, ConfigError, SolveFailed, SolverStartFailed
-from .tomlwrite import dumps
+from ..results.atomic import claim_output, ensure_folder, write_text
+from ..config.load import load_config, set_key
+from ..contract.errors import AerokitError, ConfigError, SolveFailed, SolverStartFailed
+from ..config.tomlwrite import dumps
 
 INDEX_NAME = "index.csv"
 SWEEP_KEYS = ("config", "configs", "tracks", "parameters", "output", "warm_start", "warm_mu_init")
@@ -221,7 +221,7 @@ def _worker_cache():
     """The FunctionCache of the Dask worker running this task (made on first use)."""
     from dask.distributed import get_worker
 
-    from .structured import FunctionCache
+    from ..ocp.structured import FunctionCache
 
     worker = get_worker()
     cache = getattr(worker, "aerokit_function_cache", None)
@@ -241,9 +241,9 @@ def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
     solved in this process (in a Dask worker: the worker's own), so points that differ only in
     bounds reuse the built NLP functions.
     """
-    from .hdf5 import read_result, write_result
-    from .ipopt_options import LocalOptions
-    from .plugins import make_plugin_manager
+    from ..results.hdf5 import read_result, write_result
+    from ..config.ipopt_options import LocalOptions
+    from ..host.plugins import make_plugin_manager
     from .run import run
 
     t0 = time.perf_counter()
@@ -292,7 +292,7 @@ def solve_point(task: Mapping, seed: Mapping | None = None, cache=None) -> dict:
 
 def read_index(path: str | Path) -> list[dict]:
     """Rows of a sweep index (CSV); numbers parsed. Raises ResultFileError if it is not one."""
-    from .errors import ResultFileError
+    from ..contract.errors import ResultFileError
 
     path = Path(path)
     if path.is_dir():
@@ -415,7 +415,7 @@ def _run_sweep(spec: SweepSpec, registry, *, scheduler, workers, serial, disable
 
     planner = _Planner(spec, points, rows)
     if serial:
-        from .structured import FunctionCache
+        from ..ocp.structured import FunctionCache
 
         cache = FunctionCache()
         while (nxt := planner.next()) is not None:

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import attrs
 
-from .atomic import claim_output
-from .config import RunConfig
-from .errors import ConfigError, ResultFileError, SolveFailed
-from .hdf5 import write_result
-from .plugins import PluginSet
-from .results import Result
+from ..results.atomic import claim_output
+from ..config.load import RunConfig
+from ..contract.errors import ConfigError, ResultFileError, SolveFailed
+from ..results.hdf5 import write_result
+from ..host.plugins import PluginSet
+from ..results.record import Result
 from .run import run
 
 

@@ -12,20 +12,20 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from .aero import AeroCoefficients, PolynomialAeroMap
-from .assembler import GridOptions, NLPProblem, assemble
-from .checks import solution_checks
-from .config import RunConfig
-from .errors import ConfigError, SolveFailed, TrackError
-from .guess import initial_guess
-from .interfaces import BuildContext, Track
-from .ipopt_options import LocalOptions
-from .model import VehicleModel
-from .plugins import PluginSet
-from .results import Parameter, Result, Series, SolverStats, TrackData
-from .solve import Progress, Solver, fallback_homotopy, steering_homotopy
-from .structured import FunctionCache
-from .tracks import open_track
+from ..contract.aero import AeroCoefficients, PolynomialAeroMap
+from ..ocp.assembler import GridOptions, NLPProblem, assemble
+from ..ocp.checks import solution_checks
+from ..config.load import RunConfig
+from ..contract.errors import ConfigError, SolveFailed, TrackError
+from ..ocp.guess import initial_guess
+from ..contract.interfaces import BuildContext, Track
+from ..config.ipopt_options import LocalOptions
+from ..ocp.model import VehicleModel
+from ..host.plugins import PluginSet
+from ..results.record import Parameter, Result, Series, SolverStats, TrackData
+from ..solve.ipopt import Progress, Solver, fallback_homotopy, steering_homotopy
+from ..ocp.structured import FunctionCache
+from ..host.tracks import open_track
 
 
 #: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
@@ -255,7 +255,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         on_stage("initial guess")
     lam_x = lam_g = None
     if init is not None:
-        from .warmstart import warm_start_vector
+        from ..ocp.warmstart import warm_start_vector
 
         w, lam_x, lam_g = warm_start_vector(prob, init)
     else:

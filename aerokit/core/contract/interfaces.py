@@ -24,7 +24,7 @@ from .variables import Constraint, Output, ParamSpec, VarSpec
 
 if TYPE_CHECKING:  # pragma: no cover
     from .aero import PolynomialAeroMap
-    from .vehicle import VehicleConfig
+    from ..config.vehicle import VehicleConfig
 
 #: Wheel order used everywhere: front-left, front-right, rear-left, rear-right.
 WHEELS = ("fl", "fr", "rl", "rr")

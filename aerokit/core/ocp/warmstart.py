@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from .assembler import NLPProblem
-from .errors import ResultFileError
-from .results import Result
+from ..contract.errors import ResultFileError
+from ..results.record import Result
 
 
 def warm_start_vector(prob: NLPProblem, init: Result):

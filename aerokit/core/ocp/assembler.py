@@ -28,7 +28,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from .interfaces import Track
+from ..contract.interfaces import Track
 from .model import PointFunction, VehicleModel
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation

@@ -26,7 +26,7 @@ import casadi as ca
 import numpy as np
 
 from .assembler import NLPProblem
-from .interfaces import WHEELS
+from ..contract.interfaces import WHEELS
 from .native_output import to_log
 
 #: above these, the run summary warns loudly

@@ -23,9 +23,9 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from .config import RunConfig, load_config, lookup, set_key
-from .errors import ConfigError
-from .tomlwrite import dumps
+from ..config.load import RunConfig, load_config, lookup, set_key
+from ..contract.errors import ConfigError
+from ..config.tomlwrite import dumps
 
 
 @attrs.frozen(kw_only=True)
@@ -43,7 +43,7 @@ def config_value(cfg: RunConfig, key: str):
     """The number at ``key``; ``aero.nominal.X`` falls back to the aero map's body coefficient."""
     val = lookup(cfg.data, key)
     if val is None and key.startswith("aero.nominal.") and cfg.aero_map is not None:
-        from .aero import PolynomialAeroMap
+        from ..contract.aero import PolynomialAeroMap
 
         val = getattr(PolynomialAeroMap.load(cfg.aero_map).nominal, key.rsplit(".", 1)[1], None)
     return val

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import attrs
 
-from .errors import PluginError
-from .interfaces import Device, Powertrain, TrackSource, Tyre
+from ..contract.errors import PluginError
+from ..contract.interfaces import Device, Powertrain, TrackSource, Tyre
 
 KINDS = {"device": Device, "tyre": Tyre, "powertrain": Powertrain, "track": TrackSource}
 

@@ -1,6 +1,6 @@
 """Result files: one HDF5 file per run, layout documented in docs/results-format.md.
 
-Files are written through :func:`aerokit.core.atomic.atomic_file` (an exclusively created
+Files are written through :func:`aerokit.core.results.atomic.atomic_file` (an exclusively created
 temporary file beside the target, moved into place), so a crash, Ctrl-C or SIGTERM never leaves
 half a file where a result should be; an existing file is never overwritten unless asked. Two
 SHA-256 checksums are stored at the root and checked on reading, so truncation, corruption or an
@@ -19,8 +19,8 @@ import h5py
 import numpy as np
 
 from .atomic import atomic_file
-from .errors import ResultFileError
-from .results import Parameter, Result, Series, SolverStats, SolveStage, TrackData
+from ..contract.errors import ResultFileError
+from .record import Parameter, Result, Series, SolverStats, SolveStage, TrackData
 
 ENCODING_TYPE = "aerokit-result"
 ENCODING_VERSION = "1.1"
@@ -320,7 +320,7 @@ def _read(f: h5py.File) -> Result:
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:
-    from .sensitivity import ValueSensitivity
+    from ..studies.sensitivity import ValueSensitivity
 
     if "value_sensitivities" not in f:
         return ()

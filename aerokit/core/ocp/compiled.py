@@ -25,8 +25,8 @@ from pathlib import Path
 
 import casadi as ca
 
-from .atomic import write_bytes, write_text
-from .errors import CacheError, OutputError
+from ..results.atomic import write_bytes, write_text
+from ..contract.errors import CacheError, OutputError
 
 FLAGS = ("-O2", "-fPIC", "-shared", "-fno-math-errno")
 

@@ -2,7 +2,7 @@
 
 A device reports its effect as an :class:`AeroCoefficients` of coefficient *increments*; the
 model sums them with the body's nominal coefficients (Eq. 26) and turns them into forces
-(Eqs. 27-29, in :mod:`aerokit.core.model`). Maps are data: :class:`PolynomialAeroMap` reads the
+(Eqs. 27-29, in :mod:`aerokit.core.ocp.model`). Maps are data: :class:`PolynomialAeroMap` reads the
 polynomials of Eq. (25) from a TOML file, so a user's own CFD fit replaces Table 4 without code.
 """
 

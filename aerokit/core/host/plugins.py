@@ -21,7 +21,7 @@ import attrs
 import pluggy
 
 from . import hookspecs
-from .errors import PluginError
+from ..contract.errors import PluginError
 from .registry import Registry
 
 ENTRY_POINT_GROUP = "aerokit"
