@@ -4,10 +4,7 @@ Public API for plugin authors and scripts: the component interfaces, the variabl
 constraint records, aero coefficients and maps, and the ``hookimpl`` marker.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-import pluggy
-
+from aerokit.core.contract.api import PLUGIN_API_VERSION, __version__, hookimpl
 from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
 from aerokit.core.contract.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
 from aerokit.core.contract.interfaces import (
@@ -21,18 +18,8 @@ from aerokit.core.contract.interfaces import (
     TrackSource,
     Tyre,
 )
+from aerokit.core.contract.track import CentrelineTrack
 from aerokit.core.contract.variables import Constraint, Output, ParamSpec, VarSpec
-
-try:
-    __version__ = version("aerokit")
-except PackageNotFoundError:  # pragma: no cover - running from a checkout that was never installed
-    __version__ = "0.0.0+unknown"
-
-#: Marker for hook implementations in plugins: ``@aerokit.hookimpl``.
-hookimpl = pluggy.HookimplMarker("aerokit")
-
-#: Version of the plugin interface; a plugin may declare ``AEROKIT_PLUGIN_API`` to be checked.
-PLUGIN_API_VERSION = 1
 
 
 def read_result(path):
@@ -43,7 +30,8 @@ def read_result(path):
 
 
 __all__ = [
-    "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "ConfigError",
+    "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "CentrelineTrack",
+    "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
     "VarSpec", "__version__", "hookimpl", "polynomial", "read_result",

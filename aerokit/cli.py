@@ -50,12 +50,7 @@ def _exit_interrupted(err: Console, exc: BaseException, outcome: str) -> None:
 
 def _with_repair(cfg, repair: bool):
     """``cfg`` with track.repair set when --repair was given."""
-    if not repair:
-        return cfg
-    import attrs
-
-    return attrs.evolve(cfg, track=attrs.evolve(cfg.track, repair=True),
-                        text=cfg.text + "\n# track.repair = true (aerokit --repair)\n")
+    return cfg.with_value("track.repair", True) if repair else cfg
 
 
 def _plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
@@ -176,7 +171,7 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
 
     try:
         from aerokit.core.results.atomic import claim_output
-        from aerokit.core.config.load import load_config, with_sensitivities
+        from aerokit.core.config.load import load_config
         from aerokit.core.results.hdf5 import read_result, write_result
         from aerokit.core.studies.run import run as run_problem
         from aerokit.report import summary
@@ -185,7 +180,7 @@ def run(config, output, overwrite, disabled, max_iter, max_wall_time, init, verb
         local = _local_options(hsl_library, ipopt_log)
         if verbose:
             _show_native_messages(err)
-        cfg = with_sensitivities(_with_repair(load_config(config, ps.registry), repair), sens_keys, ps.registry)
+        cfg = _with_repair(load_config(config, ps.registry), repair).with_sensitivities(sens_keys)
         output = output or Path("results") / f"{config.stem}.h5"
         if output.exists() and not overwrite:
             raise click.UsageError(f"{output} already exists; choose another name with -o or pass --overwrite")
@@ -369,7 +364,8 @@ def study(configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, 
     from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.studies.study import comparison, run_study
+        from aerokit.core.results.compare import comparison
+        from aerokit.core.studies.study import run_study
         from aerokit.report import comparison_tables
 
         ps = _plugins(disabled, err)
@@ -451,7 +447,8 @@ def sweep(sweep_file, scheduler, workers, serial, as_json, disabled, quiet, hsl_
     from aerokit.core.contract.errors import AerokitError
 
     try:
-        from aerokit.core.studies.sweep import load_sweep, run_sweep
+        from aerokit.core.studies.sweep.runner import run_sweep
+        from aerokit.core.studies.sweep.spec import load_sweep
         from aerokit.report import sweep_table
 
         spec = load_sweep(sweep_file)
@@ -515,7 +512,7 @@ def compare(results, as_json):
 
     try:
         if len(results) == 1 and results[0].suffix.lower() == ".csv":
-            from aerokit.core.studies.sweep import index_keys, read_index
+            from aerokit.core.results.sweep_index import index_keys, read_index
             from aerokit.report import sweep_table
 
             rows = read_index(results[0])
@@ -526,7 +523,7 @@ def compare(results, as_json):
                 out.print(sweep_table(rows, title=f"sweep index {escape(str(results[0]))}"))
             return
         from aerokit.core.results.hdf5 import read_result
-        from aerokit.core.studies.study import comparison
+        from aerokit.core.results.compare import comparison
         from aerokit.report import comparison_tables
 
         from aerokit.report import analysis_comparison, analysis_comparison_tables
@@ -583,7 +580,7 @@ def plot(result, baseline, out_dir, fmt, overwrite):
     try:
         if result.suffix.lower() == ".csv":  # a sweep index: lap time against each swept value
             from aerokit import plots
-            from aerokit.core.studies.sweep import read_index
+            from aerokit.core.results.sweep_index import read_index
 
             out_dir = out_dir or Path("figures") / result.parent.name
             paths = plots.save_sweep_figures(read_index(result), out_dir, fmt=fmt, overwrite=overwrite)
@@ -760,7 +757,7 @@ def check(config, disabled, repair):
 
     try:
         from aerokit.core.config.load import load_config
-        from aerokit.core.studies.run import build_problem
+        from aerokit.core.ocp.build import build_problem
 
         ps = _plugins(disabled, err)
         cfg = _with_repair(load_config(config, ps.registry), repair)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from aerokit.core.results.atomic import write_text
 from aerokit.core.results.record import Result
-from aerokit.core.studies.study import comparison
+from aerokit.core.results.compare import comparison
 
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1200px;

@@ -373,7 +373,7 @@ def save_figures(result: Result, out_dir: str | Path, baseline: Result | None = 
 
 def sweep_laptime(rows: Sequence[dict], key: str) -> Figure:
     """Lap time against one swept value; one line per combination of the other swept values."""
-    from aerokit.core.studies.sweep import index_keys
+    from aerokit.core.results.sweep_index import index_keys
 
     others = [k for k in index_keys(rows) if k != key]
     series: dict[tuple, list[tuple[float, float]]] = {}
@@ -404,7 +404,7 @@ def sweep_laptime(rows: Sequence[dict], key: str) -> Figure:
 def save_sweep_figures(rows: Sequence[dict], out_dir: str | Path, fmt: str = "png",
                        overwrite: bool = False) -> list[Path]:
     """One figure per numeric swept value of a sweep index: ``sweep_<key>.<fmt>``."""
-    from aerokit.core.studies.sweep import index_keys
+    from aerokit.core.results.sweep_index import index_keys
 
     keys = [k for k in index_keys(rows) if any(isinstance(r.get(k), (int, float)) for r in rows)]
     if not keys:

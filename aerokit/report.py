@@ -48,7 +48,7 @@ def summary(result: Result, title: str | None = None) -> Group:
                  + (f", {escape(result.grid['controls'])} controls" if result.grid.get('controls') else ""))
     ch = result.checks
     if ch:
-        from aerokit.core.ocp.checks import Checks
+        from aerokit.core.results.checks import Checks
 
         warnings = Checks.from_dict(ch).warnings()
         defect = ch["dynamics_defect"]
@@ -234,7 +234,7 @@ def comparison_tables(data: dict) -> Group:
 
 def sweep_table(rows: list[dict], title: str = "sweep") -> Table:
     """A sweep index as a table: the swept values, status, lap time and its difference to the best point."""
-    from aerokit.core.studies.sweep import index_keys
+    from aerokit.core.results.sweep_index import index_keys
 
     keys = index_keys(rows)
     show_config = len({r["config"] for r in rows}) > 1

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, PolynomialAeroMap
-from aerokit.core.contract.fields import load_component_config
+from aerokit.core.config.structure import load_component_config
 from aerokit.core.contract.interfaces import BuildContext, Device, PointState, Powertrain, Tyre
 from aerokit.core.contract.variables import ParamSpec, VarSpec
 

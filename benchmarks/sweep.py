@@ -47,7 +47,7 @@ def main():
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     angles = [float(a) for a in args.angles.split(",")]
     balances = [float(b) for b in args.balances.split(",")]
-    from aerokit.core.studies.sweep import read_index
+    from aerokit.core.results.sweep_index import read_index
 
     tmp = Path(tempfile.mkdtemp(prefix="aerokit-sweep-"))
     walls, indexes = {}, {}

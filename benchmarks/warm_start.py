@@ -68,7 +68,7 @@ def main():
         from aerokit import read_result
         from aerokit.core.config.load import load_config
         from aerokit.core.host.plugins import make_plugin_manager
-        from aerokit.core.studies.run import build_problem
+        from aerokit.core.ocp.build import build_problem
         from aerokit.core.solve.ipopt import Solver
         from aerokit.core.ocp.structured import FunctionCache
 

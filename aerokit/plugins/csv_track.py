@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aerokit import Track, TrackError, TrackInfo, TrackSource, hookimpl
-from aerokit.core.contract.track import CentrelineTrack
+from aerokit import CentrelineTrack, Track, TrackError, TrackInfo, TrackSource, hookimpl
 
 MAX_SPACING = 25.0  # m between consecutive points; coarser lines cannot describe corners
 

@@ -61,9 +61,7 @@ class Electric4WD(Powertrain):
         out = []
         for name, p, doc in (("torque_split", self.config.torque_split, "drive torque fraction to the rear axle"),
                              ("brake_balance", self.config.brake_balance, "brake torque fraction to the front axle")):
-            lo, hi = p.bounds((0.0, 1.0))
-            out.append(ParamSpec(name=name, unit="-", value=p.value, optimise=p.optimise, lower=lo, upper=hi,
-                                 description=doc))
+            out.append(p.spec(name, "-", (0.0, 1.0), description=doc))
         return tuple(out)
 
     def wheel_torques(self, values: Mapping[str, Any]) -> tuple[Any, Any, Any, Any]:

@@ -16,8 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aerokit import Track, TrackInfo, TrackSource, hookimpl
-from aerokit.core.contract.track import CentrelineTrack
+from aerokit import CentrelineTrack, Track, TrackInfo, TrackSource, hookimpl
 
 # (kind, length or radius, turn in degrees (left +)); "auto_x"/"auto_y" straights close the loop
 QUICKSTART = [

@@ -104,8 +104,7 @@ class SplitFrontWing(Device):
         if lo < self._range[0] - 1e-9 or hi > self._range[1] + 1e-9:
             raise ValueError(f"static_angle bounds [{lo:g}, {hi:g}] deg lie outside the aero map's range "
                              f"[{self._range[0]:g}, {self._range[1]:g}] deg")
-        return (ParamSpec(name="angle", unit="deg", value=a.value, optimise=a.optimise, lower=lo, upper=hi,
-                          scale=10.0, description="static front wing element angle"),)
+        return (a.spec("angle", "deg", self._range, scale=10.0, description="static front wing element angle"),)
 
     def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:
         return AeroCoefficients.total(self._elem[side].delta(values[self._source(side)[1]])

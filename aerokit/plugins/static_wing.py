@@ -48,8 +48,7 @@ class StaticWing(Device):
         if not a.optimise and not self._range[0] <= a.value <= self._range[1]:
             raise ValueError(f"angle {a.value:g} deg lies outside the aero map's range "
                              f"[{self._range[0]:g}, {self._range[1]:g}] deg")
-        return (ParamSpec(name="angle", unit="deg", value=a.value, optimise=a.optimise, lower=lo, upper=hi,
-                          scale=10.0, description="wing angle"),)
+        return (a.spec("angle", "deg", self._range, scale=10.0, description="wing angle"),)
 
     def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:
         return AeroCoefficients.total(e.delta(values["angle"]) for e in self._elements)

@@ -88,8 +88,7 @@ class TiltRearWing(Device):
             if lo < elem.range[0] - 1e-9 or hi > elem.range[1] + 1e-9:
                 raise ValueError(f"static_{dof} bounds [{lo:g}, {hi:g}] deg lie outside the aero map's range "
                                  f"[{elem.range[0]:g}, {elem.range[1]:g}] deg")
-            out.append(ParamSpec(name=dof, unit="deg", value=param.value, optimise=param.optimise, lower=lo, upper=hi,
-                                 scale=10.0, description=f"static rear wing {dof}"))
+            out.append(param.spec(dof, "deg", elem.range, scale=10.0, description=f"static rear wing {dof}"))
         return tuple(out)
 
     def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:

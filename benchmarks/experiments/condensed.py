@@ -528,7 +528,7 @@ def main():
     from aerokit.core.config.load import load_config
     from aerokit.core.ocp.guess import initial_guess
     from aerokit.core.host.plugins import make_plugin_manager
-    from aerokit.core.studies.run import build_problem
+    from aerokit.core.ocp.build import build_problem
     from aerokit.core.solve.ipopt import Solver
 
     root = Path(__file__).resolve().parents[2]

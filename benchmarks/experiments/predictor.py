@@ -108,7 +108,8 @@ def main():
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     from aerokit.core.config.load import load_config
     from aerokit.core.host.plugins import make_plugin_manager
-    from aerokit.core.studies.run import build_problem, run
+    from aerokit.core.ocp.build import build_problem
+    from aerokit.core.studies.run import run
     from aerokit.core.solve.ipopt import Solver
 
     plugins = make_plugin_manager()

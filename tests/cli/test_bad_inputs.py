@@ -479,8 +479,10 @@ def test_output_refused_before_the_solve(tmp_path, monkeypatch, case, setup, exp
     import aerokit.core.studies.convergence
     import aerokit.core.studies.run
     import aerokit.core.studies.study  # imported before the patch, so that it is undone everywhere
+    import aerokit.core.studies.sweep.runner
 
-    for module in (aerokit.core.studies.run, aerokit.core.studies.study, aerokit.core.studies.convergence):
+    for module in (aerokit.core.studies.run, aerokit.core.studies.study, aerokit.core.studies.convergence,
+                   aerokit.core.studies.sweep.runner):
         monkeypatch.setattr(module, "run", no_solve)
     code, output = output_case(tmp_path, setup)
     assert code == 2, output

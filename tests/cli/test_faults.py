@@ -115,14 +115,14 @@ def test_sigterm_or_ctrl_c_in_other_commands_says_so(tmp_path, monkeypatch, caps
 
 def test_a_serial_sweep_stops_at_an_interrupted_point(tmp_path, monkeypatch):
     """A point records an error and the sweep carries on; an interruption stops the sweep."""
-    from aerokit.core.studies import run as run_module
     from aerokit.core.contract.errors import Interrupted
-    from aerokit.core.studies.sweep import solve_point
+    from aerokit.core.studies.sweep import runner
+    from aerokit.core.studies.sweep.runner import solve_point
 
     def interrupted(*a, **k):
         raise Interrupted("stopped by the user during solve after 3 iterations")
 
-    monkeypatch.setattr(run_module, "run", interrupted)
+    monkeypatch.setattr(runner, "run", interrupted)
     cfg = write_config(tmp_path, '[track]\nname = "quickstart"\n' + wings())
     with pytest.raises(Interrupted):
         solve_point({"id": "p1", "toml": str(cfg), "result": str(tmp_path / "p1.h5")})

@@ -135,7 +135,7 @@ angle = 0.0
     assert list(by_name) == ["front_wing", "rear_wing", "extra"]
     assert by_name["front_wing"].plugin == "split_front_wing"
     assert by_name["rear_wing"].plugin == "static_wing" and by_name["rear_wing"].config.elements == ("RW",)
-    assert (by_name["rear_wing"].config.angle.min, by_name["rear_wing"].config.angle.max) == (2.0, 20.0)
+    assert (by_name["rear_wing"].config.angle.lower, by_name["rear_wing"].config.angle.upper) == (2.0, 20.0)
 
 
 def test_extending_with_another_tyre_plugin_replaces_the_tyre_table(tmp_path, plugins):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from aerokit.core.config.load import load_config
-from aerokit.core.studies.run import build_model
+from aerokit.core.ocp.build import build_model
 from tests.conftest import CONFIGS
 
 

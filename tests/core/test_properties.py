@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from aerokit.core.config.load import load_config
-from aerokit.core.studies.run import build_model
+from aerokit.core.ocp.build import build_model
 from tests.conftest import C4_DEVICES, write_config
 
 SETTINGS = settings(max_examples=60, deadline=None)

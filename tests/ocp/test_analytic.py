@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from aerokit.core.config.load import load_config
-from aerokit.core.studies.run import build_model, run
+from aerokit.core.ocp.build import build_model
+from aerokit.core.studies.run import run
 from tests.conftest import wings, write_config
 
 FIXED_SETUP = """

@@ -2,9 +2,10 @@
 
 import numpy as np
 
-from aerokit.core.ocp.checks import TOLERANCES, Checks, solution_checks
+from aerokit.core.ocp.checks import solution_checks
+from aerokit.core.results.checks import TOLERANCES, Checks
 from aerokit.core.config.load import load_config
-from aerokit.core.studies.run import build_problem
+from aerokit.core.ocp.build import build_problem
 from tests.conftest import wings, write_config
 
 

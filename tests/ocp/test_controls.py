@@ -8,7 +8,8 @@ error at the same grid (32.375/32.302/32.276/32.265 s, BENCHMARKS.md grid study)
 import numpy as np
 import pytest
 
-from aerokit.core.studies.run import build_problem, run
+from aerokit.core.ocp.build import build_problem
+from aerokit.core.studies.run import run
 from tests.conftest import quickstart_config
 
 

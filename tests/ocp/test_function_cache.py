@@ -3,7 +3,8 @@ and a re-solve through the cache reaches the same lap as a fresh build."""
 
 import pytest
 
-from aerokit.core.studies.run import build_problem, run
+from aerokit.core.ocp.build import build_problem
+from aerokit.core.studies.run import run
 from aerokit.core.ocp.structured import FunctionCache
 from tests.conftest import quickstart_config as _cfg
 

@@ -3,7 +3,7 @@ collocation point; every other path constraint at every collocation point."""
 
 import numpy as np
 
-from aerokit.core.studies.run import build_problem
+from aerokit.core.ocp.build import build_problem
 from tests.conftest import quickstart_config
 
 

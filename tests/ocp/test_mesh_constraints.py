@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from aerokit import Constraint
-from aerokit.core.studies.run import build_problem
+from aerokit.core.ocp.build import build_problem
 from tests.conftest import quickstart_config
 
 

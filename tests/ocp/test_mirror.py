@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from aerokit.core.config.load import load_config
-from aerokit.core.studies.run import load_track, run
+from aerokit.core.ocp.build import load_track
+from aerokit.core.studies.run import run
 from tests.conftest import C4_DEVICES, wings, write_config
 
 SETUP = "[vehicle]\nroll_stiffness_split = 0.46\n[powertrain]\ntorque_split = 0.73\nbrake_balance = 0.68\n"

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from aerokit.core.studies.run import build_problem
+from aerokit.core.ocp.build import build_problem
 from tests.conftest import quickstart_config
 
 

@@ -2,7 +2,8 @@
 
 import pytest
 
-from aerokit.core.studies.study import comparison, run_study
+from aerokit.core.results.compare import comparison
+from aerokit.core.studies.study import run_study
 from tests.conftest import C4_DEVICES, wings, write_config
 
 GRID = '[track]\nname = "quickstart"\n[grid]\nstep = 20.0\n'

@@ -4,7 +4,8 @@ distance, the vector inside the new bounds, and the lap it describes still the o
 import numpy as np
 import pytest
 
-from aerokit.core.studies.run import _sample_trajectory, build_problem, run
+from aerokit.core.ocp.build import build_problem
+from aerokit.core.studies.run import _sample_trajectory, run
 from aerokit.core.ocp.warmstart import warm_start_vector
 from tests.conftest import quickstart_config
 

@@ -97,7 +97,7 @@ def test_map_tables_of_the_wrong_type_are_named(tmp_path, text, message):
 
 def test_static_wing_symbolic_angle(plugins):
     from aerokit.core.config.load import load_config
-    from aerokit.core.studies.run import build_model
+    from aerokit.core.ocp.build import build_model
 
     cfg = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
     model = build_model(cfg)

@@ -10,7 +10,8 @@ import pytest
 
 from aerokit import BuildContext, PolynomialAeroMap
 from aerokit.core.config.load import load_config
-from aerokit.core.contract.fields import Param, load_component_config
+from aerokit.core.config.structure import load_component_config
+from aerokit.core.contract.fields import Param
 from aerokit.plugins.split_front_wing import SplitFrontWing
 from aerokit.plugins.tilt_rear_wing import TiltRearWing
 from tests.conftest import CONFIGS, wings
@@ -107,7 +108,7 @@ def test_config_errors(ctx):
 
 
 def test_table_5_rate_limits_and_bounds_reach_the_nlp(session_plugins, tmp_path):
-    from aerokit.core.studies.run import build_problem
+    from aerokit.core.ocp.build import build_problem
     from tests.conftest import C4_DEVICES, write_config
 
     path = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 20.0\n' + C4_DEVICES)
@@ -136,7 +137,7 @@ def test_one_element_one_device_goes_through_the_interface(tmp_path):
     from aerokit import AeroCoefficients, Device, hookimpl
     from aerokit.core.contract.errors import ConfigError
     from aerokit.core.host.plugins import make_plugin_manager
-    from aerokit.core.studies.run import build_model
+    from aerokit.core.ocp.build import build_model
     from tests.conftest import write_config
 
     @attrs.frozen(kw_only=True)

@@ -1,22 +1,20 @@
-"""Structuring TOML tables into frozen attrs classes, reporting every problem at once.
+"""What a component's attrs ``Config`` is written with: fields with a unit and a description,
+validators whose messages say what is allowed, and :class:`Param`, a design parameter.
 
-This is the small subset of cattrs' ideas aerokit needs (collect all errors, report key
-paths, forbid unknown keys), built on ``attrs.fields``. Field metadata carries the unit and a
-one-line description (``field(metadata={"unit": "kg", "doc": "..."})``) used in messages, in
-``aerokit check`` and in the result files.
+Field metadata carries the unit and a one-line description (``field(unit="kg", doc="...")``),
+used in messages, in ``aerokit check`` and in the result files. The TOML tables are turned into
+these classes by :mod:`aerokit.core.config.structure`.
 """
 
 from __future__ import annotations
 
 import math
-import types
-import typing
 from collections.abc import Mapping
 from typing import Any
 
 import attrs
 
-from .errors import ConfigError
+from .variables import ParamSpec
 
 
 def field(*, unit: str = "-", doc: str = "", validator=None, default=attrs.NOTHING, range=None,
@@ -31,7 +29,8 @@ def field(*, unit: str = "-", doc: str = "", validator=None, default=attrs.NOTHI
     return attrs.field(default=default, validator=validator, metadata=metadata, kw_only=True, **kw)
 
 
-def _fmt(x: Any) -> str:
+def format_value(x: Any) -> str:
+    """A number or string as messages show it (floats in %g)."""
     return repr(x) if isinstance(x, str) else f"{x:g}" if isinstance(x, float) else str(x)
 
 
@@ -40,21 +39,21 @@ def _fmt(x: Any) -> str:
 def gt(bound: float):
     def check(_inst, attr, value):
         if not value > bound:
-            raise ValueError(f"must be > {_fmt(bound)} (got {_fmt(value)})")
+            raise ValueError(f"must be > {format_value(bound)} (got {format_value(value)})")
     return check
 
 
 def ge(bound: float):
     def check(_inst, attr, value):
         if not value >= bound:
-            raise ValueError(f"must be >= {_fmt(bound)} (got {_fmt(value)})")
+            raise ValueError(f"must be >= {format_value(bound)} (got {format_value(value)})")
     return check
 
 
 def between(low: float, high: float):
     def check(_inst, attr, value):
         if not low <= value <= high:
-            raise ValueError(f"must be between {_fmt(low)} and {_fmt(high)} (got {_fmt(value)})")
+            raise ValueError(f"must be between {format_value(low)} and {format_value(high)} (got {format_value(value)})")
     return check
 
 
@@ -90,212 +89,25 @@ def weights3(_inst, attr, value):
 
 @attrs.frozen(kw_only=True)
 class Param:
-    """A design parameter in a config: a number (fixed) or a table {value, optimise, min, max}."""
+    """A design parameter as a configuration gives it: a number (fixed) or a table
+    ``{value, optimise, min, max}``. ``lower``/``upper`` hold the file's ``min``/``max`` (None: the
+    field's allowed range applies); :meth:`spec` turns it into the model's :class:`ParamSpec`."""
 
     value: float
     optimise: bool = False
-    min: float | None = None
-    max: float | None = None
+    lower: float | None = None
+    upper: float | None = None
 
     def bounds(self, allowed: tuple[float, float]) -> tuple[float, float]:
-        lo = allowed[0] if self.min is None else self.min
-        hi = allowed[1] if self.max is None else self.max
+        lo = allowed[0] if self.lower is None else self.lower
+        hi = allowed[1] if self.upper is None else self.upper
         return lo, hi
 
-
-def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: list[str]) -> Param | None:
-    allowed = meta.get("range", (-math.inf, math.inf))
-    unit = meta.get("unit", "-")
-    if isinstance(data, bool) or not isinstance(data, (int, float, Mapping)):
-        problems.append(f"{path}: must be a number ({unit}) or a table {{value, optimise, min, max}} "
-                        f"(got {data!r})")
-        return None
-    if not isinstance(data, Mapping):
-        data = {"value": data}
-    known = {"value", "optimise", "min", "max"}
-    ok = True
-    for key in data:
-        if key not in known:
-            problems.append(f"{path}.{key}: unknown key; allowed: {', '.join(sorted(known))}")
-            ok = False
-    vals: dict[str, Any] = {}
-    for key in ("value", "min", "max"):
-        if key in data:
-            x = data[key]
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                problems.append(f"{path}.{key}: must be a finite number in {unit} (got {x!r})")
-                ok = False
-            else:
-                vals[key] = float(x)
-    if "optimise" in data:
-        if not isinstance(data["optimise"], bool):
-            problems.append(f"{path}.optimise: must be true or false (got {data['optimise']!r})")
-            ok = False
-        else:
-            vals["optimise"] = data["optimise"]
-    if "value" not in vals and ok:
-        if vals.get("optimise") and "min" in vals and "max" in vals:
-            vals["value"] = 0.5 * (vals["min"] + vals["max"])
-        else:
-            problems.append(f"{path}.value: missing; give the fixed value (or the initial guess) in {unit}")
-            ok = False
-    if not ok:
-        return None
-    p = Param(**vals)
-    lo, hi = p.bounds(allowed)
-    good = True
-    for key, x in (("min", p.min), ("max", p.max), ("value", p.value)):
-        if x is not None and not allowed[0] <= x <= allowed[1]:
-            shown = f" {unit}" if unit and unit != "-" else ""
-            problems.append(f"{path}.{key}: must be between {_fmt(allowed[0])} and {_fmt(allowed[1])}{shown} "
-                            f"(got {_fmt(x)})")
-            good = False
-    if good and not lo <= hi:
-        problems.append(f"{path}: bounds are inverted: min {_fmt(lo)} > max {_fmt(hi)}")
-        good = False
-    if good and p.optimise and not lo <= p.value <= hi:
-        problems.append(f"{path}.value: initial value {_fmt(p.value)} lies outside [min, max] = "
-                        f"[{_fmt(lo)}, {_fmt(hi)}]")
-        good = False
-    return p if good else None
-
-
-# --- structuring -----------------------------------------------------------------------------
-
-def _type_name(tp: Any) -> str:
-    origin = typing.get_origin(tp)
-    if tp is float:
-        return "a number"
-    if tp is int:
-        return "an integer"
-    if tp is bool:
-        return "true or false"
-    if tp is str:
-        return "a string"
-    if origin in (tuple, list):
-        return "a list"
-    return getattr(tp, "__name__", str(tp))
-
-
-def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: list[str]) -> Any:
-    """Convert ``value`` to type ``tp``; on failure append a problem and return attrs.NOTHING."""
-    unit = meta.get("unit", "-")
-    unit_s = f" ({unit})" if unit not in ("-", "") else ""
-    origin = typing.get_origin(tp)
-    if origin in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if value is None:
-            return None
-        return _convert(value, args[0], path, meta, problems)
-    if tp is Param:
-        p = _structure_param(value, path, meta, problems)
-        return attrs.NOTHING if p is None else p
-    if attrs.has(tp):
-        if not isinstance(value, Mapping):
-            keys = ", ".join(f.name for f in attrs.fields(tp) if f.init)
-            problems.append(f"{path}: must be a table of {keys} (got {value!r})")
-            return attrs.NOTHING
-        return structure(tp, value, path=path, problems=problems)
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            problems.append(f"{path}: must be a number{unit_s} (got {value!r})")
-            return attrs.NOTHING
-        if not math.isfinite(value):
-            problems.append(f"{path}: must be finite{unit_s} (got {value!r})")
-            return attrs.NOTHING
-        return float(value)
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            problems.append(f"{path}: must be an integer{unit_s} (got {value!r})")
-            return attrs.NOTHING
-        return value
-    if tp is bool:
-        if not isinstance(value, bool):
-            problems.append(f"{path}: must be true or false (got {value!r})")
-            return attrs.NOTHING
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            problems.append(f"{path}: must be a string (got {value!r})")
-            return attrs.NOTHING
-        return value
-    if origin in (tuple, list):
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and meta.get("scalar_ok"):
-            value = [value]
-        if not isinstance(value, (list, tuple)):
-            problems.append(f"{path}: must be a list (got {value!r})")
-            return attrs.NOTHING
-        args = typing.get_args(tp)
-        item_t = args[0] if args else Any
-        out = []
-        bad = False
-        for i, item in enumerate(value):
-            conv = item if item_t is Any else _convert(item, item_t, f"{path}[{i}]", meta, problems)
-            bad |= conv is attrs.NOTHING
-            out.append(conv)
-        if bad:
-            return attrs.NOTHING
-        return tuple(out) if origin is tuple else out
-    if (tp is dict or origin is dict) and not isinstance(value, Mapping):
-        problems.append(f"{path}: must be a table (got {value!r})")
-        return attrs.NOTHING
-    if tp is Any or tp is dict or origin is dict:
-        return value
-    return value
-
-
-def structure(cls: type, data: Mapping[str, Any], *, path: str, problems: list[str]) -> Any:
-    """Build ``cls`` from ``data``; append ``"path.key: message"`` problems instead of raising.
-
-    Returns the instance, or ``attrs.NOTHING`` when any problem was found inside this table.
-    """
-    start = len(problems)
-    attrs.resolve_types(cls)
-    fields = {f.name: f for f in attrs.fields(cls) if f.init}
-    prefix = f"{path}." if path else ""
-    for key in data:
-        if key not in fields:
-            allowed = ", ".join(sorted(fields)) or "(none)"
-            problems.append(f"{prefix}{key}: unknown key; allowed keys here: {allowed}")
-    kwargs: dict[str, Any] = {}
-    for name, f in fields.items():
-        meta = f.metadata
-        if name not in data:
-            if f.default is attrs.NOTHING:
-                unit = meta.get("unit", "-")
-                what = meta.get("doc", "")
-                problems.append(f"{prefix}{name}: missing (required{', ' + what if what else ''}"
-                                f"{', in ' + unit if unit not in ('-', '') else ''})")
-            continue
-        value = _convert(data[name], f.type, f"{prefix}{name}", meta, problems)
-        if value is attrs.NOTHING:
-            continue
-        if f.validator is not None:
-            try:
-                f.validator(None, f, value)
-            except KeyProblems as exc:
-                problems.extend(f"{prefix}{name}.{key}: {msg}" for key, msg in exc.problems.items())
-                continue
-            except (ValueError, TypeError) as exc:
-                problems.append(f"{prefix}{name}: {exc}")
-                continue
-        kwargs[name] = value
-    if len(problems) > start:
-        return attrs.NOTHING
-    try:
-        return cls(**kwargs)
-    except (ValueError, TypeError) as exc:
-        problems.append(f"{path or '(top level)'}: {exc}")
-        return attrs.NOTHING
-
-
-def load_component_config(cls: type, data: Mapping[str, Any], *, path: str, source: str) -> Any:
-    """Structure one component's table, raising a single ConfigError that lists every problem."""
-    problems: list[str] = []
-    out = structure(cls, data, path=path, problems=problems)
-    if problems:
-        raise ConfigError([f"{source}: {p}" for p in problems], source=source)
-    return out
+    def spec(self, name: str, unit: str, allowed: tuple[float, float], **kw) -> ParamSpec:
+        """The design parameter ``name`` of the model: this value, fixed or optimised within
+        :meth:`bounds` of ``allowed``; ``kw``: the rest of :class:`ParamSpec` (scale, description)."""
+        lo, hi = self.bounds(allowed)
+        return ParamSpec(name=name, unit=unit, value=self.value, optimise=self.optimise, lower=lo, upper=hi, **kw)
 
 
 def describe_fields(cls: type) -> list[tuple[str, str, str, Any]]:

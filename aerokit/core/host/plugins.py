@@ -20,13 +20,12 @@ from importlib.metadata import EntryPoint, entry_points
 import attrs
 import pluggy
 
+from ..contract.api import PLUGIN_API_VERSION
 from . import hookspecs
 from ..contract.errors import PluginError
-from .registry import Registry
+from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
 
 ENTRY_POINT_GROUP = "aerokit"
-DISABLE_ENV = "AEROKIT_DISABLE_PLUGINS"
-PREFER_ENV = "AEROKIT_PLUGIN_PREFER"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",
                       "aerokit_register_tracks")
 
@@ -82,23 +81,6 @@ def preferred_from_env() -> tuple[str, ...]:
     return _env_list(PREFER_ENV)
 
 
-def resolve_hint(first: tuple[str, str], second: tuple[str, str]) -> str:
-    """How to settle a name that the plugins ``first`` and ``second`` (distribution, plugin) both claim."""
-    (d1, p1), (d2, p2) = first, second
-    if d1 == d2:
-        return f"disable one of them (--disable-plugin {p1} or {p2}, or {DISABLE_ENV})"
-    return (f"choose one: {PREFER_ENV}={d1} (distributions in order of preference, comma-separated) or "
-            f"--disable-plugin {d2}:{p2} (or {DISABLE_ENV}={d2}:{p2}) keeps {d1}'s; "
-            f"{PREFER_ENV}={d2} or --disable-plugin {d1}:{p1} keeps {d2}'s")
-
-
-def pick(candidates: list[tuple[str, str]], preferred: tuple[str, ...]) -> int | None:
-    """Index of the (distribution, version) that ``preferred`` ranks first, or None if it ranks none."""
-    ranks = [preferred.index(d) if d in preferred else len(preferred) for d, _ in candidates]
-    best = min(ranks)
-    return None if best == len(preferred) else ranks.index(best)
-
-
 def _how_disabled(disabled: Iterable[str], env: tuple[str, ...]) -> dict[str, str]:
     """How each disabled name was disabled, for messages."""
     how = {n: f"{DISABLE_ENV}={','.join(env)}" for n in env}
@@ -117,7 +99,6 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
     :param prefer: distributions that win a name two distributions declare, in order, before
         those of ``AEROKIT_PLUGIN_PREFER``. A clash no preference settles is a PluginError.
     """
-    from aerokit import PLUGIN_API_VERSION
 
     disabled, extra = tuple(disabled), tuple(extra)
     env = disabled_from_env()

@@ -8,6 +8,8 @@ from ..contract.errors import PluginError
 from ..contract.interfaces import Device, Powertrain, TrackSource, Tyre
 
 KINDS = {"device": Device, "tyre": Tyre, "powertrain": Powertrain, "track": TrackSource}
+DISABLE_ENV = "AEROKIT_DISABLE_PLUGINS"
+PREFER_ENV = "AEROKIT_PLUGIN_PREFER"
 
 
 @attrs.frozen(kw_only=True)
@@ -60,8 +62,6 @@ class Registry:
         key = (kind, name)
         entry = Entry(kind=kind, name=name, obj=obj, plugin=plugin, distribution=dist, version=ver)
         if key in self._entries:
-            from .plugins import PREFER_ENV, pick, resolve_hint
-
             old = self._entries[key]
             both = [old, entry]
             win = pick([(e.distribution, e.version) for e in both], self._prefer) \
@@ -112,3 +112,20 @@ class Registry:
 
     def get(self, kind: str, name: str):
         return self.entry(kind, name).obj
+
+
+def resolve_hint(first: tuple[str, str], second: tuple[str, str]) -> str:
+    """How to settle a name that the plugins ``first`` and ``second`` (distribution, plugin) both claim."""
+    (d1, p1), (d2, p2) = first, second
+    if d1 == d2:
+        return f"disable one of them (--disable-plugin {p1} or {p2}, or {DISABLE_ENV})"
+    return (f"choose one: {PREFER_ENV}={d1} (distributions in order of preference, comma-separated) or "
+            f"--disable-plugin {d2}:{p2} (or {DISABLE_ENV}={d2}:{p2}) keeps {d1}'s; "
+            f"{PREFER_ENV}={d2} or --disable-plugin {d1}:{p1} keeps {d2}'s")
+
+
+def pick(candidates: list[tuple[str, str]], preferred: tuple[str, ...]) -> int | None:
+    """Index of the (distribution, version) that ``preferred`` ranks first, or None if it ranks none."""
+    ranks = [preferred.index(d) if d in preferred else len(preferred) for d, _ in candidates]
+    best = min(ranks)
+    return None if best == len(preferred) else ranks.index(best)

@@ -28,19 +28,12 @@ import attrs
 import casadi as ca
 import numpy as np
 
+from ..config.schema import GridConfig
 from ..contract.interfaces import Track
+from .band import allowed_band
 from .model import PointFunction, VehicleModel
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation
-
-
-@attrs.frozen(kw_only=True)
-class GridOptions:
-    step: float = 10.0
-    degree: int = 3
-    scheme: str = "legendre"
-    controls: str = "linear"  # inside an interval: "linear" (U_k to U_k+1) or "constant" (U_k)
-    reg_reference_step: float = 10.0  # Eq. (43) as printed at this step, scaled by h / it elsewhere (0: plain sum)
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -116,7 +109,7 @@ class NLPProblem:
     h: float
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h * B_j: lap time = sum(weights * S_f)
-    controls: str = "linear"  # control parametrisation inside an interval (GridOptions.controls)
+    controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
@@ -171,7 +164,7 @@ def _rate_function(model: VehicleModel, rated: list[int]) -> ca.Function:
     return ca.Function("rate", [v, data], [ca.vertcat(*rates)])
 
 
-def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem:
+def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``."""
     col = Collocation.create(grid.degree, grid.scheme)
     N = max(int(round(track.length / grid.step)), 4)
@@ -202,12 +195,9 @@ def assemble(model: VehicleModel, track: Track, grid: GridOptions) -> NLPProblem
     lbx = np.concatenate([np.tile(lo_blk, N), [p.lower if p.optimise else p.value for p in model.parameters]])
     ubx = np.concatenate([np.tile(hi_blk, N), [p.upper if p.optimise else p.value for p in model.parameters]])
     # track edges: the car's centre stays half its width (plus a margin) inside each edge
-    veh = model.vehicle
-    half = 0.5 * veh.width + veh.edge_margin
     k_all = np.arange(N)
     for j, s_row in enumerate([s_mesh[:N]] + [s_col[m] for m in range(d)]):
-        left = track.width_left(s_row) - half
-        right = track.width_right(s_row) - half
+        left, right = allowed_band(track, model.vehicle, s_row)
         if np.any(left + right <= 0):
             bad = s_row[np.argmin(left + right)]
             raise ValueError(f"track {track.name} is narrower than the car plus margins near s = {bad:.0f} m")

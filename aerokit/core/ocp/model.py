@@ -72,10 +72,8 @@ class VehicleModel:
                                  description="road-wheel steering angle")]
         self.controls += list(powertrain.controls())
         rs = vehicle.roll_stiffness_split
-        lo, hi = rs.bounds((0.0, 1.0))
-        self.parameters = [ParamSpec(name="roll_stiffness_split", unit="-", value=rs.value, optimise=rs.optimise,
-                                     lower=lo, upper=hi, scale=1.0,
-                                     description="fraction of roll stiffness at the rear axle")]
+        self.parameters = [rs.spec("roll_stiffness_split", "-", (0.0, 1.0), scale=1.0,
+                                   description="fraction of roll stiffness at the rear axle")]
         self.parameters += list(powertrain.parameters())
         self._device_controls: list[list[VarSpec]] = []
         self._device_params: list[list[ParamSpec]] = []

@@ -20,7 +20,7 @@ import numpy as np
 
 from .atomic import atomic_file
 from ..contract.errors import ResultFileError
-from .record import Parameter, Result, Series, SolverStats, SolveStage, TrackData
+from .record import Parameter, Result, Series, SolverStats, SolveStage, TrackData, ValueSensitivity
 
 ENCODING_TYPE = "aerokit-result"
 ENCODING_VERSION = "1.1"
@@ -320,8 +320,6 @@ def _read(f: h5py.File) -> Result:
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:
-    from ..studies.sensitivity import ValueSensitivity
-
     if "value_sensitivities" not in f:
         return ()
     return tuple(ValueSensitivity(key=k, value=float(_attr(d, "value")), sensitivity=float(d[()]),

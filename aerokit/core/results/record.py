@@ -33,6 +33,17 @@ class Parameter:
 
 
 @attrs.frozen(kw_only=True)
+class ValueSensitivity:
+    """d(objective)/d(value) at the optimum, in s per unit of the value (objective = lap time + regularisation)."""
+
+    key: str  # config key path ("a+b": both changed by the same amount)
+    value: float  # the (first) value at the optimum
+    sensitivity: float  # s per unit
+    step: float  # the absolute step of the central difference
+    error: str = ""  # why it could not be computed (sensitivity is then nan)
+
+
+@attrs.frozen(kw_only=True)
 class SolveStage:
     """One IPOPT solve of a run (e.g. the relaxed-steering-rate stage, then the final one)."""
 
@@ -104,7 +115,7 @@ class Result:
     warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
     checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.ocp.checks), plain values
     #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.studies.sensitivity)
-    value_sensitivities: tuple = ()
+    value_sensitivities: tuple[ValueSensitivity, ...] = ()
     #: physically valid (aerokit.core.ocp.checks: friction, wheel loads, grip usage, re-integration)
     valid: bool = True
     invalid_reason: str = ""  # why not, "; "-separated

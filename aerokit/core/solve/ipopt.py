@@ -17,7 +17,7 @@ import numpy as np
 from ..config import ipopt_options
 from . import native_libs
 from ..ocp.assembler import NLPProblem
-from ..config.load import SolverConfig
+from ..config.schema import SolverConfig
 from ..contract.errors import SolverStartFailed
 from ..config.ipopt_options import LocalOptions
 from ..ocp.native_output import to_log

@@ -30,14 +30,6 @@ class GridPoint:
     error: str | None
 
 
-def grid_config(cfg: RunConfig, step: float) -> RunConfig:
-    """``cfg`` with the grid step replaced (the resolved TOML text records the change)."""
-    grid = attrs.evolve(cfg.grid, step=float(step))
-    data = {**cfg.data, "grid": {**cfg.data.get("grid", {}), "step": float(step)}}
-    text = cfg.text + f"\n# grid.step set to {step:g} m by aerokit convergence\n"
-    return attrs.evolve(cfg, grid=grid, data=data, text=text)
-
-
 def run_convergence(cfg: RunConfig, steps: Sequence[float], plugins: PluginSet, out_dir: Path, *,
                     overwrite: bool = False, on_start: Callable[[float], None] | None = None,
                     progress=None, local=None) -> list[GridPoint]:
@@ -65,7 +57,7 @@ def _solve_steps(cfg, steps, outputs, plugins, *, overwrite, on_start, progress,
         if on_start:
             on_start(step)
         try:
-            res = run(grid_config(cfg, step), plugins, command=f"aerokit convergence {cfg.source} (step {step:g} m)",
+            res = run(cfg.with_value("grid.step", step), plugins, command=f"aerokit convergence {cfg.source} (step {step:g} m)",
                       progress=progress, init=init, local=local)
             err = None
         except SolveFailed as exc:

@@ -3,180 +3,30 @@
 from __future__ import annotations
 
 import datetime as _dt
-import math
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 import attrs
-import casadi as ca
 import numpy as np
 
-from ..contract.aero import AeroCoefficients, PolynomialAeroMap
-from ..ocp.assembler import GridOptions, NLPProblem, assemble
-from ..ocp.checks import solution_checks
-from ..config.load import RunConfig
-from ..contract.errors import ConfigError, SolveFailed, TrackError
-from ..ocp.guess import initial_guess
-from ..contract.interfaces import BuildContext, Track
 from ..config.ipopt_options import LocalOptions
-from ..ocp.model import VehicleModel
+from ..config.load import RunConfig
+from ..contract.api import __version__
+from ..contract.errors import SolveFailed
 from ..host.plugins import PluginSet
+from ..ocp.assembler import NLPProblem
+from ..ocp.build import build_problem
+from ..ocp.checks import solution_checks
+from ..ocp.guess import initial_guess
+from ..ocp.structured import FunctionCache
+from ..ocp.warmstart import warm_start_vector
 from ..results.record import Parameter, Result, Series, SolverStats, TrackData
 from ..solve.ipopt import Progress, Solver, fallback_homotopy, steering_homotopy
-from ..ocp.structured import FunctionCache
-from ..host.tracks import open_track
+from .sensitivity import value_sensitivities
 
 
 #: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
 NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
-
-
-def build_model(cfg: RunConfig) -> VehicleModel:
-    """Instantiate the tyre, powertrain and devices of ``cfg`` and compose the vehicle model."""
-    amap = PolynomialAeroMap.load(cfg.aero_map) if cfg.aero_map else None
-    ctx = BuildContext(vehicle=cfg.vehicle, aero_map=amap, base_dir=cfg.base_dir)
-    problems = []
-
-    def make(comp, where):
-        try:
-            return comp.cls(name=comp.name, config=comp.config, context=ctx)
-        except (ValueError, TypeError) as exc:
-            problems.append(f"{comp.source or cfg.source}: {where}: {exc}")
-        except ConfigError as exc:  # e.g. an element the aero map lacks: say which file asked for it
-            problems.extend(p if _names_a_file(p) else f"{comp.source or cfg.source}: {p}" for p in exc.problems)
-        return None
-
-    tyre = make(cfg.tyre, "tyre")
-    powertrain = make(cfg.powertrain, "powertrain")
-    devices = [make(d, f"devices[{i}] ({d.name})") for i, d in enumerate(cfg.devices)]
-    # component specs are validated when read; read them now so that bad bounds are reported here
-    for comp, conf, where in [(powertrain, cfg.powertrain, "powertrain"),
-                              *[(d, c, f"devices[{i}] ({c.name})") for i, (d, c) in enumerate(zip(devices, cfg.devices))]]:
-        if comp is None:
-            continue
-        try:
-            comp.controls()
-            comp.parameters()
-        except (ValueError, TypeError) as exc:
-            problems.append(f"{conf.source or cfg.source}: {where}: {exc}")
-    problems += shared_elements(cfg, devices)
-    if problems:
-        raise ConfigError(problems, source=cfg.source)
-    nominal = amap.nominal if amap is not None else AeroCoefficients()
-    if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
-        nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))
-    try:
-        return VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
-    except ValueError as exc:
-        raise ConfigError(f"{cfg.source}: {exc}", source=cfg.source) from None
-
-
-def shared_elements(cfg: RunConfig, devices) -> list[str]:
-    """One element, one device: an aero-map element driven twice would count its increments twice (Eq. 26)."""
-    owner: dict[str, int] = {}
-    problems = []
-    for i, (comp, dev) in enumerate(zip(cfg.devices, devices)):
-        if dev is None:
-            continue
-        mine: set[str] = set()
-        for element in dev.elements():
-            if element in mine:
-                what = f"drives aero-map element {element!r} twice"
-            elif element in owner:
-                j = owner[element]
-                what = (f"drives aero-map element {element!r}, which devices[{j}] ({cfg.devices[j].name}, "
-                        f"in {cfg.devices[j].source or cfg.source}) already drives")
-            else:
-                owner[element] = i
-                mine.add(element)
-                continue
-            problems.append(f"{comp.source or cfg.source}: devices[{i}] ({comp.name}): {what}; its increments "
-                            "would be counted twice (one element, one device): remove one of them or name "
-                            "another element")
-    return problems
-
-
-def _names_a_file(problem: str) -> bool:
-    """Whether ``problem`` starts with the path of a file ("path: message")."""
-    head = problem.split(": ", 1)[0]
-    return bool(head) and Path(head).is_file()
-
-
-def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
-    t = cfg.track
-    track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors,
-                       repair=t.repair)
-    if cfg.grid.step > track.length / 10:
-        raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
-                          f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)
-    check_drivable(track, cfg.vehicle)
-    return track
-
-
-def check_drivable(track: Track, vehicle) -> None:
-    """Refuse corners the car cannot drive: an inner edge that folds over (corner radius below the
-    width on its inside, where the curvilinear coordinates of Eqs. (1)-(5) break down), or a radius
-    below the car's tightest turn, wheelbase / tan(max steering), even along the outer edge."""
-    s = np.arange(0.0, track.length, 2.0)  # every 2 m: finer than any corner, cheap on a Fourier centre line
-    kappa = track.curvature(s)
-    wl, wr = track.width_left(s), track.width_right(s)
-    radius = 1.0 / np.maximum(np.abs(kappa), 1e-9)
-    inside = np.where(kappa > 0, wl, wr)
-    outside = np.where(kappa > 0, wr, wl)
-    half = 0.5 * vehicle.width + vehicle.edge_margin
-    fold = radius - (inside - half)
-    origin = getattr(track, "origin", "")
-    where = f"track {track.name}" + (f" ({origin})" if origin else "")
-    if np.min(fold) <= 0.5:
-        i = int(np.argmin(fold))
-        raise TrackError(f"{where}: near s = {s[i]:.0f} m the corner radius ({radius[i]:.1f} m) is smaller than "
-                         f"the usable width on its inside ({inside[i] - half:.1f} m): the inner edge folds over. "
-                         "Narrow the track there, or smooth the centre line (track.smoothing)")
-    tightest = vehicle.wheelbase / math.tan(vehicle.steering.max_angle)
-    widest = radius + outside - half
-    if np.min(widest - tightest) < 0:
-        i = int(np.argmin(widest - tightest))
-        raise TrackError(f"{where}: near s = {s[i]:.0f} m the corner radius is {radius[i]:.1f} m and at most "
-                         f"{widest[i]:.1f} m along the outer edge, below the car's tightest turn "
-                         f"(wheelbase / tan(vehicle.steering.max_angle) = {tightest:.1f} m). Check the track "
-                         "file, smooth it (track.smoothing) or raise vehicle.steering.max_angle")
-
-
-def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
-    """Refuse a car whose tyres are outside their model at rest: static wheel loads (the first term
-    of Eq. 10) outside the tyre's valid load range, or a friction coefficient there that is not
-    positive. A solve of such a car has no meaning (the solution's own loads are checked after it)."""
-    tyre = model.tyre
-    lo, hi = tyre.load_range()
-    loads = dict(zip(("front", "rear"), model.static_wheel_loads()))
-    mus = {axle: float(ca.DM(tyre.friction(ca.DM(fz)))) for axle, fz in loads.items()}
-    shown = ", ".join(f"{axle} {fz / 1e3:.2f} kN" for axle, fz in loads.items())
-    name = f"the tyre {cfg.tyre.plugin!r}"
-    fix = ("check the masses (vehicle.mass, vehicle.sprung_mass, vehicle.unsprung_mass_front, "
-           "vehicle.unsprung_mass_rear) and the tyre's data (the [tyre] table)")
-    problems = []
-    if not all(lo <= fz <= hi for fz in loads.values()):
-        problems.append(f"{cfg.source}: vehicle.mass: the static wheel loads ({shown}) lie outside the valid load "
-                        f"range of {name}, {lo / 1e3:g} to {hi / 1e3:.2f} kN; {fix}")
-    if not all(mu > 0 for mu in mus.values()):
-        problems.append(f"{cfg.source}: tyre: the friction coefficient of {name} at the static wheel loads "
-                        f"({shown}) is " + ", ".join(f"{mu:.3g} ({axle})" for axle, mu in mus.items())
-                        + f", not positive; {fix}")
-    if problems:
-        raise ConfigError(problems, source=cfg.source)
-
-
-def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
-    model = build_model(cfg)
-    check_tyre_loads(model, cfg)
-    track = load_track(cfg, plugins)
-    try:
-        return assemble(model, track, GridOptions(step=cfg.grid.step, degree=cfg.grid.degree, scheme=cfg.grid.scheme,
-                                                    controls=cfg.grid.controls,
-                                                    reg_reference_step=cfg.grid.reg_reference_step))
-    except ValueError as exc:
-        raise TrackError(str(exc)) from None
 
 
 def _sample_trajectory(prob: NLPProblem, w_phys: np.ndarray):
@@ -255,8 +105,6 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         on_stage("initial guess")
     lam_x = lam_g = None
     if init is not None:
-        from ..ocp.warmstart import warm_start_vector
-
         w, lam_x, lam_g = warm_start_vector(prob, init)
     else:
         w = initial_guess(prob, compile_code=scfg.compile)
@@ -331,8 +179,6 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         checks["track_repairs"] = "; ".join(prob.track.repairs)
     value_sens = ()
     if cfg.sensitivities and lam_x is not None:
-        from .sensitivity import value_sensitivities
-
         if on_stage:
             on_stage("sensitivities to " + ", ".join(cfg.sensitivities))
         value_sens = value_sensitivities(cfg, plugins, prob, w_phys, lam_x, lam_g)
@@ -340,7 +186,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         value_sensitivities=value_sens,
         config_text=cfg.text, config_source=cfg.source,
         created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        aerokit_version=_version(), command=command,
+        aerokit_version=__version__, command=command,
         plugins=tuple({"name": p.name, "distribution": p.distribution, "version": p.version}
                       for p in plugins.plugins),
         components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
@@ -369,8 +215,3 @@ def _track_data(prob: NLPProblem) -> TrackData:
                      heading=tr.heading(s), kappa=tr.curvature(s), width_left=tr.width_left(s),
                      width_right=tr.width_right(s), sectors=tuple(tr.sectors))
 
-
-def _version() -> str:
-    from aerokit import __version__
-
-    return __version__
