@@ -765,7 +765,7 @@ def check(config, disabled, repair):
         out.print(escape(cfg.text))
         for note in getattr(prob.track, "repairs", ()):
             out.print(f"[yellow]repaired[/] {escape(note)}")
-        out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.h:.2f} m on {escape(prob.track.name)} "
+        out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape(prob.track.name)} "
                   f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")
     except AerokitError as exc:
         _fail(err, exc)

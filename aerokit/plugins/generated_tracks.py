@@ -76,7 +76,6 @@ def build(segments, width: float) -> np.ndarray:
             disp += size * np.array([math.cos(heading), math.sin(heading)])
         else:
             ang = math.radians(turn)
-            sign = 1.0 if ang > 0 else -1.0
             chord_dir = heading + ang / 2
             chord = 2 * size * abs(math.sin(ang / 2))
             disp += chord * np.array([math.cos(chord_dir), math.sin(chord_dir)])

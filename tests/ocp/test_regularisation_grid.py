@@ -14,7 +14,7 @@ from tests.conftest import quickstart_config
 def _regulariser(prob) -> float:
     """Eq. (43)'s value for smooth periodic control and algebraic profiles (one period per lap)."""
     lay = prob.layout
-    L = lay.N * prob.h
+    L = prob.mesh.length
 
     def wave(s, amp):
         return amp * np.sin(2 * math.pi * s / L) + 0.3 * amp * np.cos(4 * math.pi * s / L)
@@ -38,7 +38,7 @@ def test_regulariser_per_metre_or_per_interval(tmp_path, session_plugins, ref):
     assert r10 > 0
     # halving the step: the same integral (ratio 1), or twice the terms of a plain sum (ratio 2);
     # the finite differences of a smooth profile agree to O(h^2) between the grids
-    expected = 1.0 if ref > 0 else coarse.h / fine.h
+    expected = 1.0 if ref > 0 else coarse.mesh.step / fine.mesh.step
     assert r5 / r10 == pytest.approx(expected, rel=0.02)
 
 
@@ -47,6 +47,6 @@ def test_reference_step_leaves_the_printed_sum_at_that_step(tmp_path, session_pl
     step = 10.0
     a = build_problem(quickstart_config(tmp_path, session_plugins, "a", "reg_reference_step = 0.0\n", step=step),
                       session_plugins)
-    b = build_problem(quickstart_config(tmp_path, session_plugins, "b", f"reg_reference_step = {a.h!r}\n", step=step),
+    b = build_problem(quickstart_config(tmp_path, session_plugins, "b", f"reg_reference_step = {a.mesh.step!r}\n", step=step),
                       session_plugins)
     assert _regulariser(b) == pytest.approx(_regulariser(a), rel=1e-12)

@@ -1,6 +1,5 @@
 """Active-aero devices: maps at sample angles, symmetry, tilt signs, linking, NLP bounds."""
 
-import math
 from pathlib import Path
 
 import attrs
@@ -11,7 +10,6 @@ import pytest
 from aerokit import BuildContext, PolynomialAeroMap
 from aerokit.core.config.load import load_config
 from aerokit.core.config.structure import load_component_config
-from aerokit.core.contract.fields import Param
 from aerokit.plugins.split_front_wing import SplitFrontWing
 from aerokit.plugins.tilt_rear_wing import TiltRearWing
 from tests.conftest import CONFIGS, wings

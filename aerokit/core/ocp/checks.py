@@ -47,7 +47,7 @@ def _lagrange_basis(nodes: np.ndarray, t):
 
 def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """End states of every interval integrated from its mesh state; (nx, N) array and failure mask."""
-    lay, model, col = prob.layout, prob.model, prob.collocation
+    lay, col = prob.layout, prob.collocation
     parts = lay.unpack(w_phys)
     nx, nu, nz, npar, d, N = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d, lay.N
     x = ca.SX.sym("x", nx)
@@ -70,7 +70,7 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
     for k in range(N):
         p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"], [kap_mesh[k]],
                               prob.kappa_colloc[:, k],
-                              [prob.h, prob.s_mesh[k]]])
+                              [prob.mesh.h[k], prob.s_mesh[k]]])
         try:
             with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
                 res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)

@@ -47,16 +47,19 @@ class _Car:
         names = [o.name for o in prob.point.outputs]
         self.idx = {nm: i for i, nm in enumerate(names)}
         self.fn = compile_function(prob.point.function, enabled=compile_code)
-        self.x0 = np.array([s.initial for s in model.states], float)
+        self.var = var = model.variables
+        self.x0 = var.values("x", "initial")
         fz = ca.SX.sym("fz")
         self.mu_fn = ca.Function("mu", [fz], [model.tyre.friction(fz)])
         sr, sa = ca.SX.sym("sr"), ca.SX.sym("sa")
         self.tyre_fn = ca.Function("tyre", [sr, sa, fz], list(model.tyre.forces(sr, sa, fz)))
-        self.pnames = [p.name for p in model.parameters]
-        self.pvals = dict(zip(self.pnames, params))
+        self.pvals = dict(zip(var.names("p"), params))
         self.pt = model.powertrain
         self.pt_specs = list(self.pt.controls())
-        self.i_omega = [i for i, s in enumerate(model.states) if s.name.startswith("omega_")]
+        #: rows of the powertrain's controls in the control vector
+        self.i_pt = var.indices("u", [c.name for c in self.pt_specs])
+        self.i_vx = var.index("x", "vx")
+        self.i_omega = var.indices("x", [f"omega_{w}" for w in WHEELS])
         # wheel shares of a drive and of a brake torque, from the powertrain itself
         self.drive_share = self._torque_share(+1000.0)
         self.brake_share = self._torque_share(-1000.0)
@@ -64,23 +67,23 @@ class _Car:
     def controls_for(self, torque: np.ndarray) -> np.ndarray:
         u = np.tile(self.controls[:, None], (1, torque.size))
         ctrl = self.pt.guess_controls(torque, self.pvals)
-        for i, c in enumerate(self.pt_specs):
-            u[1 + i] = np.clip(ctrl[c.name], c.lower, c.upper)
+        for i, c in zip(self.i_pt, self.pt_specs):
+            u[i] = np.clip(ctrl[c.name], c.lower, c.upper)
         return u
 
     def evaluate(self, vx, gx, gy, s=None, kappa=None, u=None, x=None):
         n = vx.size
         if x is None:
             x = np.tile(self.x0[:, None], (1, n))
-            x[0] = vx
+            x[self.i_vx] = vx
             x[self.i_omega] = vx / self.v.wheel_radius
         if u is None:
             u = np.tile(self.controls[:, None], (1, n))
         s = np.zeros(n) if s is None else s
         kappa = np.zeros(n) if kappa is None else kappa
-        res = self.fn.map(n)(x, u, np.vstack([gx, gy]), np.tile(self.params[:, None], (1, n)), s[None, :],
-                             kappa[None, :])
-        return np.array(res[4]), np.array(res[2]).reshape(2, n)
+        z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
+        res = self.fn.map(n)(x, u, z, np.tile(self.params[:, None], (1, n)), s[None, :], kappa[None, :])
+        return np.array(res[4]), np.array(res[2]).reshape(-1, n)
 
     def out(self, outs, name):
         return outs[self.idx[name]]
@@ -182,14 +185,15 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     lay = prob.layout
     v = model.vehicle
     m = v.mass
-    N, d, h = lay.N, lay.d, prob.h
-    L = N * h
-    params = np.array([p.value for p in model.parameters], float)
-    u_init = np.array([c.initial for c in model.controls], float)
+    N, d = lay.N, lay.d
+    L = prob.mesh.length
+    var = model.variables
+    params = var.values("p", "value")
+    u_init = var.values("u", "initial")
     car = _Car(prob, params, u_init, compile_code)
 
     # speed profile on a fine periodic grid
-    s_f = np.linspace(0.0, L, max(int(L / min(h / 2, 5.0)), 64), endpoint=False)
+    s_f = np.linspace(0.0, L, max(int(L / min(float(prob.mesh.h.min()) / 2, 5.0)), 64), endpoint=False)
     s_all = np.concatenate([prob.s_colloc.T.reshape(-1)])
     k_all = prob.kappa_colloc.T.reshape(-1)
     kap_f = np.interp(s_f, s_all, k_all, period=L)
@@ -229,7 +233,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     alpha_r = 0.5 * (slip_angle[2] + slip_angle[3])
     vy = r * v.lr - vel * np.tan(alpha_r)  # alpha_r = atan((r l_r - v_y) / v_x), Eq. (16)
     delta = alpha_f + np.arctan((vy + r * v.lf) / vel)  # Eq. (15)
-    u_pts[0] = delta
+    u_pts[var.index("u", "delta")] = delta
 
     # controls are constant over an interval: average the points' demands (quadrature weights)
     Bw = prob.collocation.B
@@ -238,7 +242,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     for j in range(d):
         u += Bw[j] * u_pts[:, N + j * N: N + (j + 1) * N]
         torque_k += Bw[j] * fx_total[N + j * N: N + (j + 1) * N] * v.wheel_radius
-    u[1: 1 + len(car.pt_specs)] = car.controls_for(torque_k)[1: 1 + len(car.pt_specs)]
+    u[car.i_pt] = car.controls_for(torque_k)[car.i_pt]
     for i, c in enumerate(model.controls):
         u[i] = np.clip(u[i], c.lower, c.upper)
     # with the interval's torques, each wheel is in balance: F_x = T / R_w (Eq. 9 with dOmega = 0)
@@ -252,19 +256,17 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     ywheel = np.array([half_t, -half_t, half_t, -half_t])[:, None]
     omega = (vel[None, :] - r[None, :] * ywheel) * (1 + slip_ratio) / v.wheel_radius
 
-    x_all = np.tile(car.x0[:, None], (1, npts))
-    names = [s.name for s in model.states]
-    x_all[names.index("vx")], x_all[names.index("vy")], x_all[names.index("r")] = vel, vy, r
-    x_all[names.index("n")], x_all[names.index("eps")] = 0.0, 0.0
+    x_all = var.fill("x", {"vx": vel, "vy": vy, "r": r, "n": 0.0, "eps": 0.0}, np.tile(car.x0[:, None], (1, npts)))
     x_all[car.i_omega] = omega
     # load transfer consistent with the forces at these states: a few fixed-point passes on Eqs. (41)-(42)
-    z = np.vstack([gx, gy])
+    i_gx, i_gy = var.indices("z", ("Gamma_x", "Gamma_y"))
+    z = var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((var.size("z"), npts)))
     for _ in range(4):
-        _, alg = car.evaluate(vel, z[0], z[1], s_pts, kap, u=u[:, interval], x=x_all)
-        z = z - alg * np.array([a.scale for a in model.algebraics])[:, None]
+        _, alg = car.evaluate(vel, z[i_gx], z[i_gy], s_pts, kap, u=u[:, interval], x=x_all)
+        z = z - alg * var.values("z", "scale")[:, None]
 
     xm = x_all[:, :N]
-    xc = x_all[:, N:].reshape(len(model.states), d, N).transpose(1, 0, 2)
-    zc = z[:, N:].reshape(2, d, N).transpose(1, 0, 2)
+    xc = x_all[:, N:].reshape(var.size("x"), d, N).transpose(1, 0, 2)
+    zc = z[:, N:].reshape(var.size("z"), d, N).transpose(1, 0, 2)
     w_phys = lay.pack(xm, xc, zc, u, params)
     return np.clip(w_phys / prob.scale, prob.lbx, prob.ubx)

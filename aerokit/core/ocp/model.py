@@ -19,6 +19,7 @@ from ..contract.aero import AeroCoefficients
 from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
 from ..contract.variables import Constraint, Output, ParamSpec, VarSpec
 from ..config.vehicle import VehicleConfig
+from .layout import VariableLayout
 
 
 def _state_specs(v: VehicleConfig) -> list[VarSpec]:
@@ -84,10 +85,8 @@ class VehicleModel:
             self._device_params.append(p)
             self.controls += [x.prefixed(dev.name) for x in c]
             self.parameters += [x.prefixed(dev.name) for x in p]
-        names = [x.name for x in self.states + self.controls + self.algebraics] + [p.name for p in self.parameters]
-        dup = {n for n in names if names.count(n) > 1}
-        if dup:
-            raise ValueError(f"duplicate variable names in the model: {sorted(dup)}")
+        self.variables = VariableLayout(states=tuple(self.states), controls=tuple(self.controls),
+                                        algebraics=tuple(self.algebraics), parameters=tuple(self.parameters))
 
     # -- pieces of the model, each an equation of the paper -------------------------------------
 
@@ -135,26 +134,17 @@ class VehicleModel:
         p = ca.SX.sym("p", npar)
         s = ca.SX.sym("s")
         kappa = ca.SX.sym("kappa")
-        vx, vy, r, n, eps = x[0], x[1], x[2], x[3], x[4]
-        omega = [x[5 + i] for i in range(4)]
-        delta = u[0]
-        gamma_x, gamma_y = z[0], z[1]
-        pt_u = {c.name: u[1 + i] for i, c in enumerate(self.powertrain.controls())}
-        n_pt_u = len(pt_u)
-        pt_p = {c.name: p[1 + i] for i, c in enumerate(self.powertrain.parameters())}
-        n_pt_p = len(pt_p)
-        pt_values = {**pt_u, **pt_p}
-        dev_values: list[dict[str, Any]] = []
-        iu, ip = 1 + n_pt_u, 1 + n_pt_p
-        for c_specs, p_specs in zip(self._device_controls, self._device_params):
-            vals = {}
-            for c in c_specs:
-                vals[c.name] = u[iu]
-                iu += 1
-            for q in p_specs:
-                vals[q.name] = p[ip]
-                ip += 1
-            dev_values.append(vals)
+        var = self.variables
+        X, U, Z, P = var.split("x", x), var.split("u", u), var.split("z", z), var.split("p", p)
+        vx, vy, r, n, eps = X["vx"], X["vy"], X["r"], X["n"], X["eps"]
+        omega = [X[f"omega_{w}"] for w in WHEELS]
+        delta = U["delta"]
+        gamma_x, gamma_y = Z["Gamma_x"], Z["Gamma_y"]
+        pt_values = {**{c.name: U[c.name] for c in self.powertrain.controls()},
+                     **{q.name: P[q.name] for q in self.powertrain.parameters()}}
+        dev_values: list[dict[str, Any]] = [
+            {**{c.name: U[f"{dev.name}.{c.name}"] for c in c_specs}, **{q.name: P[f"{dev.name}.{q.name}"] for q in p_specs}}
+            for dev, c_specs, p_specs in zip(self.devices, self._device_controls, self._device_params)]
 
         # --- aerodynamics: Eqs. (26)-(29) ------------------------------------------------------
         deltas = [dev.aero(vals) for dev, vals in zip(self.devices, dev_values)]
@@ -170,7 +160,7 @@ class VehicleModel:
         dev_side = [q * (d.CS_front + d.CS_rear) for d in deltas]
 
         # --- vertical loads: Eq. (10) with load transfer split by Eq. (22) -----------------------
-        frac_f, frac_r = self.lateral_transfer_fractions(p[0])
+        frac_f, frac_r = self.lateral_transfer_fractions(P["roll_stiffness_split"])
         st_f, st_r = self.static_wheel_loads()
         gy_f, gy_r = frac_f * gamma_y, frac_r * gamma_y
         fz = [st_f - lift[0] - 0.5 * gamma_x - gy_f,  # Eq. (10), fl
@@ -210,16 +200,18 @@ class VehicleModel:
         s_f = (1 - n * kappa) / (vx * ca.cos(eps) - vy * ca.sin(eps))  # S_f = dt/ds, inverse of Eq. (1)
         m = v.mass
         torques = self.powertrain.wheel_torques(pt_values)
-        dxds = ca.vertcat(
-            (sum_x + m * vy * r - f_drag - f_roll) * s_f / m,  # Eq. (6)
-            (sum_y - m * vx * r + f_side) * s_f / m,  # Eq. (7)
-            ((fy_front + f_side_f) * v.lf - (fy[2] + fy[3] + f_side_r) * v.lr
-             + (fx[3] - fx[2]) * half_t
-             + ((fx[1] - fx[0]) * cd + (fy[0] - fy[1]) * sd) * half_t) * s_f / v.yaw_inertia,  # Eq. (8)
-            (vx * ca.sin(eps) + vy * ca.cos(eps)) * s_f,  # Eq. (4)
-            s_f * r - kappa,  # Eq. (5)
-            *[(t - f * v.wheel_radius) * s_f / v.wheel_inertia for t, f in zip(torques, fx)],  # Eq. (9)
-        )
+        derivative = {
+            "vx": (sum_x + m * vy * r - f_drag - f_roll) * s_f / m,  # Eq. (6)
+            "vy": (sum_y - m * vx * r + f_side) * s_f / m,  # Eq. (7)
+            "r": ((fy_front + f_side_f) * v.lf - (fy[2] + fy[3] + f_side_r) * v.lr
+                  + (fx[3] - fx[2]) * half_t
+                  + ((fx[1] - fx[0]) * cd + (fy[0] - fy[1]) * sd) * half_t) * s_f / v.yaw_inertia,  # Eq. (8)
+            "n": (vx * ca.sin(eps) + vy * ca.cos(eps)) * s_f,  # Eq. (4)
+            "eps": s_f * r - kappa,  # Eq. (5)
+            **{f"omega_{w}": (t - f * v.wheel_radius) * s_f / v.wheel_inertia
+               for w, t, f in zip(WHEELS, torques, fx)},  # Eq. (9)
+        }
+        dxds = ca.vertcat(*[derivative[name] for name in var.names("x")])  # d(state)/ds, in the states' order
 
         # --- load transfer as algebraic equalities: Eqs. (20)-(21) / (41)-(42) -------------------
         h, l = v.h_cog, v.wheelbase
@@ -234,7 +226,8 @@ class VehicleModel:
             # own heights, the body's nominal aero forces at the COG (see docs/modelling-choices.md)
             gx_expr = ((sum_x - f_roll) * h + sum(dd * (hh - h) for dd, hh in zip(dev_drag, heights))) / l
             gy_expr = (sum_y * h + sum(ds * (h - hh) for ds, hh in zip(dev_side, heights))) / v.track_width
-        alg = ca.vertcat(gamma_x - gx_expr, gamma_y - gy_expr) / ALGEBRAIC_SCALE
+        residual = {"Gamma_x": gamma_x - gx_expr, "Gamma_y": gamma_y - gy_expr}
+        alg = ca.vertcat(*[residual[name] for name in var.names("z")]) / ALGEBRAIC_SCALE
 
         # --- path constraints: (37)-(40) and the components' own ---------------------------------
         cons: list[Constraint] = []

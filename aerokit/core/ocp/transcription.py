@@ -54,3 +54,68 @@ class Collocation:
             integ = np.polyint(np.poly1d(coeffs))
             A[:, r] = integ(tau) - integ(0.0)
         return cls(degree=degree, scheme=scheme, tau=tau, C=C, D=D, B=B[1:], A=A)
+
+
+class DirectCollocation:
+    """Direct orthogonal collocation of the state equations on a mesh; it owns its rows.
+
+    Per interval k and collocation point j, with x' = dx/ds from the model at that point,
+
+        h_k x'(Xc_j) - sum_r C[r, j] X_r = 0        (collocation: d * nx rows per interval)
+        X_k+1 - sum_r D[r] X_r = 0                  (continuity, periodic: nx rows per interval)
+
+    where X_0 = X_k (the mesh state) and X_r = Xc_r. The first is part nonlinear (the model's
+    derivative, evaluated by the assembler's point block, enters with :meth:`dynamics_coefficients`),
+    part linear; the second is linear. All rows are on the scaled variables, the derivative
+    divided by the state's scale. Lap time is the quadrature sum of S_f (:meth:`quadrature_weights`).
+    """
+
+    rows = ("collocation", "continuity")
+
+    def __init__(self, collocation: Collocation, mesh, layout):
+        self.collocation = collocation
+        self.mesh = mesh
+        self.layout = layout
+
+    def row_counts(self) -> dict[str, int]:
+        lay = self.layout
+        return {"collocation": lay.d * lay.N * lay.nx, "continuity": lay.N * lay.nx}
+
+    def collocation_rows(self, first: int, j: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """(n, nx): the collocation rows of the point instances (j, k), numbered from ``first``."""
+        lay = self.layout
+        return first + (j * lay.N + k)[:, None] * lay.nx + np.arange(lay.nx)[None, :]
+
+    def dynamics_coefficients(self, k: np.ndarray, x_scale: np.ndarray) -> np.ndarray:
+        """(n, nx): the factor h_k / scale on the model's derivative in the collocation rows of interval k."""
+        h = self.mesh.h
+        if self.mesh.uniform:
+            return np.broadcast_to(h[0] / x_scale, (k.size, x_scale.size))
+        return h[k][:, None] / x_scale[None, :]
+
+    def quadrature_weights(self) -> np.ndarray:
+        """(d, N): h_k B_j, the lap time being the sum of these times S_f at the collocation points."""
+        h, B = self.mesh.h, self.collocation.B
+        if self.mesh.uniform:
+            return h[0] * B[:, None] * np.ones((1, h.size))
+        return B[:, None] * h[None, :]
+
+    def linear_rows(self, first: dict[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Triplets (rows, columns, values) of the linear part of both row blocks."""
+        lay, col = self.layout, self.collocation
+        N, d, nx = lay.N, lay.d, lay.nx
+        rows, cols, vals = [], [], []
+        ii = np.arange(nx)
+        for j in range(d):
+            for kidx in range(N):
+                base = first["collocation"] + (j * N + kidx) * nx + ii
+                rows.append(base); cols.append(lay.x(kidx, ii)); vals.append(np.full(nx, -col.C[0, j]))
+                for r in range(d):
+                    rows.append(base); cols.append(lay.xc(r, kidx, ii)); vals.append(np.full(nx, -col.C[r + 1, j]))
+        for kidx in range(N):
+            base = first["continuity"] + kidx * nx + ii
+            rows.append(base); cols.append(lay.x((kidx + 1) % N, ii)); vals.append(np.ones(nx))
+            rows.append(base); cols.append(lay.x(kidx, ii)); vals.append(np.full(nx, -col.D[0]))
+            for r in range(d):
+                rows.append(base); cols.append(lay.xc(r, kidx, ii)); vals.append(np.full(nx, -col.D[r + 1]))
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)

@@ -22,7 +22,7 @@ def warm_start_vector(prob: NLPProblem, init: Result):
     if w is not None and w.size == prob.n_w and ws.get("lam_g") is not None and ws["lam_g"].size == prob.n_g:
         return (np.clip(w / prob.scale, prob.lbx, prob.ubx), ws["lam_x"], ws["lam_g"])
     model, lay = prob.model, prob.layout
-    L_old, L_new = init.track.length, prob.layout.N * prob.h
+    L_old, L_new = init.track.length, prob.mesh.length
     s_old = init.s / L_old
 
     def interp(name, s_new, fallback):
@@ -36,7 +36,7 @@ def warm_start_vector(prob: NLPProblem, init: Result):
                    for j in range(d)])
     zc = np.stack([np.vstack([interp(a.name, prob.s_colloc[j], 0.0) for a in model.algebraics]) for j in range(d)])
     # a constant control stands for its interval (sample it mid-interval); a linear one is a mesh-point value
-    s_u = prob.s_mesh[:N] if prob.controls == "linear" else (np.arange(N) + 0.5) * prob.h
+    s_u = prob.s_mesh[:N] if prob.controls == "linear" else prob.mesh.points([0.5])[0]
     u = np.vstack([interp(c.name, s_u, c.initial) for c in model.controls])
     old = {p.name: p.value for p in init.parameters}
     p = np.array([old.get(q.name, q.value) for q in model.parameters], float)

@@ -45,9 +45,10 @@ def _sample_trajectory(prob: NLPProblem, w_phys: np.ndarray):
     sf = np.array(res[1]).reshape(N, d)
     # time: exact quadrature of S_f inside each interval (Eq. 32), cumulative over the lap
     col = prob.collocation
-    t_int = prob.h * sf @ col.B  # interval durations
+    h = prob.mesh.h[:, None]
+    t_int = h * sf @ col.B  # interval durations
     t_start = np.concatenate([[0.0], np.cumsum(t_int)])
-    t = (t_start[:-1, None] + prob.h * sf @ col.A.T).reshape(-1)
+    t = (t_start[:-1, None] + h * sf @ col.A.T).reshape(-1)
     traj: dict[str, Series] = {}
     groups: dict[str, list[str]] = {"states": [], "controls": [], "algebraics": [], "outputs": []}
     for i, sp in enumerate(model.states):
@@ -191,7 +192,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
                       for p in plugins.plugins),
         components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
                          for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
-        grid={"step": prob.h, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
+        grid={"step": prob.mesh.step, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
               "controls": prob.controls, "reg_reference_step": cfg.grid.reg_reference_step,
               "intervals": prob.layout.N},
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
