@@ -77,8 +77,8 @@ class Pacejka96(Tyre):
             return ()
         s_peak, a_peak = self.peak_slip()
         # they keep the iterates on the rising side of the force curves and are hardly ever active at
-        # the optimum (C1 Catalunya: 3 of 11,160 rows); as guards ("interval") an iteration is cheaper
-        # but more are needed: C1 1.21x, C4 1.01x as long (BENCHMARKS.md, path constraints)
+        # the optimum; as guards ("interval") an iteration is cheaper but more are needed
+        # (BENCHMARKS.md, path constraints, has the figures)
         pts = self.config.slip_limit_points
         return (Constraint(name="slip_ratio_peak", expr=slip_ratio, lower=-s_peak, upper=s_peak, scale=s_peak,
                            points=pts),

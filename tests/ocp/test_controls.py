@@ -1,8 +1,7 @@
 """Control parametrisation inside an interval: piecewise constant (U_k) or linear (U_k -> U_k+1).
 
-With constant controls the lap time converges only to first order in the step (measured on the
-quick start: 20/10/5/2.5 m -> 32.927/32.553/32.382/32.296 s); linear controls remove most of that
-error at the same grid (32.375/32.302/32.276/32.265 s, BENCHMARKS.md grid study).
+With constant controls the lap time converges only to first order in the step; linear controls
+remove most of that error at the same grid (the figures: BENCHMARKS.md, grid study).
 """
 
 import numpy as np
@@ -38,7 +37,7 @@ def test_linear_controls_cut_the_discretisation_error(tmp_path, session_plugins)
     assert all(r.success for r in res.values())
     lin, con = res["linear"], res["constant"]
     assert lin.checks["dynamics_defect"] < 0.3 * con.checks["dynamics_defect"]
-    assert lin.laptime < con.laptime - 0.2  # measured: 32.375 against 32.927 s at 20 m
+    assert lin.laptime < con.laptime - 0.2  # BENCHMARKS.md, grid study: over half a second at 20 m
     # linear controls really vary inside an interval: the steering at collocation points is not stepwise
     delta = lin["delta"].reshape(-1, 3)
     assert np.mean(np.ptp(delta, axis=1) > 1e-6) > 0.5

@@ -36,7 +36,7 @@ def test_warm_start_of_a_design_point_needs_far_fewer_iterations(tmp_path, sessi
     warm = _solve(tmp_path, session_plugins, 8.5, init=base)
     assert cold.success and warm.success
     assert warm.laptime == pytest.approx(cold.laptime, abs=2e-3)
-    # measured: 41 against 78 on this grid; "far fewer" (issue 6: under 40 on Catalunya) is not reached yet
+    # about half the iterations on this grid (BENCHMARKS.md, warm start, has Catalunya's figures)
     assert warm.solver.iterations <= 0.6 * cold.solver.iterations, (warm.solver.iterations, cold.solver.iterations)
     print(f"design point: cold {cold.solver.iterations} iterations, warm {warm.solver.iterations}")
 

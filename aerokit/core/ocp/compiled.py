@@ -2,8 +2,8 @@
 
 The stage functions of the NLP (a collocation point's model, its Jacobian and Hessian) are a
 few thousand operations each and are evaluated at every grid point on every IPOPT iteration;
-compiled, they run 5-10x faster than in CasADi's virtual machine. Compiling takes a second or
-two per function the first time and nothing afterwards: the shared object is cached in the
+compiled, they run several times faster than in CasADi's virtual machine. Compiling takes
+seconds per function the first time and nothing afterwards: the shared object is cached in the
 user's cache folder under a name that hashes the generated source and the compiler flags.
 If no C compiler is found, the uncompiled Function is returned unchanged.
 

@@ -199,8 +199,8 @@ class _BlockEval:
 class FunctionCache:
     """Built NLP functions kept for re-solves, keyed by :meth:`StructuredNLP.fingerprint`.
 
-    Building the evaluator and the derivative Functions of a Catalunya problem takes about a
-    second; a sweep whose points differ only in bounds (a fixed wing angle, a brake balance, a
+    Building the evaluator and the derivative Functions is a noticeable part of a solve's build
+    time; a sweep whose points differ only in bounds (a fixed wing angle, a brake balance, a
     rate limit) builds them once per worker process and re-solves with new bounds. The
     ``capacity`` most recently used structures are kept.
     """

@@ -7,10 +7,10 @@ Allocator
 
 MUMPS allocates its factor workspace (tens of MB) afresh at every factorisation. glibc serves
 blocks that large with ``mmap`` and unmaps them on ``free``, so every IPOPT iteration faults the
-same pages back in from the kernel: on C1 Catalunya 3.7 s of system CPU and 1.12x the wall
-time of "retain" (BENCHMARKS.md, "allocator", medians of 3). With "retain", freed memory stays
-in the process heap and is reused: no more page faults, and the peak memory is unchanged (the
-workspace is the same size at every factorisation).
+same pages back in from the kernel, which costs system CPU and wall time (BENCHMARKS.md,
+"allocator", has the figures). With "retain", freed memory stays in the process heap and is
+reused: no more page faults, and the peak memory is unchanged (the workspace is the same size at
+every factorisation).
 
 This is a setting of the whole process (``mallopt``); it only ever raises glibc's thresholds, and
 it does nothing where the C library is not glibc. "system" leaves the settings as they are, so in a
@@ -20,9 +20,8 @@ BLAS threads
 ------------
 CasADi's MUMPS calls its own OpenBLAS, which starts one thread per core unless OMP_NUM_THREADS
 or OPENBLAS_NUM_THREADS says otherwise. On this problem's small dense fronts the extra threads
-only spin: C1 Catalunya took 1.03x the wall time with two threads, and 75 s of CPU against 41 s
-(BENCHMARKS.md, "blas_threads", medians of 3), which halves the throughput of two runs side by
-side.
+only spin: no faster, and nearly twice the CPU (BENCHMARKS.md, "blas_threads"), which halves
+the throughput of two runs side by side.
 
 The libraries are looked up once per process (every solver of a sweep applies the settings).
 """
