@@ -1,0 +1,158 @@
+"""What every command shares: the consoles, one error-handling decorator, the options declared
+once (--disable-plugin, --hsl-library), loading plugins and this machine's solver options, and
+the live progress display."""
+
+from __future__ import annotations
+
+import functools
+import logging
+import os
+import signal
+import sys
+from pathlib import Path
+
+import click
+from rich.console import Console
+
+from aerokit.core.config.ipopt_options import LocalOptions
+from aerokit.core.contract.errors import AerokitError, Interrupted
+from aerokit.core.host.plugins import make_plugin_manager
+from aerokit.safetext import escape
+
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended
+
+CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+def consoles() -> tuple[Console, Console]:
+    # stderr is bound now: while the native solvers' messages are collected (sys.stderr redirected,
+    # aerokit.core.ocp.native_output), the progress display still reaches the terminal
+    return Console(), Console(file=sys.stderr, soft_wrap=True)
+
+
+def fail(err: Console, exc: Exception) -> None:
+    code = exc.exit_code if isinstance(exc, AerokitError) else 1
+    err.print(f"[bold red]error:[/] {escape(str(exc))}")
+    sys.exit(code)
+
+
+def exit_interrupted(err: Console, exc: BaseException, outcome: str) -> None:
+    """Say what stopped the command (Ctrl-C or SIGTERM) and exit with 130 or 143."""
+    term = getattr(exc, "signum", signal.SIGINT) == signal.SIGTERM
+    what = str(exc)
+    err.print(f"[yellow]{'terminated' if term else 'interrupted'}[/]" + (f": {escape(what)}" if what else "")
+              + f"; {outcome}")
+    sys.exit(EXIT_TERMINATED if term else EXIT_INTERRUPTED)
+
+
+def reports_errors(*, interrupted: str | None = None):
+    """A command's error handling, in one place: the command is called with the consoles
+    ``(out, err)`` first; an AerokitError becomes its message and exit code. With ``interrupted``
+    (what is left after a stop), Ctrl-C and SIGTERM are reported here with 130 or 143; otherwise
+    they reach :func:`aerokit.cli.main`, which says that finished files are kept."""
+    def decorate(command):
+        @functools.wraps(command)
+        def wrapper(*args, **kwargs):
+            out, err = consoles()
+            try:
+                return command(out, err, *args, **kwargs)
+            except (Interrupted, KeyboardInterrupt) as exc:
+                if interrupted is None:
+                    raise
+                exit_interrupted(err, exc, interrupted)
+            except AerokitError as exc:
+                fail(err, exc)
+        return wrapper
+    return decorate
+
+
+#: skip plugins: on every command that loads them
+disable_plugin_option = click.option(
+    "--disable-plugin", "--disable", "disabled", multiple=True, metavar="NAME",
+    help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable; or set "
+         "AEROKIT_DISABLE_PLUGINS=a,b)")
+
+quiet_option = click.option("-q", "--quiet", is_flag=True, help="no progress display")
+overwrite_results_option = click.option("--overwrite", is_flag=True, help="replace existing result files")
+
+#: the HSL library is this machine's choice: a configuration cannot name a library (docs/security.md)
+hsl_option = click.option(
+    "--hsl-library", type=click.Path(path_type=Path, dir_okay=False), metavar="LIB.so",
+    help="the HSL library IPOPT loads for solver.linear_solver ma27, ma57 or ma86 (default: "
+         "$AEROKIT_HSL_LIBRARY, else libhsl.so on the library search path); a configuration cannot set it")
+
+
+def load_plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
+    """The plugin set, with a warning for each plugin that failed to load (unless ``quiet``)."""
+    ps = make_plugin_manager(disabled=disabled)
+    if not quiet:
+        for f in ps.failures:
+            warn_failure(err, f, " was not loaded: ")
+        for w in ps.warnings:
+            err.print(f"[yellow]warning:[/] {escape(w)}")
+    return ps
+
+
+def warn_failure(err: Console, f, what: str = ": ") -> None:
+    err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)}"
+              f"{what}{escape(f.error)}")
+
+
+def local_options(hsl_library=None, ipopt_log=None) -> LocalOptions:
+    """This machine's solver options: the command line, then the environment (never a configuration)."""
+    return LocalOptions.create(hsl_library=hsl_library, ipopt_log=ipopt_log, environ=os.environ)
+
+
+def show_native_messages(err: Console) -> None:
+    """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.ocp.native_output)."""
+    logger = logging.getLogger("aerokit")
+    for old in [h for h in logger.handlers if getattr(h, "aerokit_cli", False)]:
+        logger.removeHandler(old)  # one per command, also when the CLI is invoked again in one process
+    handler = logging.StreamHandler(err.file)
+    handler.aerokit_cli = True
+    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG)
+
+
+class SolveProgress:
+    """Live IPOPT progress on stderr (a context manager; does nothing when quiet)."""
+
+    def __init__(self, console: Console, quiet: bool):
+        self.console = console
+        self.quiet = quiet
+        self._live = None
+        self._stage = "starting"
+
+    def __enter__(self):
+        if not self.quiet:
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            self._live = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                                  console=self.console, transient=True)
+            self._live.__enter__()
+            self._task = self._live.add_task("starting")
+        return self
+
+    def __exit__(self, *exc):
+        if self._live is not None:
+            self._live.__exit__(*exc)
+        return False
+
+    def stage(self, name: str):
+        self._stage = name
+        if self._live is not None:
+            self._live.update(self._task, description=f"[bold]{escape(name)}[/]")
+
+    def update(self, p):
+        if self._live is not None:
+            self._live.update(self._task, description=(
+                f"[bold]{escape(p.stage)}[/]  iter {p.iteration:4d}  objective {p.objective:10.4f}  "
+                f"infeasibility {p.infeasibility:8.2e}  {p.elapsed:6.1f} s"))
+
+
+def refuse_existing(path: Path, overwrite: bool) -> None:
+    """A usage error (exit 2) if ``path`` exists and --overwrite was not given."""
+    if path.exists() and not overwrite:
+        raise click.UsageError(f"{path} already exists; choose another name with -o or pass --overwrite")

@@ -1,0 +1,119 @@
+"""``aerokit run`` and ``aerokit check``: one configuration, solved or only checked."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+import click
+
+from aerokit.safetext import escape
+
+from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
+                     refuse_existing, reports_errors, show_native_messages)
+
+repair_option = click.option("--repair", is_flag=True,
+                             help="fix a few bad rows of the track file (each change is reported)")
+
+
+def _load(config: Path, ps, repair: bool):
+    """The configuration of CONFIG.toml, with track.repair set when --repair was given."""
+    from aerokit.core.config.load import load_config
+
+    cfg = load_config(config, ps.registry)
+    return cfg.with_value("track.repair", True) if repair else cfg
+
+
+@click.command(context_settings=CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT.h5",
+              help="result file (default: results/<config name>.h5)")
+@click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
+@disable_plugin_option
+@click.option("--max-iter", type=click.IntRange(min=0), help="IPOPT iteration limit per stage")
+@click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
+              help="stop the run after this long")
+@click.option("--init", "init", type=click.Path(path_type=Path, dir_okay=False, exists=True), metavar="RESULT.h5",
+              help="start from a previous result of the same problem")
+@click.option("-v", "--verbose", is_flag=True, help="show IPOPT's own output")
+@click.option("-q", "--quiet", is_flag=True, help="no progress display, summary only")
+@repair_option
+@click.option("--sensitivity", "sens_keys", multiple=True, metavar="KEY",
+              help="also report d(lap time)/d(value) of this config value, e.g. tyre.mu0, aero.nominal.CD, "
+                   "vehicle.mass+vehicle.sprung_mass (repeatable; adds to [sensitivities] values)")
+@hsl_option
+@click.option("--ipopt-log", type=click.Path(path_type=Path, dir_okay=False), metavar="FILE",
+              help="write IPOPT's own log of every stage to FILE (replaced; a configuration cannot set it)")
+@reports_errors(interrupted="no result was written")
+def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair,
+        sens_keys, hsl_library, ipopt_log):
+    """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
+
+    Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
+    of the lap time, solver figures and optimised setup. The file is written atomically; if IPOPT
+    does not converge it is still written, marked success = false, and the exit code is 3.
+
+    With --sensitivity (or a [sensitivities] table), the summary and the file also give the
+    derivative of the lap time with respect to config values, from the solution's multipliers
+    (no extra solve).
+
+    A solution that converged but is not physically valid (negative friction coefficient,
+    wheel loads outside the tyre's range, grip usage outside 0-1, dynamics that cannot be
+    re-integrated) is also written with success = false, and the exit code is 3.
+
+    \b
+    Examples:
+      aerokit run configs/quickstart.toml -o quick.h5
+      aerokit run configs/quickstart.toml --sensitivity tyre.mu0 --sensitivity aero.nominal.CD
+    """
+    from aerokit.core.contract.errors import SolveFailed
+    from aerokit.core.results.atomic import claim_output
+    from aerokit.core.results.hdf5 import read_result, write_result
+    from aerokit.core.studies.run import run as run_problem
+    from aerokit.report import summary
+
+    ps = load_plugins(disabled, err)
+    local = local_options(hsl_library, ipopt_log)
+    if verbose:
+        show_native_messages(err)
+    cfg = _load(config, ps, repair).with_sensitivities(sens_keys)
+    output = output or Path("results") / f"{config.stem}.h5"
+    refuse_existing(output, overwrite)
+    with claim_output(output, overwrite=overwrite):  # writable, and no other run writes it, before solving
+        init_result = read_result(init) if init else None
+        command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        with SolveProgress(err, quiet or verbose) as prog:
+            try:
+                result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
+                                     on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
+                                     init=init_result, local=local)
+                failed = None
+            except SolveFailed as exc:
+                result, failed = exc.result, exc
+        if result is not None:
+            write_result(result, output, overwrite=overwrite)
+    if result is not None:
+        out.print(summary(result))
+        out.print(f"result written to [bold]{escape(str(output))}[/]")
+    if failed is not None:
+        raise failed
+
+
+@click.command(context_settings=CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@disable_plugin_option
+@repair_option
+@reports_errors()
+def check(out, err, config, disabled, repair):
+    """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
+    from aerokit.core.ocp.build import build_problem
+
+    ps = load_plugins(disabled, err)
+    cfg = _load(config, ps, repair)
+    prob = build_problem(cfg, ps)
+    out.print(escape(cfg.text))
+    for note in getattr(prob.track, "repairs", ()):
+        out.print(f"[yellow]repaired[/] {escape(note)}")
+    out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape(prob.track.name)} "
+              f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")

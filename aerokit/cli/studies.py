@@ -1,0 +1,212 @@
+"""``aerokit study``, ``aerokit convergence`` and ``aerokit sweep``: many solves, compared."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from aerokit.safetext import escape
+
+from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
+                     overwrite_results_option, quiet_option, reports_errors)
+
+
+@click.command(context_settings=CONTEXT)
+@click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("--steps", default="20,10,5", show_default=True, metavar="S1,S2,...",
+              help="grid steps in metres (solved coarse to fine, each from the previous solution)")
+@click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False),
+              default=Path("results/convergence"), show_default=True, metavar="DIR",
+              help="folder for one result file per step (CONFIG-<step>m.h5)")
+@overwrite_results_option
+@click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
+@disable_plugin_option
+@quiet_option
+@hsl_option
+@reports_errors()
+def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, quiet, hsl_library):
+    """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
+    converges. The finest step is the reference.
+
+    \b
+    Example:
+      aerokit convergence configs/quickstart.toml --steps 20,10,5,2.5
+    """
+    from aerokit.core.config.load import load_config
+    from aerokit.core.studies.convergence import convergence_table, run_convergence
+    from aerokit.tables import convergence_view
+
+    try:
+        step_list = [float(x) for x in steps.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{steps!r}: give grid steps in metres separated by commas, e.g. 20,10,5",
+                                 param_hint="--steps") from None
+    ps = load_plugins(disabled, err)
+    cfg = load_config(config, ps.registry)
+    with SolveProgress(err, quiet or as_json) as prog:
+        def started(step):
+            prog.stage(f"step {step:g} m")
+            if not (quiet or as_json):
+                err.print(f"solving at {step:g} m")
+
+        points = run_convergence(cfg, step_list, ps, out_dir, overwrite=overwrite, on_start=started,
+                                 progress=prog.update, local=local_options(hsl_library))
+    rows = convergence_table(points)
+    if as_json:
+        click.echo(json.dumps({"config": str(config), "rows": rows}, indent=2))
+    else:
+        out.print(convergence_view(rows, title=f"grid convergence: {escape(str(config))}"))
+    if any(r.get("error") for r in rows):
+        for r in rows:
+            if r.get("error"):
+                err.print(f"[bold red]{r['step_m']:g} m:[/] {escape(r['error'])}")
+        sys.exit(3)
+
+
+@click.command(context_settings=CONTEXT)
+@click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False),
+                metavar="CONFIG.toml...")
+@click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=Path("results"),
+              show_default=True, metavar="DIR", help="folder for one result file per configuration")
+@overwrite_results_option
+@click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
+@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
+@disable_plugin_option
+@quiet_option
+@hsl_option
+@reports_errors()
+def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, hsl_library):
+    """Solve several configurations and compare them (the study's Tables 6 and 7).
+
+    Every configuration is validated before the first solve. Each later configuration starts
+    from the fastest converged result so far (unless --no-warm-start); the first is the
+    baseline of the deltas.
+
+    \b
+    Example:
+      aerokit study configs/paper/c1.toml configs/paper/c2.toml configs/paper/c3.toml \\
+                    configs/paper/c4.toml -o results/
+    """
+    from aerokit.core.results.compare import comparison
+    from aerokit.core.studies.study import run_study
+    from aerokit.report import comparison_tables
+    from aerokit.tables import study_runs
+
+    ps = load_plugins(disabled, err)
+    local = local_options(hsl_library)
+    with SolveProgress(err, quiet or as_json) as prog:
+        def started(cfg, init):
+            msg = f"{cfg}" + (f" (from {init})" if init else "")
+            prog.stage(msg)
+            if not (quiet or as_json):
+                err.print(f"solving {escape(msg)}")
+
+        entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
+                            on_start=started, progress=prog.update, local=local)
+    data = comparison([(Path(e.config).stem, e.result) for e in entries if e.result is not None])
+    data["runs"] = study_runs(entries)
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+    else:
+        out.print(comparison_tables(data))
+        for e in entries:
+            if e.error:
+                err.print(f"[bold red]{escape(e.config)}:[/] {escape(e.error)}")
+    if any(e.error for e in entries):
+        sys.exit(3)
+
+
+@click.command(context_settings=CONTEXT)
+@click.argument("sweep_file", type=click.Path(path_type=Path, dir_okay=False), metavar="SWEEP.toml")
+@click.option("--scheduler", metavar="ADDRESS",
+              help="a running Dask scheduler, e.g. tcp://host:8786 (default: a local cluster on this machine)")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+              help="worker processes of the local cluster (one solve each)")
+@click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
+@click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
+@disable_plugin_option
+@quiet_option
+@hsl_option
+@click.option("--ipopt-logs", is_flag=True, help="write IPOPT's log of each point beside its result "
+              "(OUTPUT/points/<id>.ipopt.log)")
+@reports_errors()
+def sweep(out, err, sweep_file, scheduler, workers, serial, as_json, disabled, quiet, hsl_library, ipopt_logs):
+    """Solve a grid of parameter values x configurations x tracks, in parallel.
+
+    SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
+    key path; every combination is a point. Each point writes OUTPUT/points/<id>.h5 (and the
+    <id>.toml it was solved from); OUTPUT/index.csv lists inputs, status and lap time and is
+    rewritten after every point. A rerun skips points already done; a failed point is recorded
+    with its error and the others carry on. Each point starts from the nearest solved point of
+    the same configuration and track (warm start); docs/sweeps.md has the details.
+
+    \b
+    SWEEP.toml:
+      config = "../configs/quickstart.toml"   # or configs = ["c1.toml", "c4.toml"]
+      tracks = ["quickstart"]                 # optional: replaces each config's [track]
+      output = "results/my-sweep"             # optional (default results/sweep-<file name>)
+      [parameters]
+      "devices.rear_wing.angle" = [4.0, 8.0]  # a fixed rear-wing angle
+      "powertrain.brake_balance" = [0.66, 0.70]
+
+    \b
+    With a remote scheduler, the workers must see the output folder at the same path, and a
+    --hsl-library path must exist on every worker (without it, each worker's own
+    $AEROKIT_HSL_LIBRARY applies). Points' configurations can name no library and no log file.
+    Exit code 0 if every point converged, 3 if some did not or failed.
+
+    \b
+    Examples:
+      aerokit sweep configs/sweeps/quickstart-wing-brake.toml
+      aerokit sweep my.toml --scheduler tcp://10.0.0.5:8786
+      aerokit compare results/my-sweep/index.csv     # lap time against the swept values
+    """
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
+    from aerokit.core.studies.sweep.runner import run_sweep
+    from aerokit.core.studies.sweep.spec import load_sweep
+    from aerokit.report import sweep_table
+
+    spec = load_sweep(sweep_file)
+    ps = load_plugins(disabled, err)
+    if hsl_library is not None:
+        hsl_library = local_options(hsl_library).hsl_library  # checked (and made absolute) here
+    state = {"done": 0, "failed": 0}
+    prog = Progress(TextColumn("[bold]sweep[/]"), BarColumn(), MofNCompleteColumn(),
+                    TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(), TextColumn("ETA"),
+                    TimeRemainingColumn(), console=err, disable=quiet or as_json, transient=False)
+    with prog:
+        task = {}
+
+        def started(n_todo, n_skipped):
+            if n_skipped and not (quiet or as_json):
+                err.print(f"{n_skipped} point(s) already done in {escape(str(spec.output))}: skipped")
+            task["id"] = prog.add_task("sweep", total=n_todo, failed=0)
+
+        def finished(row):
+            state["done"] += 1
+            if row["status"] != "ok":
+                state["failed"] += 1
+                if not (quiet or as_json):
+                    err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(row['status'])}: "
+                              f"{escape(str(row.get('error'))[:300])}")
+            prog.update(task["id"], advance=1, failed=state["failed"])
+
+        outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,
+                            disabled=disabled, on_start=started, on_point=finished, hsl_library=hsl_library,
+                            ipopt_logs=ipopt_logs)
+    rows = list(outcome.rows)
+    if as_json:
+        click.echo(json.dumps({"index": str(outcome.index), "wall_time_s": outcome.wall_time,
+                               "skipped": outcome.skipped, "rows": rows}, indent=2, default=str))
+    else:
+        out.print(sweep_table(rows, title=f"sweep {escape(str(sweep_file))}"))
+        n_ok = sum(r["status"] == "ok" for r in rows)
+        out.print(f"{len(rows)} points: {n_ok} ok, {len(rows) - n_ok} not ok, {outcome.skipped} done earlier; "
+                  f"{outcome.wall_time:.1f} s wall; index {escape(str(outcome.index))}")
+    if any(r["status"] != "ok" for r in rows):
+        sys.exit(3)

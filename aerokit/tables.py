@@ -1,0 +1,67 @@
+"""Tables and plain data the command line prints (rich tables for people, dicts for --json),
+built from what the drivers return; the result tables themselves are :mod:`aerokit.report`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from rich.table import Table
+
+from aerokit.safetext import escape
+
+
+def convergence_view(rows: Sequence[dict], title: str) -> Table:
+    """The grid study: one row per step (aerokit.core.studies.convergence.convergence_table)."""
+    tbl = Table(title=title)
+    for col in ("step m", "N", "vars", "iter", "wall s", "lap s", "vs finest %", "defect", "status"):
+        tbl.add_column(col, justify="right", no_wrap=True)
+    for r in rows:
+        if "laptime_s" not in r:
+            tbl.add_row(f"{r['step_m']:g}", *[""] * 7, "[red]failed[/]")
+            continue
+        tbl.add_row(f"{r['step_m']:g}", str(r["intervals"]), str(r["variables"]), str(r["iterations"]),
+                    f"{r['wall_time_s']:.1f}", f"{r['laptime_s']:.3f}",
+                    f"{r.get('laptime_diff_percent', float('nan')):+.4f}",
+                    f"{r['dynamics_defect']:.2g}" if r.get("dynamics_defect") is not None else "",
+                    "[green]ok[/]" if r["success"] else "[red]not converged[/]")
+    return tbl
+
+
+def study_runs(entries) -> list[dict]:
+    """What became of each configuration of a study (its StudyEntry records), as plain data."""
+    return [{"config": e.config, "output": str(e.output) if e.result is not None else None,
+             "error": e.error, "warm_started_from": e.warm_started_from,
+             "wall_time_s": e.result.solver.wall_time if e.result else None,
+             "iterations": e.result.solver.iterations if e.result else None} for e in entries]
+
+
+def plugin_data(ps) -> dict:
+    """A loaded plugin set as plain data (``aerokit plugins --json``)."""
+    return {"components": [{"kind": e.kind, "name": e.name, "plugin": e.plugin, "distribution": e.distribution,
+                            "version": e.version, "description": e.summary} for e in ps.registry.entries()],
+            "plugins": [{"name": p.name, "distribution": p.distribution, "version": p.version,
+                         "module": p.module, "hooks": list(p.hooks)} for p in ps.plugins],
+            "failures": [{"name": f.name, "distribution": f.distribution, "version": f.version,
+                          "error": f.error} for f in ps.failures],
+            "disabled": list(ps.disabled), "warnings": list(ps.warnings)}
+
+
+def tracks_view(infos) -> Table:
+    """The tracks the sources can open (their TrackInfo records)."""
+    tbl = Table(title="tracks")
+    for col in ("name", "source", "location"):
+        tbl.add_column(col)
+    for i in infos:
+        tbl.add_row(escape(i.name), escape(i.source), escape(i.location))
+    return tbl
+
+
+def fit_view(fits, title: str) -> Table:
+    """The polynomial fit of each force component (aerokit.core.config.aerofit)."""
+    tbl = Table(title=title)
+    for col in ("component", "P(1..N)", "rms residual", "max residual", "R^2"):
+        tbl.add_column(col)
+    for f in fits:
+        tbl.add_row(escape(f.component), ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
+                    f"{f.max_abs:.2e}", f"{f.r2:.5f}")
+    return tbl
