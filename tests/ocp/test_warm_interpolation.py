@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from aerokit.core.ocp.build import build_problem
-from aerokit.core.studies.run import _sample_trajectory, run
+from aerokit.core.ocp.sample import sample_solution
+from aerokit.core.studies.run import run
 from aerokit.core.ocp.warmstart import warm_start_vector
 from tests.conftest import quickstart_config
 
@@ -27,7 +28,7 @@ def test_solution_interpolated_onto_a_finer_grid(tmp_path, session_plugins):
         expected = np.interp(fine.s_mesh[:-1] / L, coarse.s / L, coarse[name], period=1.0)
         assert parts["x"][i] == pytest.approx(expected, abs=1e-9)
     # the interpolated point drives (nearly) the same lap: time from the new grid's quadrature
-    lap = _sample_trajectory(fine, w * fine.scale)[2]
+    lap = sample_solution(fine, w * fine.scale)[2]
     assert lap == pytest.approx(coarse.laptime, rel=5e-3)
     # design parameters carry over as they are
     for p, v in zip(fine.model.parameters, parts["p"]):

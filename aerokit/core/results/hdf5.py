@@ -178,7 +178,7 @@ def _write(f: h5py.File, r: Result) -> None:
     pg = f.create_group("parameters", track_order=True)
     for p in r.parameters:
         d = _ds(pg, p.name, p.value, p.unit, p.description)
-        d.attrs.update({"optimised": p.optimised, "lower": p.lower, "upper": p.upper,
+        d.attrs.update({"optimised": p.optimise, "lower": p.lower, "upper": p.upper,
                         "sensitivity_s_per_unit": p.sensitivity})
     if r.value_sensitivities:
         sg2 = f.create_group("value_sensitivities", track_order=True)
@@ -284,7 +284,7 @@ def _read(f: h5py.File) -> Result:
             d = g[name]
             traj[name] = Series(values=d[()], unit=_attr(d, "units", "-"), description=_attr(d, "long_name", ""))
     mesh = {k: sg["mesh"][k][()] for k in sg["mesh"]}
-    params = tuple(Parameter(name=k, value=float(d[()]), unit=_attr(d, "units", "-"), optimised=bool(_attr(d, "optimised")),
+    params = tuple(Parameter(name=k, value=float(d[()]), unit=_attr(d, "units", "-"), optimise=bool(_attr(d, "optimised")),
                              lower=float(_attr(d, "lower")), upper=float(_attr(d, "upper")),
                              description=_attr(d, "long_name", ""),
                              sensitivity=float(_attr(d, "sensitivity_s_per_unit", float("nan"))))

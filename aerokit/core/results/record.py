@@ -7,6 +7,8 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ..contract.variables import ParamSpec
+
 
 @attrs.frozen(kw_only=True, eq=False)
 class Series:
@@ -18,18 +20,23 @@ class Series:
 
 
 @attrs.frozen(kw_only=True)
-class Parameter:
-    name: str
-    value: float
-    unit: str
-    optimised: bool
-    lower: float
-    upper: float
-    description: str = ""
+class Parameter(ParamSpec):
+    """A design parameter in a result: the model's record (:class:`~aerokit.ParamSpec`: fixed, or
+    optimised in [lower, upper]) with ``value`` the value at the optimum."""
+
     #: d(objective)/d(value) at the optimum (s per unit; objective = lap time + regularisation), from
     #: the bound multiplier: for a fixed parameter, the effect of changing it; for an optimised one at
     #: a bound, the effect of moving that bound; ~0 for an optimised one inside its bounds
     sensitivity: float = float("nan")
+
+    @classmethod
+    def at_optimum(cls, spec: ParamSpec, value: float, sensitivity: float) -> "Parameter":
+        return cls(**{**attrs.asdict(spec, recurse=False), "value": value, "sensitivity": sensitivity})
+
+    @property
+    def optimised(self) -> bool:
+        """``optimise``, under the name of the result file's attribute (docs/results-format.md)."""
+        return self.optimise
 
 
 @attrs.frozen(kw_only=True)
@@ -157,7 +164,7 @@ class Result:
             "sector_times_s": list(self.sector_times),
             "max_speed_kmh": float(np.max(v) * 3.6),
             "min_speed_kmh": float(np.min(v) * 3.6),
-            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimised,
+            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimise,
                                     "sensitivity_s_per_unit": p.sensitivity}
                            for p in self.parameters},
             "checks": dict(self.checks),

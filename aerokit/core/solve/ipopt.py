@@ -1,4 +1,4 @@
-"""Solving the NLP with IPOPT: options, the steering-rate homotopy, progress and interruption."""
+"""Solving the NLP with IPOPT: options, progress and interruption (the stages a run solves: :mod:`.strategy`)."""
 
 from __future__ import annotations
 
@@ -15,15 +15,14 @@ import casadi as ca
 import numpy as np
 
 from ..config import ipopt_options
-from . import native_libs
-from ..ocp.assembler import NLPProblem
-from ..config.schema import SolverConfig
-from ..contract.errors import SolverStartFailed
 from ..config.ipopt_options import LocalOptions
+from ..config.schema import SolverConfig
+from ..contract.errors import Interrupted, SolverStartFailed
+from ..ocp.assembler import NLPProblem
 from ..ocp.native_output import to_log
-from ..contract.errors import Interrupted
-from ..results.record import SolveStage
 from ..ocp.structured import FunctionCache, mx_functions
+from ..results.record import SolveStage
+from . import native_libs
 
 _log = logging.getLogger("aerokit.solve")
 
@@ -211,30 +210,6 @@ class Solver:
     def primal_infeasibility(self, w: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> float:
         _, g = self.evaluator.f_g(w)
         return float(np.max(np.maximum(lbg - g, 0) + np.maximum(g - ubg, 0), initial=0.0))
-
-
-def steering_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
-    """Stages of a cold solve: relaxed steering-rate limits first (in order), then the real ones.
-
-    A cold start at the paper's 0.1 rad/s does not converge from the quasi-steady guess; each
-    relaxed solve is the warm start of the next (see docs/modelling-choices.md).
-    """
-    st = prob.model.vehicle.steering
-    stages: list[tuple[str, dict[str, float | None]]] = []
-    if "delta" in prob.rate_rows:
-        for rate in st.homotopy_rate_limit:
-            if rate > st.rate_limit:
-                stages.append((f"steering_rate_{rate:g}", {"delta": rate}))
-    stages.append(("solve", {}))
-    return stages
-
-
-def fallback_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
-    """Stages tried when a direct cold solve fails: the fallback steering-rate limit first, then the real one."""
-    st = prob.model.vehicle.steering
-    if "delta" not in prob.rate_rows or st.fallback_rate_limit is None or st.fallback_rate_limit <= st.rate_limit:
-        return []
-    return [(f"steering_rate_{st.fallback_rate_limit:g}", {"delta": st.fallback_rate_limit}), ("solve", {})]
 
 
 def is_finite(x: float) -> bool:

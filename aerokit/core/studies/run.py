@@ -19,65 +19,12 @@ from ..ocp.build import build_problem
 from ..ocp.checks import solution_checks
 from ..ocp.guess import initial_guess
 from ..ocp.structured import FunctionCache
+from ..ocp.sample import sample_solution, sector_times
 from ..ocp.warmstart import warm_start_vector
-from ..results.record import Parameter, Result, Series, SolverStats, TrackData
-from ..solve.ipopt import Progress, Solver, fallback_homotopy, steering_homotopy
+from ..results.record import Parameter, Result, SolverStats, TrackData
+from ..solve.ipopt import Progress, Solver
+from ..solve.strategy import solve_stages
 from .sensitivity import value_sensitivities
-
-
-#: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
-NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
-
-
-def _sample_trajectory(prob: NLPProblem, w_phys: np.ndarray):
-    """States, controls, algebraics and outputs at the collocation points, ordered along the lap."""
-    lay, model = prob.layout, prob.model
-    parts = lay.unpack(w_phys)
-    N, d = lay.N, lay.d
-    xc = parts["xc"].transpose(1, 2, 0).reshape(lay.nx, N * d)  # interval-major: (k, j)
-    zc = parts["z"].transpose(1, 2, 0).reshape(lay.nz, N * d)
-    uc = prob.controls_at_colloc(parts["u"]).reshape(lay.nu, N * d)  # interval-major, like xc
-    s = prob.s_colloc.T.reshape(-1)
-    kap = prob.kappa_colloc.T.reshape(-1)
-    res = prob.point.function.map(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :],
-                                          kap[None, :])
-    outs = np.array(res[4])
-    sf = np.array(res[1]).reshape(N, d)
-    # time: exact quadrature of S_f inside each interval (Eq. 32), cumulative over the lap
-    col = prob.collocation
-    h = prob.mesh.h[:, None]
-    t_int = h * sf @ col.B  # interval durations
-    t_start = np.concatenate([[0.0], np.cumsum(t_int)])
-    t = (t_start[:-1, None] + h * sf @ col.A.T).reshape(-1)
-    traj: dict[str, Series] = {}
-    groups: dict[str, list[str]] = {"states": [], "controls": [], "algebraics": [], "outputs": []}
-    for i, sp in enumerate(model.states):
-        traj[sp.name] = Series(values=xc[i], unit=sp.unit, description=sp.description)
-        groups["states"].append(sp.name)
-    for i, sp in enumerate(model.controls):
-        traj[sp.name] = Series(values=uc[i], unit=sp.unit, description=sp.description)
-        groups["controls"].append(sp.name)
-    for i, sp in enumerate(model.algebraics):
-        traj[sp.name] = Series(values=zc[i], unit=sp.unit, description=sp.description)
-        groups["algebraics"].append(sp.name)
-    for i, o in enumerate(prob.point.outputs):
-        traj[o.name] = Series(values=outs[i], unit=o.unit, description=o.description)
-        groups["outputs"].append(o.name)
-    laptime = float(t_start[-1])
-    mesh = {"s": prob.s_mesh.copy()}
-    for i, sp in enumerate(model.states):
-        mesh[sp.name] = np.concatenate([parts["x"][i], parts["x"][i][:1]])
-    return s, t, laptime, traj, {k: tuple(v) for k, v in groups.items()}, mesh, parts["p"]
-
-
-def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, sectors: tuple[float, ...]):
-    if not sectors:
-        return (laptime,)
-    ss = np.concatenate([[0.0], s, [length]])
-    tt = np.concatenate([[0.0], t, [laptime]])
-    marks = np.interp(np.array(sectors), ss, tt)
-    edges = np.concatenate([[0.0], marks, [laptime]])
-    return tuple(float(x) for x in np.diff(edges))
 
 
 def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
@@ -110,49 +57,12 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     else:
         w = initial_guess(prob, compile_code=scfg.compile)
     build_time = time.perf_counter() - t_run
-    stages, histories = [], []
-
-    def solve_plan(plan, w, lam_x, lam_g, tag=""):
-        """Run the stages of ``plan`` in order; each failed stage is retried once. Returns (w, lx, lg, ok)."""
-        for name, relaxed in plan:
-            name = tag + name
-            lbg, ubg = prob.lbg.copy(), prob.ubg.copy()
-            for ctrl, rate in relaxed.items():
-                prob.set_rate_limit(lbg, ubg, ctrl, rate)
-            if on_stage:
-                on_stage(name)
-            w_in, lx_in, lg_in = w, lam_x, lam_g
-            w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
-                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=max_iter)
-            stages.append(rec)
-            histories.append(hist)
-            if not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
-                # the same stage once more from where it started, with a different barrier start
-                retry = {"mu_init": 1e-5} if lx_in is not None else {"mu_init": 1e-1}
-                if on_stage:
-                    on_stage(f"{name} (retry)")
-                w2, lx2, lg2, rec2, hist2 = solver.solve(stage=f"{name}_retry", w0=w_in, lbx=prob.lbx, ubx=prob.ubx,
-                                                         lbg=lbg, ubg=ubg, lam_x0=lx_in, lam_g0=lg_in,
-                                                         extra_options=retry)
-                stages.append(rec2)
-                histories.append(hist2)
-                if rec2.success:
-                    w, lam_x, lam_g, rec = w2, lx2, lg2, rec2
-            if not rec.success:
-                return w, lam_x, lam_g, False  # do not tighten a problem whose relaxed version failed
-        return w, lam_x, lam_g, True
-
-    w_start = w
-    plan = steering_homotopy(prob) if init is None else [("solve", {})]
-    w, lam_x, lam_g, success = solve_plan(plan, w, lam_x, lam_g)
-    fallback = fallback_homotopy(prob)
-    if (not success and init is None and len(plan) == 1 and fallback and max_iter is None
-            and stages[-1].return_status not in NO_RETRY):
-        # a direct cold solve failed: take the longer road, relaxed steering-rate limits first
-        w, lam_x, lam_g, success = solve_plan(fallback, w_start, None, None, tag="fallback_")
+    outcome = solve_stages(prob, solver, w, lam_x, lam_g, warm=init is not None, max_iter=max_iter, on_stage=on_stage)
+    w, lam_x, lam_g, success = outcome.w, outcome.lam_x, outcome.lam_g, outcome.success
+    stages, histories = outcome.stages, outcome.histories
     final = stages[-1]
     w_phys = w * prob.scale
-    s, t, laptime, traj, groups, mesh, pvals = _sample_trajectory(prob, w_phys)
+    s, t, laptime, traj, groups, mesh, pvals = sample_solution(prob, w_phys)
     f_total, _ = solver.evaluator.f_g(w)
     lap_quad = float(np.sum(prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values))
     inf = solver.primal_infeasibility(w, prob.lbg, prob.ubg)
@@ -167,9 +77,7 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     # lap-time sensitivities: -lam_x of each parameter's bound (scaled problem), per physical unit
     p_idx = [prob.layout.p(i) for i in range(len(prob.model.parameters))]
     sens = [float(-lam_x[j] / prob.scale[j]) if lam_x is not None else float("nan") for j in p_idx]
-    params = tuple(Parameter(name=p.name, value=float(v), unit=p.unit, optimised=p.optimise, lower=p.lower,
-                             upper=p.upper, description=p.description, sensitivity=sv)
-                   for p, v, sv in zip(prob.model.parameters, pvals, sens))
+    params = tuple(Parameter.at_optimum(p, float(v), sv) for p, v, sv in zip(prob.model.parameters, pvals, sens))
     track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")

@@ -1,0 +1,62 @@
+"""A solution evaluated along the lap: states, controls, algebraics and the model's outputs at
+the collocation points, the time at each (the exact quadrature of S_f, Eq. 32) and the sector
+times, as the result records them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..results.record import Series
+from .assembler import NLPProblem
+
+
+def sample_solution(prob: NLPProblem, w_phys: np.ndarray):
+    """States, controls, algebraics and outputs at the collocation points, ordered along the lap."""
+    lay, model = prob.layout, prob.model
+    parts = lay.unpack(w_phys)
+    N, d = lay.N, lay.d
+    xc = parts["xc"].transpose(1, 2, 0).reshape(lay.nx, N * d)  # interval-major: (k, j)
+    zc = parts["z"].transpose(1, 2, 0).reshape(lay.nz, N * d)
+    uc = prob.controls_at_colloc(parts["u"]).reshape(lay.nu, N * d)  # interval-major, like xc
+    s = prob.s_colloc.T.reshape(-1)
+    kap = prob.kappa_colloc.T.reshape(-1)
+    res = prob.point.function.map(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :],
+                                          kap[None, :])
+    outs = np.array(res[4])
+    sf = np.array(res[1]).reshape(N, d)
+    # time: exact quadrature of S_f inside each interval (Eq. 32), cumulative over the lap
+    col = prob.collocation
+    h = prob.mesh.h[:, None]
+    t_int = h * sf @ col.B  # interval durations
+    t_start = np.concatenate([[0.0], np.cumsum(t_int)])
+    t = (t_start[:-1, None] + h * sf @ col.A.T).reshape(-1)
+    traj: dict[str, Series] = {}
+    groups: dict[str, list[str]] = {"states": [], "controls": [], "algebraics": [], "outputs": []}
+    for i, sp in enumerate(model.states):
+        traj[sp.name] = Series(values=xc[i], unit=sp.unit, description=sp.description)
+        groups["states"].append(sp.name)
+    for i, sp in enumerate(model.controls):
+        traj[sp.name] = Series(values=uc[i], unit=sp.unit, description=sp.description)
+        groups["controls"].append(sp.name)
+    for i, sp in enumerate(model.algebraics):
+        traj[sp.name] = Series(values=zc[i], unit=sp.unit, description=sp.description)
+        groups["algebraics"].append(sp.name)
+    for i, o in enumerate(prob.point.outputs):
+        traj[o.name] = Series(values=outs[i], unit=o.unit, description=o.description)
+        groups["outputs"].append(o.name)
+    laptime = float(t_start[-1])
+    mesh = {"s": prob.s_mesh.copy()}
+    for i, sp in enumerate(model.states):
+        mesh[sp.name] = np.concatenate([parts["x"][i], parts["x"][i][:1]])
+    return s, t, laptime, traj, {k: tuple(v) for k, v in groups.items()}, mesh, parts["p"]
+
+
+def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, sectors: tuple[float, ...]):
+    """The time of each sector from the times ``t`` at the distances ``s`` (one sector: the lap)."""
+    if not sectors:
+        return (laptime,)
+    ss = np.concatenate([[0.0], s, [length]])
+    tt = np.concatenate([[0.0], t, [laptime]])
+    marks = np.interp(np.array(sectors), ss, tt)
+    edges = np.concatenate([[0.0], marks, [laptime]])
+    return tuple(float(x) for x in np.diff(edges))
