@@ -2,12 +2,14 @@
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from aerokit.cli import cli
 from tests.conftest import wings, write_config
 
 
+@pytest.mark.slow
 def test_grid_study_on_the_quick_start(tmp_path):
     cfg = write_config(tmp_path, '[track]\nname = "quickstart"\n' + wings())
     res = CliRunner().invoke(cli, ["convergence", str(cfg), "--steps", "40,20", "-o", str(tmp_path / "out"), "--json",

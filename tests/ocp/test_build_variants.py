@@ -12,6 +12,7 @@ def _run(tmp_path, plugins, name, solver_toml):
     return run(quickstart_config(tmp_path, plugins, name, solver_toml), plugins)
 
 
+@pytest.mark.slow
 def test_code_generation_and_scaling_give_the_same_lap(tmp_path, session_plugins):
     plain = _run(tmp_path, session_plugins, "plain", "[solver]\ncompile = false\n")
     compiled = _run(tmp_path, session_plugins, "compiled", "[solver]\ncompile = true\n")

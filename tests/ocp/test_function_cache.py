@@ -23,6 +23,7 @@ def test_fingerprint_ignores_bounds_and_sees_model_values(tmp_path, session_plug
     assert a.structured.fingerprint() != heavy.structured.fingerprint()  # the mass is in the equations
 
 
+@pytest.mark.slow
 def test_resolve_through_the_cache_matches_a_fresh_build(tmp_path, session_plugins):
     ps = session_plugins
     cache = FunctionCache()

@@ -29,6 +29,7 @@ def test_fixed_rear_wing_sensitivity_matches_finite_difference(tmp_path, session
     print(f"rear wing: reported {sens:.5f} s/deg, finite difference {fd:.5f} s/deg")
 
 
+@pytest.mark.slow
 def test_warm_start_of_a_design_point_needs_far_fewer_iterations(tmp_path, session_plugins):
     """Same problem, one fixed parameter moved: from the previous primal and dual solution."""
     base = _solve(tmp_path, session_plugins, 8.0)
@@ -48,6 +49,7 @@ VALUE_KEYS = {  # key: (step of the finite difference, TOML that sets the pertur
 }
 
 
+@pytest.mark.slow
 def test_config_value_sensitivities_match_finite_differences(tmp_path, session_plugins):
     """Friction, drag and mass: d(objective)/d(value) from the multipliers (no re-solve) against a
     central difference of two warm-started solves at value -/+ step."""

@@ -28,6 +28,7 @@ def _sweep(tmp_path, params: str, name="sw.toml"):
     return path
 
 
+@pytest.mark.slow
 def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plugins):
     spec = load_sweep(_sweep(tmp_path, '"devices.rear_wing.angle" = [4.0, 10.0]\n'
                                       '"powertrain.brake_balance" = [0.66, 0.72]\n'))
@@ -116,6 +117,7 @@ def test_keys_joined_by_plus_move_together(tmp_path, plugins):
     assert planner.distance(light[0], heavy[1]) == pytest.approx(2.0)  # an axis counts once
 
 
+@pytest.mark.slow
 def test_a_running_scheduler_by_address_and_an_unreachable_one(tmp_path, plugins):
     from dask.distributed import LocalCluster
 
