@@ -83,6 +83,19 @@ hsl_option = click.option(
          "$AEROKIT_HSL_LIBRARY, else libhsl.so on the library search path); a configuration cannot set it")
 
 
+def many_solves_options(json_help: str):
+    """--json, --disable-plugin, --quiet and --hsl-library, in this order: the options of the
+    commands that solve several problems (study, convergence, sweep)."""
+    options = (click.option("--json", "as_json", is_flag=True, help=json_help), disable_plugin_option, quiet_option,
+               hsl_option)
+
+    def apply(command):
+        for option in reversed(options):
+            command = option(command)
+        return command
+    return apply
+
+
 def load_plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
     """The plugin set, with a warning for each plugin that failed to load (unless ``quiet``)."""
     ps = make_plugin_manager(disabled=disabled)

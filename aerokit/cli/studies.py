@@ -10,8 +10,8 @@ import click
 
 from aerokit.safetext import escape
 
-from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
-                     overwrite_results_option, quiet_option, reports_errors)
+from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_solves_options, overwrite_results_option,
+                     reports_errors)
 
 
 @click.command(context_settings=CONTEXT)
@@ -22,10 +22,7 @@ from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, 
               default=Path("results/convergence"), show_default=True, metavar="DIR",
               help="folder for one result file per step (CONFIG-<step>m.h5)")
 @overwrite_results_option
-@click.option("--json", "as_json", is_flag=True, help="print the table as JSON")
-@disable_plugin_option
-@quiet_option
-@hsl_option
+@many_solves_options("print the table as JSON")
 @reports_errors()
 def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, quiet, hsl_library):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
@@ -73,10 +70,7 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
               show_default=True, metavar="DIR", help="folder for one result file per configuration")
 @overwrite_results_option
 @click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
-@click.option("--json", "as_json", is_flag=True, help="print the tables as JSON")
-@disable_plugin_option
-@quiet_option
-@hsl_option
+@many_solves_options("print the tables as JSON")
 @reports_errors()
 def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, hsl_library):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
@@ -126,10 +120,7 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
               help="worker processes of the local cluster (one solve each)")
 @click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
-@click.option("--json", "as_json", is_flag=True, help="print the index rows as JSON")
-@disable_plugin_option
-@quiet_option
-@hsl_option
+@many_solves_options("print the index rows as JSON")
 @click.option("--ipopt-logs", is_flag=True, help="write IPOPT's log of each point beside its result "
               "(OUTPUT/points/<id>.ipopt.log)")
 @reports_errors()

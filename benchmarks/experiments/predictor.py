@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -118,10 +117,7 @@ def main():
     p0 = build_problem(cfg0, plugins)
     bb = base.parameter("brake_balance").value
     label = f"brake balance fixed at {bb + 0.01:.3f} (+0.01)"
-    with tempfile.TemporaryDirectory() as tmp:
-        pt = Path(tmp) / "point.toml"
-        pt.write_text(f'extends = ["{args.config.resolve().as_posix()}"]\n\n[powertrain]\nbrake_balance = {bb + 0.01:.6f}\n')
-        cfg1 = load_config(pt, plugins.registry)
+    cfg1 = cfg0.with_value("powertrain.brake_balance", float(f"{bb + 0.01:.6f}"))  # the point, fixed
     p1 = build_problem(cfg1, plugins)
     solver = Solver(p1, cfg1.solver)
     ev = solver.evaluator
