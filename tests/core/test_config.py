@@ -156,3 +156,50 @@ def test_a_device_problem_names_the_file_that_wrote_that_device(tmp_path, plugin
     by_key = {p.split(": ")[1]: p.split(": ")[0] for p in err.value.problems}
     assert by_key == {"devices[1].flap": str(tmp_path / "base.toml"), "devices[0].angle": str(tmp_path / "run.toml"),
                       "devices[2].angle": str(tmp_path / "run.toml")}
+
+
+def test_a_variant_is_derived_in_memory_and_validated_like_a_file(plugins):
+    """with_value: a new configuration whose objects, data and TOML text agree; the original is untouched."""
+    import tomllib
+
+    cfg = load_config(CONFIGS / "quickstart.toml", plugins.registry)
+    heavier = cfg.with_values({"vehicle.mass": 1600.0, "vehicle.sprung_mass": cfg.vehicle.sprung_mass + 35.0})
+    heavier = heavier.with_value("devices.rear_wing.angle", 6.0)
+    assert heavier.vehicle.mass == 1600.0 and cfg.vehicle.mass == 1565.0
+    assert tomllib.loads(heavier.text)["vehicle"]["mass"] == 1600.0 == heavier.data["vehicle"]["mass"]
+    rear = next(d for d in heavier.devices if d.name == "rear_wing")
+    assert rear.config.angle.value == 6.0 and not rear.config.angle.optimise
+    assert cfg.data["vehicle"]["mass"] == 1565.0  # the document of the original is not edited
+    with pytest.raises(ConfigError) as info:
+        cfg.with_value("vehicle.mass", 1600.0)  # the masses no longer add up: the same check as a file's
+    assert any("mass (1600 kg) must equal sprung_mass" in p for p in info.value.problems)
+    with pytest.raises(ConfigError) as info:
+        cfg.with_value("grid.step", -1.0)
+    assert any("grid.step" in p and "between 0.5 and 100" in p for p in info.value.problems)
+    with pytest.raises(ConfigError, match="no device named 'flap'"):
+        cfg.with_value("devices.flap.angle", 1.0)
+
+
+def test_repair_reaches_the_data_and_the_perturbed_configurations(plugins, monkeypatch):
+    """`run --repair --sensitivity ...`: the configurations perturbed for a sensitivity keep the repair,
+    and they are derived in memory (no file is written for them)."""
+    import pathlib
+    import tempfile
+
+    from aerokit.core.config.load import perturbed_configs
+
+    cfg = load_config(CONFIGS / "quickstart.toml", plugins.registry)
+
+    def no_files(*a, **k):
+        raise AssertionError("a configuration variant went through a file")
+
+    monkeypatch.setattr(pathlib.Path, "write_text", no_files)
+    monkeypatch.setattr(tempfile, "TemporaryDirectory", no_files)
+    cfg = cfg.with_value("track.repair", True)
+    cfg = cfg.with_sensitivities(["vehicle.rolling_resistance"])
+    assert cfg.track.repair and cfg.data["track"]["repair"] is True
+    value, eps, plus, minus = perturbed_configs(cfg, "vehicle.rolling_resistance")
+    assert plus.track.repair and minus.track.repair
+    assert plus.vehicle.rolling_resistance == pytest.approx(value + eps)
+    assert minus.vehicle.rolling_resistance == pytest.approx(value - eps)
+    assert not plus.sensitivities  # a perturbed configuration asks for no sensitivities of its own
