@@ -5,7 +5,7 @@ interactive figures (:mod:`aerokit.interactive`, Bokeh).
 
 The file references nothing outside itself: Bokeh's JavaScript and style sheets are written into
 it (``bokeh.resources.INLINE``), there are no fonts, images or scripts from the network, so it
-opens offline and can be mailed. Every difference is run minus baseline (:mod:`aerokit.analysis.sign`).
+opens offline and can be mailed. Every difference is run minus baseline (:mod:`aerokit.core.results.sign`).
 It is written atomically and never replaces an existing file unless asked.
 """
 
@@ -16,11 +16,11 @@ from datetime import datetime, timezone
 from html import escape
 from pathlib import Path
 
-from aerokit.analysis.sign import TIME_NOTE
-from aerokit.core.atomic import write_text
-from aerokit.core.errors import AerokitError
-from aerokit.core.results import Result
-from aerokit.core.study import comparison
+from aerokit.core.contract.errors import AerokitError
+from aerokit.core.results.atomic import write_text
+from aerokit.core.results.compare import comparison
+from aerokit.core.results.record import Result
+from aerokit.core.results.sign import TIME_NOTE
 
 
 class ReportUnavailable(AerokitError):
@@ -177,7 +177,7 @@ def _value_sensitivity_table(runs: Sequence[tuple[str, Result]]) -> str:
 
 
 def _checks_section(runs: Sequence[tuple[str, Result]]) -> str:
-    from aerokit.core.checks import TOLERANCES, Checks
+    from aerokit.core.results.checks import TOLERANCES, Checks
 
     rows, notes = [], []
     for name, r in runs:

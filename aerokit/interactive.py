@@ -9,7 +9,7 @@ hides the baseline in every figure, and clicking a legend entry hides that line.
 All runs are drawn over the distance points of the first run given (the baseline of a report), each
 interpolated there as :func:`aerokit.analysis.delta` does, so the values under the cursor are
 compared at the same point of the centre line. Differences are run minus baseline
-(:mod:`aerokit.analysis.sign`).
+(:mod:`aerokit.core.results.sign`).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from bokeh.plotting import figure
 
 from aerokit import analysis as an
 from aerokit.analysis.aeromap import aero_map, combined_map, element_curves, element_title
-from aerokit.analysis.sign import delta_label
+from aerokit.core.results.sign import delta_label
 from aerokit.analysis.traces import (
     device_controls,
     racing_line,
@@ -45,8 +45,8 @@ from aerokit.analysis.traces import (
     unless_unreadable,
     wheel_torque,
 )
-from aerokit.core.aero import COMPONENTS
-from aerokit.core.results import Result
+from aerokit.core.contract.aero import COMPONENTS
+from aerokit.core.results.record import Result
 
 BASE_COLOUR = "#555555"
 TOOLS = "xpan,xwheel_zoom,xbox_zoom,reset,save"

@@ -28,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _md import write_section  # noqa: E402
 
-from aerokit.analysis.sign import difference, percent_difference  # noqa: E402
+from aerokit.core.results.sign import difference, percent_difference  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = [ROOT / "configs" / "paper" / f"c{i}.toml" for i in range(1, 5)]

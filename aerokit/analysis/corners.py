@@ -34,10 +34,10 @@ from collections.abc import Sequence
 import attrs
 import numpy as np
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 from .lap import delta, lap_length, speed, time_at
-from .sign import difference
+from aerokit.core.results.sign import difference
 
 CLASSES = ("low", "medium", "high")
 

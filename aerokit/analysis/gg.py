@@ -26,10 +26,10 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 from .lap import gravity
-from .sign import percent_difference
+from aerokit.core.results.sign import percent_difference
 
 
 @attrs.frozen(kw_only=True, eq=False)

@@ -11,9 +11,9 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
-from .sign import difference
+from aerokit.core.results.sign import difference
 
 #: gravitational acceleration used for g units when the result's config does not say otherwise
 STANDARD_GRAVITY = 9.81
@@ -79,7 +79,7 @@ class Delta:
 
     ``speed`` (result, m/s), ``baseline_speed``, ``dspeed`` = result - baseline (m/s, positive:
     faster) and ``dtime`` = t_result(s) - t_baseline(s) (s, negative: the result is ahead); the
-    sign convention of :mod:`aerokit.analysis.sign`.
+    sign convention of :mod:`aerokit.core.results.sign`.
     """
 
     s: np.ndarray

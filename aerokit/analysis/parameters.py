@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from aerokit.core.results import Parameter, Result
+from aerokit.core.results.record import Parameter, Result
 
 #: an optimised value closer to a bound than this share of its range (upper - lower; of the
 #: bound's size, at least 1, when the range is open) is at that bound: an interior-point solver

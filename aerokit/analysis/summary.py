@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from aerokit.core.results import Result
+from aerokit.core.results.record import Result
 
 from .corners import CLASSES, by_class, corner_table, detect_corners
 from .gg import GG_KEYS, gg_summary
-from .sign import difference, percent_difference
+from aerokit.core.results.sign import difference, percent_difference
 
 
 def gg_rows(results: Sequence[tuple[str, Result]], unit: str = "g") -> list[dict]:

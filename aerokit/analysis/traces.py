@@ -11,8 +11,8 @@ from typing import TypeVar
 
 import numpy as np
 
-from aerokit.core.errors import ResultFileError
-from aerokit.core.results import Parameter, Result
+from aerokit.core.contract.errors import ResultFileError
+from aerokit.core.results.record import Parameter, Result
 
 T = TypeVar("T")
 

@@ -10,14 +10,14 @@ import pytest
 from rich.console import Console
 
 from aerokit.analysis.parameters import bound_reached, parameter_rows, sensitivity_text
-from aerokit.core.results import Parameter
+from aerokit.core.results.record import Parameter
 from aerokit.report import summary
 
 from .synthetic import circle
 
 
 def _p(value, lower=0.0, upper=10.0, optimised=True, sensitivity=float("nan"), name="front_wing.angle"):
-    return Parameter(name=name, value=value, unit="deg", optimised=optimised, lower=lower, upper=upper,
+    return Parameter(name=name, value=value, unit="deg", optimise=optimised, lower=lower, upper=upper,
                      sensitivity=sensitivity)
 
 

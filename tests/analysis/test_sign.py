@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from aerokit import analysis as an
-from aerokit.analysis.sign import delta_label, difference, percent_difference
+from aerokit.core.results.sign import delta_label, difference, percent_difference
 
 from .synthetic import stadium
 
@@ -49,8 +49,8 @@ def test_compare_data_json_and_tables(runs, tmp_path):
     from click.testing import CliRunner
 
     from aerokit.cli import cli
-    from aerokit.core.hdf5 import write_result
-    from aerokit.core.study import comparison
+    from aerokit.core.results.hdf5 import write_result
+    from aerokit.core.results.compare import comparison
 
     fast, base = runs
     gain = fast.laptime - base.laptime

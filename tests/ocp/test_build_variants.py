@@ -4,7 +4,7 @@ keep aerokit's own scaling either way)."""
 
 import pytest
 
-from aerokit.core.run import run
+from aerokit.core.studies.run import run
 from tests.conftest import quickstart_config
 
 
@@ -12,6 +12,7 @@ def _run(tmp_path, plugins, name, solver_toml):
     return run(quickstart_config(tmp_path, plugins, name, solver_toml), plugins)
 
 
+@pytest.mark.slow
 def test_code_generation_and_scaling_give_the_same_lap(tmp_path, session_plugins):
     plain = _run(tmp_path, session_plugins, "plain", "[solver]\ncompile = false\n")
     compiled = _run(tmp_path, session_plugins, "compiled", "[solver]\ncompile = true\n")

@@ -3,8 +3,9 @@ and a re-solve through the cache reaches the same lap as a fresh build."""
 
 import pytest
 
-from aerokit.core.run import build_problem, run
-from aerokit.core.structured import FunctionCache
+from aerokit.core.ocp.build import build_problem
+from aerokit.core.studies.run import run
+from aerokit.core.ocp.structured import FunctionCache
 from tests.conftest import quickstart_config as _cfg
 
 
@@ -22,6 +23,7 @@ def test_fingerprint_ignores_bounds_and_sees_model_values(tmp_path, session_plug
     assert a.structured.fingerprint() != heavy.structured.fingerprint()  # the mass is in the equations
 
 
+@pytest.mark.slow
 def test_resolve_through_the_cache_matches_a_fresh_build(tmp_path, session_plugins):
     ps = session_plugins
     cache = FunctionCache()

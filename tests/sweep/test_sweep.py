@@ -9,7 +9,9 @@ import pytest
 from click.testing import CliRunner
 
 from aerokit.cli import cli
-from aerokit.core.sweep import SweepError, load_sweep, read_index, run_sweep
+from aerokit.core.results.sweep_index import read_index
+from aerokit.core.studies.sweep.runner import run_sweep
+from aerokit.core.studies.sweep.spec import SweepError, load_sweep
 
 from ..conftest import CONFIGS
 
@@ -26,6 +28,7 @@ def _sweep(tmp_path, params: str, name="sw.toml"):
     return path
 
 
+@pytest.mark.slow
 def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plugins):
     spec = load_sweep(_sweep(tmp_path, '"devices.rear_wing.angle" = [4.0, 10.0]\n'
                                       '"powertrain.brake_balance" = [0.66, 0.72]\n'))
@@ -93,8 +96,8 @@ def test_serial_matches_the_cluster_and_sensible_errors(tmp_path, plugins):
 
 
 def test_keys_joined_by_plus_move_together(tmp_path, plugins):
-    from aerokit.core.config import load_config
-    from aerokit.core.sweep import expand
+    from aerokit.core.config.load import load_config
+    from aerokit.core.studies.sweep.spec import expand
 
     spec = load_sweep(_sweep(tmp_path, '"vehicle.mass+vehicle.sprung_mass" = [[1565.0, 1375.0], [1665.0, 1475.0]]\n'
                                        '"powertrain.brake_balance" = [0.66, 0.72]\n'))
@@ -105,15 +108,16 @@ def test_keys_joined_by_plus_move_together(tmp_path, plugins):
     for p in heavy:  # each point's own config is valid: both masses moved
         cfg = load_config(p.toml, plugins.registry)
         assert (cfg.vehicle.mass, cfg.vehicle.sprung_mass) == (1665.0, 1475.0)
-    from aerokit.core.sweep import _Planner
+    from aerokit.core.studies.sweep.planner import Planner
 
-    planner = _Planner(spec, points, {p.id: {"status": "pending"} for p in points})
+    planner = Planner(spec, points, {p.id: {"status": "pending"} for p in points})
     light = [p for p in points if p not in heavy]
     # neighbours: the same masses one brake-balance step away, against both axes moved
     assert planner.distance(light[0], light[1]) == pytest.approx(1.0)
     assert planner.distance(light[0], heavy[1]) == pytest.approx(2.0)  # an axis counts once
 
 
+@pytest.mark.slow
 def test_a_running_scheduler_by_address_and_an_unreachable_one(tmp_path, plugins):
     from dask.distributed import LocalCluster
 

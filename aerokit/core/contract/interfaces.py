@@ -1,0 +1,243 @@
+"""The abstract interfaces a plugin implements: Device, Tyre, Powertrain, Track and TrackSource.
+
+Every component is built by the core as ``Cls(name=..., config=..., context=...)``, where
+``config`` is an instance of the class's own attrs ``Config`` (validated from the run's TOML) and
+``context`` a :class:`BuildContext`. Methods that receive symbolic arguments get CasADi
+expressions and must return CasADi expressions built only from them (plus numbers): they are
+called once per model build, never per grid point. Units are SI unless a VarSpec says
+otherwise; the vehicle frame is x forward, y left, z up; yaw is positive anticlockwise.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import attrs
+import numpy as np
+
+from .aero import AeroCoefficients
+from .variables import Constraint, Output, ParamSpec, VarSpec
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .aero import PolynomialAeroMap
+    from ..config.vehicle import VehicleConfig
+
+#: Wheel order used everywhere: front-left, front-right, rear-left, rear-right.
+WHEELS = ("fl", "fr", "rl", "rr")
+
+
+@attrs.frozen(kw_only=True)
+class BuildContext:
+    """What a component may know about the rest of the run when it is built."""
+
+    vehicle: "VehicleConfig"
+    aero_map: "PolynomialAeroMap | None" = None
+    base_dir: Path = Path(".")
+
+
+@attrs.frozen(kw_only=True)
+class PointState:
+    """Quantities at one collocation point that devices may use in constraints or outputs.
+
+    All are CasADi expressions except ``s`` and ``kappa`` which are too (numeric data inputs).
+    """
+
+    s: Any            # distance along the centre line (m)
+    kappa: Any        # centre-line curvature (1/m)
+    vx: Any           # longitudinal speed (m/s)
+    vy: Any           # lateral speed (m/s)
+    yaw_rate: Any     # r (rad/s)
+    ax: Any           # longitudinal acceleration (m/s^2), tyre + aero + rolling forces / m
+    ay: Any           # lateral acceleration (m/s^2)
+
+
+class Component(abc.ABC):
+    """Common behaviour: a named instance built from a validated attrs ``Config``."""
+
+    #: attrs class (frozen, kw_only) validated from the component's TOML table
+    Config: ClassVar[type]
+    #: one-line description shown by ``aerokit plugins``
+    summary: ClassVar[str] = ""
+
+    def __init__(self, *, name: str, config: Any, context: BuildContext):
+        self.name = name
+        self.config = config
+        self.context = context
+
+    def controls(self) -> Sequence[VarSpec]:
+        """Controls this component adds (local names; the core prefixes device controls)."""
+        return ()
+
+    def parameters(self) -> Sequence[ParamSpec]:
+        """Design parameters this component adds, fixed or optimised."""
+        return ()
+
+
+class Device(Component):
+    """An aerodynamic device: it changes the force coefficients of Eq. (26)."""
+
+    @abc.abstractmethod
+    def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:
+        """Coefficient increments (Eq. 25) for this device.
+
+        :param values: the device's controls and parameters by local name (CasADi expressions,
+            in the units their specs declare).
+        :returns: increments for each of the seven components; side forces positive to the left.
+        """
+
+    def elements(self) -> Sequence[str]:
+        """Names of the aero-map elements whose increments :meth:`aero` contains.
+
+        One element, one device: a run in which two devices (or one device twice) name the same
+        element is refused, since Eq. (26) would count its increments twice. Default: none (a
+        device whose aero law is its own, not read from a map).
+        """
+        return ()
+
+    def force_height(self) -> float:
+        """Height (m) at which this device's drag and side force act (load transfer, Eqs. 20-21)."""
+        return self.context.vehicle.h_rw
+
+    def constraints(self, values: Mapping[str, Any], point: PointState) -> Sequence[Constraint]:
+        """Extra path constraints (e.g. an activation rule). Default: none."""
+        return ()
+
+    def outputs(self, values: Mapping[str, Any], point: PointState) -> Sequence[Output]:
+        """Extra named quantities to record. Default: none."""
+        return ()
+
+
+class Tyre(Component):
+    """A tyre model giving forces from slips and vertical load, and its grip limit."""
+
+    @abc.abstractmethod
+    def forces(self, slip_ratio: Any, slip_angle: Any, fz: Any) -> tuple[Any, Any]:
+        """Longitudinal and lateral force (N) from slip ratio (-), slip angle (rad) and load (N)."""
+
+    @abc.abstractmethod
+    def friction(self, fz: Any) -> Any:
+        """Friction coefficient at load ``fz`` (N), used by the grip limit."""
+
+    def grip_constraints(self, fx: Any, fy: Any, fz: Any) -> Sequence[Constraint]:
+        """Grip limit; default is the friction circle of Eq. (40), written without division.
+
+        (Fx^2 + Fy^2 - (mu Fz)^2) / Fz0^2 <= 0 is Eq. (40) multiplied by Fz^2/Fz0^2: the same set
+        for Fz > 0, without the ill-conditioning of dividing by Fz^2.
+        """
+        mu = self.friction(fz)
+        return (Constraint(name="grip", expr=(fx ** 2 + fy ** 2 - (mu * fz) ** 2), upper=0.0,
+                           scale=self.nominal_load() ** 2),)
+
+    def slip_constraints(self, slip_ratio: Any, slip_angle: Any, fz: Any) -> Sequence[Constraint]:
+        """Limits on the slips themselves (e.g. staying below the peak of the force curve). Default: none."""
+        return ()
+
+    def nominal_load(self) -> float:
+        """A typical vertical load (N) used to scale the tyre's constraints."""
+        return 5000.0
+
+    def load_range(self) -> tuple[float, float]:
+        """Vertical loads (N) over which the model is valid: (lowest, highest). Numeric.
+
+        A car whose static wheel loads lie outside is refused before the solve, and a solution
+        whose loads leave it is reported as not valid. Default: any positive load (the
+        friction coefficient is checked on its own, before and after the solve).
+        """
+        return 0.0, math.inf
+
+    def peak_slip(self) -> tuple[float, float]:
+        """Slip ratio and slip angle (rad) at which the pure-slip forces peak (for initial guesses)."""
+        return 0.15, 0.15
+
+
+class Powertrain(Component):
+    """Drive and brake torques at the four wheels, with their limits."""
+
+    @abc.abstractmethod
+    def wheel_torques(self, values: Mapping[str, Any]) -> tuple[Any, Any, Any, Any]:
+        """Torques (N m) at fl, fr, rl, rr from the powertrain's controls and parameters."""
+
+    def constraints(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Sequence[Constraint]:
+        """Limits such as power and motor speed; ``wheel_speeds`` in rad/s, order fl, fr, rl, rr."""
+        return ()
+
+    def outputs(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Sequence[Output]:
+        return ()
+
+    @abc.abstractmethod
+    def max_drive_torque(self, wheel_speed: np.ndarray, params: Mapping[str, float]) -> np.ndarray:
+        """Largest total drive torque (N m, summed over wheels) at mean wheel speed ``wheel_speed`` (rad/s).
+
+        Numeric (numpy): used for the quasi-steady initial guess. Zero beyond the speed limit.
+        """
+
+    @abc.abstractmethod
+    def guess_controls(self, total_torque: np.ndarray, params: Mapping[str, float]) -> dict[str, np.ndarray]:
+        """Controls that produce ``total_torque`` (N m, summed over wheels; < 0 is braking). Numeric."""
+
+
+class Track(abc.ABC):
+    """A closed circuit described along its centre line. Numeric (numpy) only."""
+
+    name: str
+    length: float
+    #: sector boundaries as distances along the centre line (m), excluding 0 and the lap end
+    sectors: tuple[float, ...] = ()
+    #: where the track came from (file path or generator), for reports
+    origin: str = ""
+
+    @abc.abstractmethod
+    def curvature(self, s: np.ndarray) -> np.ndarray:
+        """Centre-line curvature (1/m) at distances ``s``; positive turning left."""
+
+    @abc.abstractmethod
+    def width_left(self, s: np.ndarray) -> np.ndarray:
+        """Distance (m) from the centre line to the left edge."""
+
+    @abc.abstractmethod
+    def width_right(self, s: np.ndarray) -> np.ndarray:
+        """Distance (m) from the centre line to the right edge."""
+
+    @abc.abstractmethod
+    def position(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centre-line x, y (m)."""
+
+    @abc.abstractmethod
+    def heading(self, s: np.ndarray) -> np.ndarray:
+        """Centre-line heading (rad from the x axis)."""
+
+
+@attrs.frozen(kw_only=True)
+class TrackInfo:
+    """A track a source can open, as listed by ``aerokit tracks``."""
+
+    name: str
+    source: str
+    location: str
+    length: float | None = None
+
+
+class TrackSource(abc.ABC):
+    """Finds and opens tracks by name or path (e.g. CSV files on the search path, generated circuits)."""
+
+    summary: ClassVar[str] = ""
+
+    @abc.abstractmethod
+    def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
+        """Tracks this source can open."""
+
+    @abc.abstractmethod
+    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
+        """Open track ``ref`` (a name or a path), or return None if it is not this source's.
+
+        A source that can repair bad input accepts a keyword ``repair: bool``; aerokit passes it
+        only when the user asks (``--repair``) and reads what changed from ``track.repairs``.
+        """
+
+    def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
+        """Where this source looked for ``ref`` (for 'track not found' messages)."""
+        return []

@@ -1,0 +1,116 @@
+"""Physics guard rails: check a solution against the model between the collocation nodes.
+
+The NLP enforces the dynamics only at the collocation points. After a solve, each interval is
+re-integrated from its mesh state with the optimal (constant) controls by a stiff DAE
+integrator (IDAS; the load-transfer equations (41)-(42) as the algebraic part, the curvature
+interpolated through the interval's collocation points), and the end state is compared with
+the next mesh state: the largest difference, relative to each state's scale, is the
+discretisation defect (over the intervals that could be integrated; NaN if none could). Also
+reported: the tyre grip usage (Eq. 40 as a ratio, 1 at the limit), the vertical wheel loads, the
+tyre's friction coefficient at them, and the worst track-edge violation (m).
+
+Physical validity is part of a run's success: :meth:`Checks.invalid_reasons` lists what makes a
+solution meaningless whatever IPOPT says (a friction coefficient that is not positive, wheel
+loads outside the tyre's valid range, negative grip usage, dynamics that mostly cannot be
+re-integrated); the run reports such a solution as not valid. :meth:`Checks.warnings` lists
+what the user should look at but does not invalidate the lap (e.g. a coarse grid).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import casadi as ca
+import numpy as np
+
+from .assembler import NLPProblem
+from ..contract.interfaces import WHEELS
+from ..results.checks import Checks
+from .band import allowed_band
+from .native_output import to_log
+
+_log = logging.getLogger("aerokit.checks")
+
+
+def _lagrange_basis(nodes: np.ndarray, t):
+    """Symbolic Lagrange basis polynomials through ``nodes`` evaluated at ``t``."""
+    out = []
+    for j, tj in enumerate(nodes):
+        term = 1
+        for m, tm in enumerate(nodes):
+            if m != j:
+                term = term * (t - tm) / (tj - tm)
+        out.append(term)
+    return out
+
+
+def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """End states of every interval integrated from its mesh state; (nx, N) array and failure mask."""
+    lay, col = prob.layout, prob.collocation
+    parts = lay.unpack(w_phys)
+    nx, nu, nz, npar, d, N = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d, lay.N
+    x = ca.SX.sym("x", nx)
+    z = ca.SX.sym("z", nz)
+    tau = ca.SX.sym("tau")
+    pv = ca.SX.sym("p", 2 * nu + npar + d + 1 + 2)  # U_k, U_k+1, params, kappa at [0, tau_1..d], h, s0
+    u0, u1, par = pv[:nu], pv[nu:2 * nu], pv[2 * nu:2 * nu + npar]
+    u = (1 - tau) * u0 + tau * u1 if prob.controls == "linear" else u0
+    kap_nodes = pv[2 * nu + npar: 2 * nu + npar + d + 1]
+    h, s0 = pv[-2], pv[-1]
+    nodes = np.concatenate([[0.0], col.tau])
+    kappa = sum(b * kap_nodes[j] for j, b in enumerate(_lagrange_basis(nodes, tau)))
+    dxds, _, alg, _, _ = prob.point.function(x, u, z, par, s0 + tau * h, kappa)
+    dae = {"x": x, "z": z, "p": pv, "t": tau, "ode": h * dxds, "alg": alg}
+    integ = ca.integrator("aerokit_reintegrate", "idas", dae, 0.0, 1.0,
+                          {"abstol": 1e-8, "reltol": 1e-8, "calc_ic": True, "max_num_steps": 20000})
+    kap_mesh = prob.track.curvature(prob.s_mesh[:N])
+    ends = np.full((nx, N), np.nan)
+    failed = np.zeros(N, bool)
+    for k in range(N):
+        p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"], [kap_mesh[k]],
+                              prob.kappa_colloc[:, k],
+                              [prob.mesh.h[k], prob.s_mesh[k]]])
+        try:
+            with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
+                res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
+            ends[:, k] = np.array(res["xf"]).ravel()
+        except RuntimeError:
+            failed[k] = True
+        failed[k] |= not np.all(np.isfinite(ends[:, k]))
+    return ends, failed
+
+
+def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajectory) -> Checks:
+    """All guard-rail figures of a solution (``s`` and ``trajectory`` at the collocation points)."""
+    lay, model = prob.layout, prob.model
+    parts = lay.unpack(w_phys)
+    ends, failed = reintegrate(prob, w_phys)
+    nxt = np.roll(parts["x"], -1, axis=1)
+    scales = np.array([v.scale for v in model.states])
+    rel = np.abs(ends - nxt) / scales[:, None]
+    if failed.all():  # nothing was integrated: the defect is unknown, not zero
+        defect, i_state, k_worst = math.nan, 0, 0
+    else:
+        rel[:, failed] = -np.inf
+        i_state, k_worst = np.unravel_index(int(np.argmax(rel)), rel.shape)
+        defect = float(rel[i_state, k_worst])
+    usages = np.array([trajectory[f"grip_usage_{w}"].values for w in WHEELS])
+    fz_all = np.array([trajectory[f"Fz_{w}"].values for w in WHEELS])
+    friction = np.array(ca.DM(model.tyre.friction(ca.DM(fz_all.reshape(-1))))).reshape(fz_all.shape)
+    usage, usage_low = usages.max(axis=0), usages.min(axis=0)
+    loads, loads_high, mu_low = fz_all.min(axis=0), fz_all.max(axis=0), friction.min(axis=0)
+    load_lo, load_hi = model.tyre.load_range()
+    n = trajectory["n"].values
+    left, right = allowed_band(prob.track, model.vehicle, s)
+    outside = np.maximum(n - left, -right - n)
+    return Checks(dynamics_defect=defect, dynamics_defect_state=model.states[i_state].name,
+                  dynamics_defect_s=float(prob.s_mesh[k_worst]), integration_failures=int(failed.sum()),
+                  grip_usage=float(usage.max()), grip_usage_s=float(s[int(np.argmax(usage))]),
+                  min_wheel_load_N=float(loads.min()), min_wheel_load_s=float(s[int(np.argmin(loads))]),
+                  edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]),
+                  intervals=int(lay.N), min_grip_usage=float(usage_low.min()),
+                  min_grip_usage_s=float(s[int(np.argmin(usage_low))]), max_wheel_load_N=float(loads_high.max()),
+                  max_wheel_load_s=float(s[int(np.argmax(loads_high))]), min_friction=float(mu_low.min()),
+                  min_friction_s=float(s[int(np.argmin(mu_low))]), tyre_load_min_N=float(load_lo),
+                  tyre_load_max_N=float(load_hi))

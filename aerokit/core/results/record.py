@@ -1,0 +1,173 @@
+"""The result of a run: numpy arrays and plain values only (no CasADi), ready for HDF5 and reports."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ..contract.variables import ParamSpec
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class Series:
+    """A quantity over distance: values, unit and a one-line description."""
+
+    values: np.ndarray
+    unit: str
+    description: str = ""
+
+
+@attrs.frozen(kw_only=True)
+class Parameter(ParamSpec):
+    """A design parameter in a result: the model's record (:class:`~aerokit.ParamSpec`: fixed, or
+    optimised in [lower, upper]) with ``value`` the value at the optimum."""
+
+    #: d(objective)/d(value) at the optimum (s per unit; objective = lap time + regularisation), from
+    #: the bound multiplier: for a fixed parameter, the effect of changing it; for an optimised one at
+    #: a bound, the effect of moving that bound; ~0 for an optimised one inside its bounds
+    sensitivity: float = float("nan")
+
+    @classmethod
+    def at_optimum(cls, spec: ParamSpec, value: float, sensitivity: float) -> "Parameter":
+        return cls(**{**attrs.asdict(spec, recurse=False), "value": value, "sensitivity": sensitivity})
+
+    @property
+    def optimised(self) -> bool:
+        """``optimise``, under the name of the result file's attribute (docs/results-format.md)."""
+        return self.optimise
+
+
+@attrs.frozen(kw_only=True)
+class ValueSensitivity:
+    """d(objective)/d(value) at the optimum, in s per unit of the value (objective = lap time + regularisation)."""
+
+    key: str  # config key path ("a+b": both changed by the same amount)
+    value: float  # the (first) value at the optimum
+    sensitivity: float  # s per unit
+    step: float  # the absolute step of the central difference
+    error: str = ""  # why it could not be computed (sensitivity is then nan)
+
+
+@attrs.frozen(kw_only=True)
+class SolveStage:
+    """One IPOPT solve of a run (e.g. the relaxed-steering-rate stage, then the final one)."""
+
+    name: str
+    return_status: str
+    success: bool
+    iterations: int
+    wall_time: float
+    objective: float
+    function_time: float = 0.0  # of wall_time: evaluating the NLP functions and derivatives
+    options: dict = attrs.field(factory=dict)
+
+
+@attrs.frozen(kw_only=True)
+class SolverStats:
+    return_status: str
+    success: bool
+    iterations: int
+    wall_time: float  # whole run (build + solve)
+    build_time: float
+    solve_time: float
+    objective: float
+    regularisation: float
+    n_variables: int
+    n_constraints: int
+    stages: tuple[SolveStage, ...]
+    primal_infeasibility: float
+    linear_solver: str = "mumps"
+    history: dict = attrs.field(factory=dict)  # iteration, objective, inf_pr, inf_du, time arrays
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class TrackData:
+    name: str
+    origin: str
+    length: float
+    s: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    kappa: np.ndarray
+    width_left: np.ndarray
+    width_right: np.ndarray
+    sectors: tuple[float, ...]
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class Result:
+    """Everything a run produced. ``trajectory`` is sampled at the collocation points (``s``)."""
+
+    config_text: str
+    config_source: str
+    created_utc: str
+    aerokit_version: str
+    command: str
+    plugins: tuple[dict, ...]
+    components: tuple[dict, ...]  # kind, instance name, plugin name
+    grid: dict
+    laptime: float
+    sector_times: tuple[float, ...]
+    parameters: tuple[Parameter, ...]
+    solver: SolverStats
+    track: TrackData
+    s: np.ndarray
+    t: np.ndarray
+    trajectory: dict[str, Series]  # states, controls, algebraics and outputs by name
+    groups: dict[str, tuple[str, ...]]  # which trajectory names are states, controls, algebraics, outputs
+    mesh: dict[str, np.ndarray]  # s and states at the mesh points (N + 1, closed)
+    warm_start: dict[str, np.ndarray]  # decision vector (physical) and multipliers, for --init
+    checks: dict = attrs.field(factory=dict)  # physics guard rails (aerokit.core.ocp.checks), plain values
+    #: d(objective)/d(value) of the config values named in [sensitivities] (aerokit.core.studies.sensitivity)
+    value_sensitivities: tuple[ValueSensitivity, ...] = ()
+    #: physically valid (aerokit.core.ocp.checks: friction, wheel loads, grip usage, re-integration)
+    valid: bool = True
+    invalid_reason: str = ""  # why not, "; "-separated
+
+    @property
+    def success(self) -> bool:
+        """IPOPT converged and the solution is physically valid: only then is the lap time one."""
+        return self.solver.success and self.valid
+
+    def parameter(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.trajectory[name].values
+
+    def summary(self) -> dict[str, Any]:
+        """The headline numbers, as plain data (what ``aerokit show --json`` prints)."""
+        v = self.trajectory["vx"].values
+        return {
+            "laptime_s": self.laptime,
+            "success": self.success,
+            "converged": self.solver.success,
+            "physically_valid": self.valid,
+            "invalid_reason": self.invalid_reason,
+            "return_status": self.solver.return_status,
+            "iterations": self.solver.iterations,
+            "wall_time_s": self.solver.wall_time,
+            "solve_time_s": self.solver.solve_time,
+            "build_time_s": self.solver.build_time,
+            "objective": self.solver.objective,
+            "track": self.track.name,
+            "track_length_m": self.track.length,
+            "grid_step_m": self.grid.get("step"),
+            "n_variables": self.solver.n_variables,
+            "n_constraints": self.solver.n_constraints,
+            "sector_times_s": list(self.sector_times),
+            "max_speed_kmh": float(np.max(v) * 3.6),
+            "min_speed_kmh": float(np.min(v) * 3.6),
+            "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimise,
+                                    "sensitivity_s_per_unit": p.sensitivity}
+                           for p in self.parameters},
+            "checks": dict(self.checks),
+            "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
+                                            "step": v.step, "error": v.error} for v in self.value_sensitivities},
+        }
