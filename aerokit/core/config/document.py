@@ -46,6 +46,26 @@ class Document:
             raise ConfigError(problems, source=str(path))
         return cls(path=path, data=data, origins=origins, files=tuple(files))
 
+    @classmethod
+    def parse(cls, config: str | Mapping, *, name: str) -> "Document":
+        """A configuration that is not a file: TOML text, or its data (a dict, never changed).
+        ``extends`` and the paths in it are relative to the current folder; messages name it
+        ``name`` where they would name a file (e.g. ``<string>``)."""
+        problems: list[str] = []
+        if isinstance(config, str):
+            try:
+                data = tomllib.loads(config)
+            except tomllib.TOMLDecodeError as exc:
+                raise ConfigError(f"{name}: not valid TOML: {exc}", source=name) from None
+        else:
+            data = copy.deepcopy(dict(config))
+        origins: dict = {}
+        files: list[str] = []
+        merged = _resolve_data(data, Path(name), name, problems, origins, (), files)
+        if merged is None:
+            raise ConfigError(problems, source=name)
+        return cls(path=Path(name), data=merged, origins=origins, files=tuple(files))
+
     @property
     def text(self) -> str:
         """The merged configuration as TOML (what a result file records)."""
@@ -54,15 +74,29 @@ class Document:
     def lookup(self, key: str):
         return lookup(self.data, key)
 
-    def with_values(self, values: Mapping[str, Any], *, drop: tuple[str, ...] = ()) -> "Document":
+    def with_values(self, values: Mapping[str, Any], *, drop: tuple[str, ...] = (),
+                    origin: str | None = None) -> "Document":
         """A copy with each dotted key of ``values`` set (see :func:`set_key`) and the top-level
-        sections ``drop`` removed. KeyError names a device the configuration does not have."""
+        sections ``drop`` removed. KeyError names a device the configuration does not have.
+        With ``origin``, messages about the keys set name it instead of the file that set them before."""
         data = copy.deepcopy(self.data)
         for key in drop:
             data.pop(key, None)
         for key, value in values.items():
             set_key(data, key, value)
-        return attrs.evolve(self, data=data)
+        if origin is None:
+            return attrs.evolve(self, data=data)
+        origins = dict(self.origins)
+        for key, value in values.items():
+            parts = tuple(key.split("."))
+            for k in [k for k in origins if k[: len(parts)] == parts]:
+                del origins[k]
+            origins[parts] = origin
+            if isinstance(value, Mapping):
+                for sub in _leaf_paths(value, parts):
+                    origins[sub] = origin
+        files = tuple(f for f in self.files if f != origin) + (origin,)  # set last: it wins
+        return attrs.evolve(self, data=data, origins=origins, files=files)
 
     def attribute(self, problem: str, default: str) -> str:
         """``problem`` ("key.path: message") prefixed with the file that set the key."""
@@ -178,12 +212,18 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
     data = _read_toml(path, problems)
     if data is None:
         return None
+    return _resolve_data(data, path, str(path), problems, origins, chain, files)
+
+
+def _resolve_data(data: dict, path: Path, label: str, problems: list[str], origins: dict,
+                  chain: tuple[Path, ...], files: list[str] | None) -> dict | None:
+    """:func:`_resolve` of the data read from ``path`` (edited in place), recorded as ``label``."""
     ext = data.pop("extends", None)
     merged: dict = {}
     if ext is not None:
         parents = [ext] if isinstance(ext, str) else ext
         if not isinstance(parents, list) or not all(isinstance(p, str) for p in parents):
-            problems.append(f"{path}: extends: must be a file path or a list of file paths (got {ext!r})")
+            problems.append(f"{label}: extends: must be a file path or a list of file paths (got {ext!r})")
             return None
         for parent in parents:
             sub = _resolve(path.parent / parent, problems, origins, chain + (path,), files)
@@ -199,8 +239,8 @@ def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, 
         if isinstance(dev, Mapping) and isinstance(dev.get("map"), str):
             dev["map"] = str((path.parent / dev["map"]).resolve())
     if files is not None:
-        files.append(str(path))
-    return _merge(merged, data, origins, str(path))
+        files.append(label)
+    return _merge(merged, data, origins, label)
 
 
 def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:

@@ -57,11 +57,14 @@ class RunConfig:
         """The resolved configuration as TOML."""
         return self.document.text
 
-    def with_values(self, values: Mapping[str, Any], *, drop: tuple[str, ...] = ()) -> "RunConfig":
+    def with_values(self, values: Mapping[str, Any], *, drop: tuple[str, ...] = (),
+                    origin: str | None = None) -> "RunConfig":
         """This configuration with each dotted key of ``values`` set (``devices.NAME.…`` by device
-        name) and the sections ``drop`` removed, validated again; ConfigError if it is not valid."""
+        name) and the sections ``drop`` removed, validated again; ConfigError if it is not valid.
+        ``origin``: what messages about the keys set name as their source (default: the file
+        that set them before)."""
         try:
-            doc = self.document.with_values(values, drop=drop)
+            doc = self.document.with_values(values, drop=drop, origin=origin)
         except KeyError as exc:
             raise ConfigError(f"{self.source}: {exc.args[0]}", source=self.source) from None
         return validate(doc, self.registry)
