@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
 import signal
+from types import ModuleType
 
 
 class AerokitError(Exception):
@@ -63,6 +65,22 @@ class CacheError(AerokitError):
     """The compiled-function cache folder is not safe to load code from (docs/security.md)."""
 
     exit_code = 2
+
+
+class MissingPart(AerokitError):
+    """An optional part of aerokit is not installed; the message names the pip extra that adds it."""
+
+    exit_code = 2
+
+
+def import_optional(module: str, extra: str, purpose: str, alternative: str = "") -> ModuleType:
+    """Import ``module`` of the optional part ``extra`` (``pip install 'aerokit[extra]'``), or raise
+    :class:`MissingPart` saying what needs it, how to install it and ``alternative``, if any."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingPart(f"{purpose} needs {module.split('.')[0]}, an optional part of aerokit ({exc}): "
+                          f"pip install 'aerokit[{extra}]'" + (f"; {alternative}" if alternative else "")) from None
 
 
 class SolveFailed(AerokitError):

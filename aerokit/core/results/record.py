@@ -7,6 +7,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ..contract.errors import import_optional
 from ..contract.variables import ParamSpec
 
 
@@ -17,6 +18,11 @@ class Series:
     values: np.ndarray
     unit: str
     description: str = ""
+
+    def __repr__(self) -> str:
+        v = np.asarray(self.values)
+        span = f", {np.nanmin(v):.4g} to {np.nanmax(v):.4g}" if v.size and v.dtype.kind in "fiu" else ""
+        return f"Series({v.size} values in {self.unit}{span}" + (f": {self.description}" if self.description else "") + ")"
 
 
 @attrs.frozen(kw_only=True)
@@ -96,6 +102,10 @@ class TrackData:
     width_right: np.ndarray
     sectors: tuple[float, ...]
 
+    def __repr__(self) -> str:
+        return (f"TrackData({self.name!r}, {self.length:.0f} m, {len(self.s)} centre-line points, "
+                f"{len(self.sectors)} sector boundaries)")
+
 
 @attrs.frozen(kw_only=True, eq=False)
 class Result:
@@ -140,6 +150,72 @@ class Result:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.trajectory[name].values
+
+    def __repr__(self) -> str:
+        state = "success" if self.success else ("not physically valid" if self.solver.success else "not converged")
+        optimised = ", ".join(f"{p.name} = {p.value:.4g}" + (f" {p.unit}" if p.unit not in ("", "-") else "")
+                              for p in self.parameters if p.optimise)
+        return (f"<Result {self.track.name}: lap {self.laptime:.3f} s, {state}; {len(self.s)} points over "
+                f"{self.track.length:.0f} m (step {self.grid.get('step', float('nan')):.3g} m); "
+                f"{self.solver.iterations} iterations, {self.solver.wall_time:.1f} s"
+                + (f"; optimised: {optimised}" if optimised else "") + ">")
+
+    def _columns(self) -> dict[str, Series]:
+        """Every quantity over distance: the time, then the trajectory (states, controls, algebraics, outputs)."""
+        return {"t": Series(values=self.t, unit="s", description="time since the start of the lap"),
+                **self.trajectory}
+
+    def _metadata(self) -> dict[str, Any]:
+        """What a table of this result carries besides its columns (plain values)."""
+        return {"track": self.track.name, "track_length_m": self.track.length, "laptime_s": self.laptime,
+                "success": self.success, "converged": self.solver.success, "physically_valid": self.valid,
+                "config_source": self.config_source, "created_utc": self.created_utc,
+                "aerokit_version": self.aerokit_version, "grid_step_m": self.grid.get("step")}
+
+    def to_pandas(self):
+        """One ``pandas.DataFrame`` over distance: index ``s`` (m), a column per quantity (``t`` and
+        the trajectory). ``df.attrs["units"]`` and ``df.attrs["long_names"]`` give each column's
+        unit and description (the index's under ``"s"``); ``df.attrs["parameters"]`` the design
+        parameters (value, unit, bounds, sensitivity); the other attrs the run's headline values.
+        Needs pandas: ``pip install 'aerokit[export]'``."""
+        pd = import_optional("pandas", "export", "Result.to_pandas()")
+        cols = self._columns()
+        df = pd.DataFrame({k: np.asarray(v.values) for k, v in cols.items()},
+                          index=pd.Index(np.asarray(self.s), name="s"))
+        df.attrs = {"units": {"s": "m", **{k: v.unit for k, v in cols.items()}},
+                    "long_names": {"s": "distance along the centre line",
+                                   **{k: v.description for k, v in cols.items()}},
+                    "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimise,
+                                            "lower": p.lower, "upper": p.upper,
+                                            "sensitivity_s_per_unit": p.sensitivity} for p in self.parameters},
+                    **self._metadata()}
+        return df
+
+    def to_xarray(self):
+        """An ``xarray.Dataset``: every quantity over the dimension ``s`` (m), and the design
+        parameters over the dimension ``parameter`` (``parameter_value``, ``_lower``, ``_upper``,
+        ``_sensitivity``; units in the coordinate ``parameter_unit``). Each variable has the
+        attributes ``units`` and ``long_name`` (as in the result file); the dataset's attributes
+        are the run's headline values. Needs xarray: ``pip install 'aerokit[notebook]'``."""
+        xr = import_optional("xarray", "notebook", "Result.to_xarray()")
+        ds = xr.Dataset(
+            {k: ("s", np.asarray(v.values), {"units": v.unit, "long_name": v.description})
+             for k, v in self._columns().items()},
+            coords={"s": ("s", np.asarray(self.s), {"units": "m", "long_name": "distance along the centre line"})})
+        names = [p.name for p in self.parameters]
+        for what, values, long_name in (
+                ("value", [p.value for p in self.parameters], "value at the optimum"),
+                ("lower", [p.lower for p in self.parameters], "lower bound (-inf: none)"),
+                ("upper", [p.upper for p in self.parameters], "upper bound (inf: none)"),
+                ("sensitivity", [p.sensitivity for p in self.parameters],
+                 "d(objective)/d(value) at the optimum, s per unit of the parameter")):
+            ds[f"parameter_{what}"] = ("parameter", np.asarray(values, float), {"long_name": long_name})
+        ds = ds.assign_coords(parameter=("parameter", names),
+                              parameter_unit=("parameter", [p.unit for p in self.parameters]),
+                              parameter_optimised=("parameter", [p.optimise for p in self.parameters]))
+        # netCDF attributes have no booleans and no null: 0/1 and ""
+        ds.attrs = {k: ("" if v is None else int(v) if isinstance(v, bool) else v) for k, v in self._metadata().items()}
+        return ds
 
     def summary(self) -> dict[str, Any]:
         """The headline numbers, as plain data (what ``aerokit show --json`` prints)."""
