@@ -1,7 +1,9 @@
 """aerokit: minimum-lap-time optimisation of cars with active aerodynamics.
 
-Public API for plugin authors and scripts: the component interfaces, the variable and
-constraint records, aero coefficients and maps, and the ``hookimpl`` marker.
+Public API for scripts and notebooks: :func:`solve`, :func:`load_config`, :class:`Session`,
+:func:`read_result` and the :class:`Result` they return (docs/python-api.md); for plugin
+authors: the component interfaces, the variable and constraint records, aero coefficients and
+maps, and the ``hookimpl`` marker (docs/plugins.md).
 """
 
 from aerokit.core.contract.api import PLUGIN_API_VERSION, __version__, hookimpl
@@ -29,10 +31,25 @@ def read_result(path):
     return _read(path)
 
 
+#: the solving API, imported on first use (a plugin importing aerokit does not load the solver)
+_LAZY = {"solve": "aerokit.session", "load_config": "aerokit.session", "Session": "aerokit.session",
+         "default_session": "aerokit.session", "RunConfig": "aerokit.core.config.load",
+         "Result": "aerokit.core.results.record"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'aerokit' has no attribute {name!r}")
+
+
 __all__ = [
     "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "CentrelineTrack",
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
     "VarSpec", "__version__", "hookimpl", "polynomial", "read_result",
+    "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]
