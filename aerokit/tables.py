@@ -65,3 +65,16 @@ def fit_view(fits, title: str) -> Table:
         tbl.add_row(escape(f.component), ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
                     f"{f.max_abs:.2e}", f"{f.r2:.5f}")
     return tbl
+
+
+def defaults_table(rows, title: str) -> Table:
+    """The defaults a configuration relies on (aerokit.core.config.defaults.filled_defaults)."""
+    tbl = Table(title=title)
+    tbl.add_column("key", no_wrap=True)
+    for col in ("value", "unit", "description"):
+        tbl.add_column(col, overflow="fold")
+    for r in rows:
+        value = "none" if r["value"] is None else str(r["value"]).lower() if isinstance(r["value"], bool) \
+            else repr(r["value"]) if isinstance(r["value"], str) else str(r["value"])
+        tbl.add_row(escape(r["key"]), escape(value), escape(r["unit"]), escape(r["description"]))
+    return tbl

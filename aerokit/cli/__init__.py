@@ -24,13 +24,33 @@ from aerokit.safetext import escape
 from .aero import aero
 from .common import CONTEXT, exit_interrupted, warn_failure
 from .plugins import plugins, tracks
-from .results import compare, plot, report, show
+from .results import compare, export, plot, report, show
 from .solve import check, run
 from .studies import convergence, study, sweep
 
 
+def version_text() -> str:
+    """aerokit's version and those of the solvers it runs on (``aerokit --version``)."""
+    import platform
+
+    import casadi
+
+    from aerokit.core.contract.api import __version__
+    from aerokit.core.solve.native_libs import ipopt_version
+
+    return (f"aerokit {__version__} (CasADi {casadi.__version__}, IPOPT {ipopt_version() or 'version unknown'}, "
+            f"Python {platform.python_version()})")
+
+
+def _show_version(ctx, _param, value):
+    if value and not ctx.resilient_parsing:
+        click.echo(version_text())
+        ctx.exit()
+
+
 @click.group(context_settings=CONTEXT)
-@click.version_option(message="%(version)s", version=None, package_name="aerokit")
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_show_version,
+              help="Show the versions of aerokit, CasADi and IPOPT and exit.")
 def cli():
     """aerokit: minimum lap time of a car with active aerodynamics.
 
@@ -41,6 +61,7 @@ def cli():
       aerokit show c1.h5                             summary of a result file
       aerokit plot c4.h5 --baseline c1.h5            figures (Figs. 7-12 of the study)
       aerokit report c4.h5 --baseline c1.h5 -o r.html  one self-contained HTML report
+      aerokit export c1.h5 --format parquet          the result as a table (CSV or Parquet)
       aerokit plugins                                installed devices, tyres, powertrains, tracks
       aerokit tracks                                 tracks found on the search path
 
@@ -49,7 +70,7 @@ def cli():
     """
 
 
-for _command in (run, show, convergence, study, sweep, compare, plot, report, plugins, tracks, check, aero):
+for _command in (run, show, convergence, study, sweep, compare, plot, report, export, plugins, tracks, check, aero):
     cli.add_command(_command)
 
 

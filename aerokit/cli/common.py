@@ -1,6 +1,6 @@
 """What every command shares: the consoles, one error-handling decorator, the options declared
-once (--disable-plugin, --hsl-library), loading plugins and this machine's solver options, and
-the live progress display."""
+once (--disable-plugin, --hsl-library, -v/-q), loading plugins and this machine's solver
+options, logging to stderr, and the progress display (live on a terminal, plain lines otherwise)."""
 
 from __future__ import annotations
 
@@ -63,6 +63,8 @@ def reports_errors(*, interrupted: str | None = None):
                 exit_interrupted(err, exc, interrupted)
             except AerokitError as exc:
                 fail(err, exc)
+            finally:
+                stop_logging()
         return wrapper
     return decorate
 
@@ -73,7 +75,9 @@ disable_plugin_option = click.option(
     help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable; or set "
          "AEROKIT_DISABLE_PLUGINS=a,b)")
 
-quiet_option = click.option("-q", "--quiet", is_flag=True, help="no progress display")
+quiet_option = click.option("-q", "--quiet", is_flag=True, help="no progress, warnings only")
+verbose_option = click.option("-v", "--verbose", is_flag=True,
+                              help="also aerokit's debug messages and those of the native solvers")
 overwrite_results_option = click.option("--overwrite", is_flag=True, help="replace existing result files")
 
 #: the HSL library is this machine's choice: a configuration cannot name a library (docs/security.md)
@@ -84,10 +88,10 @@ hsl_option = click.option(
 
 
 def many_solves_options(json_help: str):
-    """--json, --disable-plugin, --quiet and --hsl-library, in this order: the options of the
-    commands that solve several problems (study, convergence, sweep)."""
+    """--json, --disable-plugin, --quiet, --verbose and --hsl-library, in this order: the options
+    of the commands that solve several problems (study, convergence, sweep)."""
     options = (click.option("--json", "as_json", is_flag=True, help=json_help), disable_plugin_option, quiet_option,
-               hsl_option)
+               verbose_option, hsl_option)
 
     def apply(command):
         for option in reversed(options):
@@ -117,29 +121,59 @@ def local_options(hsl_library=None, ipopt_log=None) -> LocalOptions:
     return LocalOptions.create(hsl_library=hsl_library, ipopt_log=ipopt_log, environ=os.environ)
 
 
-def show_native_messages(err: Console) -> None:
-    """-v: show the messages of CasADi and IDAS that aerokit logs (aerokit.core.ocp.native_output)."""
+class _Lines(logging.Formatter):
+    """Progress records as they are; any other as "logger: message" ("logger: warning: message")."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        if record.name == "aerokit.progress":
+            return text
+        level = f"{record.levelname.lower()}: " if record.levelno >= logging.WARNING else ""
+        return f"{record.name}: {level}{text}"
+
+
+def start_logging(err: Console, *, verbose: bool = False, quiet: bool = False) -> None:
+    """Show aerokit's log records on stderr for this command: warnings with -q, progress and
+    stages (INFO) by default, and with -v also the debug messages of aerokit and of CasADi and
+    IDAS (aerokit.core.ocp.native_output). Undone when the command ends (:func:`reports_errors`)."""
+    stop_logging()  # one handler per command, also when the CLI is invoked again in one process
     logger = logging.getLogger("aerokit")
-    for old in [h for h in logger.handlers if getattr(h, "aerokit_cli", False)]:
-        logger.removeHandler(old)  # one per command, also when the CLI is invoked again in one process
     handler = logging.StreamHandler(err.file)
-    handler.aerokit_cli = True
-    handler.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    handler.aerokit_cli = logger.level  # what to restore
+    handler.setFormatter(_Lines())
     logger.addHandler(handler)
-    logger.setLevel(logging.DEBUG)
+    logger.setLevel(logging.WARNING if quiet else logging.DEBUG if verbose else logging.INFO)
+
+
+def stop_logging() -> None:
+    logger = logging.getLogger("aerokit")
+    for old in [h for h in logger.handlers if hasattr(h, "aerokit_cli")]:
+        logger.removeHandler(old)
+        logger.setLevel(old.aerokit_cli)
 
 
 class SolveProgress:
-    """Live IPOPT progress on stderr (a context manager; does nothing when quiet)."""
+    """The progress of solves on stderr (a context manager): a live display on a terminal, else
+    plain lines through logging (:mod:`aerokit.progress`); nothing when quiet. ``verbose``: IPOPT
+    prints its own iterations, so only the stages are shown."""
 
-    def __init__(self, console: Console, quiet: bool):
+    def __init__(self, console: Console, quiet: bool, verbose: bool = False):
         self.console = console
         self.quiet = quiet
         self._live = None
-        self._stage = "starting"
+        self._plain = None
+        if not quiet and (verbose or not console.is_terminal):
+            from aerokit.progress import PlainProgress
+
+            self._plain = PlainProgress(iterations=not verbose)
+
+    @property
+    def live(self) -> bool:
+        """Whether a live display is drawn (else the progress is plain lines, or nothing)."""
+        return not self.quiet and self._plain is None
 
     def __enter__(self):
-        if not self.quiet:
+        if self.live:
             from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
             self._live = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
@@ -154,12 +188,15 @@ class SolveProgress:
         return False
 
     def stage(self, name: str):
-        self._stage = name
-        if self._live is not None:
+        if self._plain is not None:
+            self._plain.stage(name)
+        elif self._live is not None:
             self._live.update(self._task, description=f"[bold]{escape(name)}[/]")
 
     def update(self, p):
-        if self._live is not None:
+        if self._plain is not None:
+            self._plain.update(p)
+        elif self._live is not None:
             self._live.update(self._task, description=(
                 f"[bold]{escape(p.stage)}[/]  iter {p.iteration:4d}  objective {p.objective:10.4f}  "
                 f"infeasibility {p.infeasibility:8.2e}  {p.elapsed:6.1f} s"))

@@ -161,3 +161,33 @@ def report(out, err, results, baseline, output, overwrite, title):
         raise click.UsageError(str(exc)) from None
     write_report(html, output, overwrite=overwrite)
     out.print(f"report written to [bold]{escape(str(output))}[/] ({len(html) / 1e6:.1f} MB)")
+
+
+@click.command(context_settings=CONTEXT, short_help="Write a result as a CSV or Parquet table.")
+@click.argument("result", type=click.Path(path_type=Path, dir_okay=False), metavar="RESULT.h5")
+@click.option("--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True)
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT",
+              help="the table file (default: RESULT with the format's suffix, beside it)")
+@click.option("--overwrite", is_flag=True, help="replace OUT if it exists")
+@reports_errors()
+def export(out, err, result, fmt, output, overwrite):
+    """Write RESULT.h5 as one table over distance, for tools that do not read HDF5.
+
+    One row per collocation point: s (m), the time t and every state, control, algebraic and
+    output of the trajectory. CSV has a row of names, then a row of units, then the values
+    (pandas: read_csv(path, skiprows=[1])); Parquet keeps each column's units and long_name in
+    its field metadata and the run's headline values in the file's (pandas.read_parquet gives
+    them back as df.attrs). Needs pandas, and pyarrow for Parquet: pip install 'aerokit[export]'.
+
+    \b
+    Examples:
+      aerokit export results/quickstart.h5                      # results/quickstart.csv
+      aerokit export results/c1.h5 --format parquet -o c1.parquet
+    """
+    from aerokit.core.results.export import write_table
+
+    output = output or result.with_suffix(f".{fmt}")
+    refuse_existing(output, overwrite)
+    res = _read_all([result])[0][1]
+    write_table(res, output, fmt, overwrite=overwrite)
+    out.print(f"wrote [bold]{escape(str(output))}[/] ({len(res.s)} rows, {len(res.trajectory) + 2} columns)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shlex
 import sys
 from pathlib import Path
@@ -11,7 +12,7 @@ import click
 from aerokit.safetext import escape
 
 from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
-                     refuse_existing, reports_errors, show_native_messages)
+                     refuse_existing, reports_errors, start_logging)
 
 repair_option = click.option("--repair", is_flag=True,
                              help="fix a few bad rows of the track file (each change is reported)")
@@ -36,8 +37,11 @@ def _load(config: Path, ps, repair: bool):
               help="stop the run after this long")
 @click.option("--init", "init", type=click.Path(path_type=Path, dir_okay=False, exists=True), metavar="RESULT.h5",
               help="start from a previous result of the same problem")
-@click.option("-v", "--verbose", is_flag=True, help="show IPOPT's own output")
-@click.option("-q", "--quiet", is_flag=True, help="no progress display, summary only")
+@click.option("-v", "--verbose", is_flag=True,
+              help="show IPOPT's own output and the debug messages of aerokit, CasADi and IDAS")
+@click.option("-q", "--quiet", is_flag=True, help="no progress, warnings only, then the summary")
+@click.option("--json", "as_json", is_flag=True,
+              help="print the summary as JSON (as `aerokit show --json`, with the result file); no progress")
 @repair_option
 @click.option("--sensitivity", "sens_keys", multiple=True, metavar="KEY",
               help="also report d(lap time)/d(value) of this config value, e.g. tyre.mu0, aero.nominal.CD, "
@@ -46,12 +50,13 @@ def _load(config: Path, ps, repair: bool):
 @click.option("--ipopt-log", type=click.Path(path_type=Path, dir_okay=False), metavar="FILE",
               help="write IPOPT's own log of every stage to FILE (replaced; a configuration cannot set it)")
 @reports_errors(interrupted="no result was written")
-def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, repair,
-        sens_keys, hsl_library, ipopt_log):
+def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, as_json,
+        repair, sens_keys, hsl_library, ipopt_log):
     """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
 
-    Shows live IPOPT progress (iteration, objective, infeasibility, time) and ends with a summary
-    of the lap time, solver figures and optimised setup. The file is written atomically; if IPOPT
+    Shows IPOPT's progress (iteration, objective, infeasibility, time) on stderr, live on a
+    terminal, else as a line at each stage and every 10 iterations; ends with a summary of the
+    lap time, solver figures and optimised setup. The file is written atomically; if IPOPT
     does not converge it is still written, marked success = false, and the exit code is 3.
 
     With --sensitivity (or a [sensitivities] table), the summary and the file also give the
@@ -73,17 +78,16 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     from aerokit.core.studies.run import run as run_problem
     from aerokit.report import summary
 
+    start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
     local = local_options(hsl_library, ipopt_log)
-    if verbose:
-        show_native_messages(err)
     cfg = _load(config, ps, repair).with_sensitivities(sens_keys)
     output = output or Path("results") / f"{config.stem}.h5"
     refuse_existing(output, overwrite)
     with claim_output(output, overwrite=overwrite):  # writable, and no other run writes it, before solving
         init_result = read_result(init) if init else None
         command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-        with SolveProgress(err, quiet or verbose) as prog:
+        with SolveProgress(err, quiet or as_json, verbose=verbose) as prog:
             try:
                 result = run_problem(cfg, ps, command=command, verbose=verbose, progress=prog.update,
                                      on_stage=prog.stage, max_iter=max_iter, max_wall_time=max_wall_time,
@@ -93,7 +97,9 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
                 result, failed = exc.result, exc
         if result is not None:
             write_result(result, output, overwrite=overwrite)
-    if result is not None:
+    if result is not None and as_json:
+        click.echo(json.dumps({**result.summary(), "result_file": str(output)}, indent=2))
+    elif result is not None:
         out.print(summary(result))
         out.print(f"result written to [bold]{escape(str(output))}[/]")
     if failed is not None:
@@ -104,16 +110,46 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
 @click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
 @disable_plugin_option
 @repair_option
+@click.option("--defaults", "show_defaults", is_flag=True,
+              help="also list the defaults filled in: every value that no file of the configuration sets")
+@click.option("--json", "as_json", is_flag=True,
+              help="print the outcome as JSON: valid or the problems, the resolved configuration, the problem size")
 @reports_errors()
-def check(out, err, config, disabled, repair):
-    """Validate CONFIG.toml and print the resolved configuration and problem size, without solving."""
-    from aerokit.core.ocp.build import build_problem
+def check(out, err, config, disabled, repair, show_defaults, as_json):
+    """Validate CONFIG.toml and print the resolved configuration and problem size, without solving.
 
-    ps = load_plugins(disabled, err)
-    cfg = _load(config, ps, repair)
-    prob = build_problem(cfg, ps)
+    With --json, an invalid configuration prints {"valid": false, "problems": [...]} (each
+    naming the file and the key) and exits with 2 as without it.
+    """
+    from aerokit.core.config.defaults import filled_defaults
+    from aerokit.core.contract.errors import ConfigError, PluginError, TrackError
+    from aerokit.core.ocp.build import build_problem
+    from aerokit.tables import defaults_table
+
+    ps = load_plugins(disabled, err, quiet=as_json)
+    try:
+        cfg = _load(config, ps, repair)
+        prob = build_problem(cfg, ps)
+    except (ConfigError, PluginError, TrackError) as exc:
+        if as_json:
+            problems = exc.problems if isinstance(exc, ConfigError) else [str(exc)]
+            click.echo(json.dumps({"config": str(config), "valid": False, "problems": problems}, indent=2))
+            sys.exit(exc.exit_code)
+        raise
+    repairs = list(getattr(prob.track, "repairs", ()))
+    defaults = filled_defaults(cfg) if show_defaults else None
+    if as_json:
+        data = {"config": str(config), "valid": True, "track": prob.track.name, "track_length_m": prob.track.length,
+                "intervals": prob.layout.N, "step_m": prob.mesh.step, "n_variables": prob.n_w,
+                "n_constraints": prob.n_g, "repairs": repairs, "resolved": cfg.data}
+        if defaults is not None:
+            data["defaults"] = defaults
+        click.echo(json.dumps(data, indent=2, default=str))
+        return
     out.print(escape(cfg.text))
-    for note in getattr(prob.track, "repairs", ()):
+    if defaults is not None:
+        out.print(defaults_table(defaults, title=f"defaults filled in (set by no file of {escape(str(config))})"))
+    for note in repairs:
         out.print(f"[yellow]repaired[/] {escape(note)}")
     out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape(prob.track.name)} "
               f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")

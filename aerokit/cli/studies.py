@@ -11,7 +11,7 @@ import click
 from aerokit.safetext import escape
 
 from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_solves_options, overwrite_results_option,
-                     reports_errors)
+                     reports_errors, start_logging)
 
 
 @click.command(context_settings=CONTEXT)
@@ -24,7 +24,7 @@ from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_s
 @overwrite_results_option
 @many_solves_options("print the table as JSON")
 @reports_errors()
-def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, quiet, hsl_library):
+def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, quiet, verbose, hsl_library):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
     converges. The finest step is the reference.
 
@@ -41,11 +41,13 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
     except ValueError:
         raise click.BadParameter(f"{steps!r}: give grid steps in metres separated by commas, e.g. 20,10,5",
                                  param_hint="--steps") from None
+    start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
     cfg = load_config(config, ps.registry)
     with SolveProgress(err, quiet or as_json) as prog:
         def started(step):
-            prog.stage(f"step {step:g} m")
+            if prog.live:
+                prog.stage(f"step {step:g} m")
             if not (quiet or as_json):
                 err.print(f"solving at {step:g} m")
 
@@ -72,7 +74,7 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
 @click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
 @many_solves_options("print the tables as JSON")
 @reports_errors()
-def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, hsl_library):
+def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, verbose, hsl_library):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
 
     Every configuration is validated before the first solve. Each later configuration starts
@@ -89,17 +91,20 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
     from aerokit.report import comparison_tables
     from aerokit.tables import study_runs
 
+    start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
     local = local_options(hsl_library)
     with SolveProgress(err, quiet or as_json) as prog:
         def started(cfg, init):
             msg = f"{cfg}" + (f" (from {init})" if init else "")
-            prog.stage(msg)
+            if prog.live:
+                prog.stage(msg)
             if not (quiet or as_json):
                 err.print(f"solving {escape(msg)}")
 
         entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
-                            on_start=started, progress=prog.update, local=local)
+                            on_start=started, progress=prog.update, on_stage=None if prog.live else prog.stage,
+                            local=local)
     data = comparison([(Path(e.config).stem, e.result) for e in entries if e.result is not None])
     data["runs"] = study_runs(entries)
     if as_json:
@@ -120,11 +125,14 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
               help="worker processes of the local cluster (one solve each)")
 @click.option("--serial", is_flag=True, help="solve the points one after another in this process (no Dask)")
+@click.option("-o", "--output", "out_dir", type=click.Path(path_type=Path, file_okay=False), metavar="DIR",
+              help="folder for the points and the index, instead of the sweep file's `output`")
 @many_solves_options("print the index rows as JSON")
 @click.option("--ipopt-logs", is_flag=True, help="write IPOPT's log of each point beside its result "
               "(OUTPUT/points/<id>.ipopt.log)")
 @reports_errors()
-def sweep(out, err, sweep_file, scheduler, workers, serial, as_json, disabled, quiet, hsl_library, ipopt_logs):
+def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, disabled, quiet, verbose, hsl_library,
+          ipopt_logs):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
 
     SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
@@ -147,44 +155,59 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, as_json, disabled, q
     With a remote scheduler, the workers must see the output folder at the same path, and a
     --hsl-library path must exist on every worker (without it, each worker's own
     $AEROKIT_HSL_LIBRARY applies). Points' configurations can name no library and no log file.
+    Dask is an optional part: pip install 'aerokit[sweep]' (--serial needs none of it).
     Exit code 0 if every point converged, 3 if some did not or failed.
 
     \b
     Examples:
       aerokit sweep configs/sweeps/quickstart-wing-brake.toml
       aerokit sweep my.toml --scheduler tcp://10.0.0.5:8786
+      aerokit sweep my.toml --serial -o results/my-sweep-2
       aerokit compare results/my-sweep/index.csv     # lap time against the swept values
     """
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
                                TimeRemainingColumn)
 
-    from aerokit.core.studies.sweep.runner import run_sweep
+    from aerokit.core.studies.sweep.runner import require_dask, run_sweep
     from aerokit.core.studies.sweep.spec import load_sweep
+    from aerokit.progress import PlainProgress
     from aerokit.report import sweep_table
 
-    spec = load_sweep(sweep_file)
+    start_logging(err, verbose=verbose, quiet=quiet or as_json)
+    if not serial:
+        require_dask()
+    spec = load_sweep(sweep_file, output=out_dir)
     ps = load_plugins(disabled, err)
     if hsl_library is not None:
         hsl_library = local_options(hsl_library).hsl_library  # checked (and made absolute) here
-    state = {"done": 0, "failed": 0}
+    state = {"done": 0, "failed": 0, "todo": 0}
+    shown = not (quiet or as_json)
+    plain = PlainProgress() if shown and not err.is_terminal else None  # a line per point instead of a bar
     prog = Progress(TextColumn("[bold]sweep[/]"), BarColumn(), MofNCompleteColumn(),
                     TextColumn("{task.fields[failed]} failed"), TimeElapsedColumn(), TextColumn("ETA"),
-                    TimeRemainingColumn(), console=err, disable=quiet or as_json, transient=False)
+                    TimeRemainingColumn(), console=err, disable=not shown or plain is not None, transient=False)
     with prog:
         task = {}
 
         def started(n_todo, n_skipped):
-            if n_skipped and not (quiet or as_json):
+            state["todo"] = n_todo
+            if n_skipped and shown:
                 err.print(f"{n_skipped} point(s) already done in {escape(str(spec.output))}: skipped")
+            if plain is not None:
+                plain.line(f"sweep: {n_todo} point(s) to solve into {spec.output}")
             task["id"] = prog.add_task("sweep", total=n_todo, failed=0)
 
         def finished(row):
             state["done"] += 1
             if row["status"] != "ok":
                 state["failed"] += 1
-                if not (quiet or as_json):
+                if shown:
                     err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(row['status'])}: "
                               f"{escape(str(row.get('error'))[:300])}")
+            if plain is not None:
+                lap = f", lap {row['laptime_s']:.3f} s" if row["status"] == "ok" else ""
+                plain.line(f"point {row['point']} ({state['done']} of {state['todo']}): {row['status']}{lap}, "
+                           f"{row.get('wall_s', float('nan')):.1f} s")
             prog.update(task["id"], advance=1, failed=state["failed"])
 
         outcome = run_sweep(spec, ps.registry, scheduler=scheduler, workers=workers, serial=serial,

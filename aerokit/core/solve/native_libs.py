@@ -1,6 +1,7 @@
 """Process-wide settings of the C libraries IPOPT runs on: how the C allocator hands memory to
 the linear solver (``[solver] allocator``) and how many threads its BLAS uses
-(``[solver] blas_threads``). Both are applied when a solver is built.
+(``[solver] blas_threads``). Both are applied when a solver is built. Also the version of the
+IPOPT library CasADi loads (``aerokit --version``).
 
 Allocator
 ---------
@@ -94,3 +95,21 @@ def set_blas_threads(threads: int) -> int | None:
     if threads > 0:
         lib.openblas_set_num_threads(ctypes.c_int(threads))
     return int(lib.openblas_get_num_threads())
+
+
+@functools.cache
+def ipopt_version() -> str | None:
+    """The version of the IPOPT library that CasADi ships and loads ("3.14.19"), asked from the
+    library itself (its ``GetIpoptVersion``); None where it cannot be found."""
+    import casadi
+
+    here = Path(casadi.__file__).parent
+    for path in sorted(here.glob("libipopt.so*")) + sorted(here.glob("libipopt*.dylib")):
+        try:
+            get = ctypes.CDLL(str(path)).GetIpoptVersion
+        except (OSError, AttributeError):
+            continue
+        parts = [ctypes.c_int(), ctypes.c_int(), ctypes.c_int()]
+        get(*[ctypes.byref(p) for p in parts])
+        return ".".join(str(p.value) for p in parts)
+    return None

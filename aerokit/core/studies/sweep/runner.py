@@ -21,7 +21,7 @@ import attrs
 
 from ...config.ipopt_options import LocalOptions
 from ...config.load import load_config
-from ...contract.errors import AerokitError, SolveFailed, SolverStartFailed
+from ...contract.errors import AerokitError, SolveFailed, SolverStartFailed, import_optional
 from ...host.plugins import make_plugin_manager
 from ...ocp.structured import FunctionCache
 from ...results.atomic import claim_output
@@ -31,6 +31,13 @@ from ..run import run
 from .planner import Planner
 from .spec import SweepPoint, SweepSpec, expand
 
+
+
+def require_dask() -> None:
+    """Raise MissingPart (exit code 2), naming the extra to install, when Dask's ``distributed``
+    is not installed: a sweep without ``serial`` needs it."""
+    import_optional("distributed", "sweep", "a sweep on a Dask cluster",
+                    alternative="or solve the points one after another in this process with --serial")
 
 
 def _worker_cache():
@@ -121,7 +128,10 @@ def run_sweep(spec: SweepSpec, registry, *, scheduler: str | None = None, worker
     ``hsl_library`` (else each worker's $AEROKIT_HSL_LIBRARY) and ``ipopt_logs`` (IPOPT's log of
     each point beside its result, points/<id>.ipopt.log) travel with the tasks, never in the
     points' configurations. The index is claimed (:func:`claim_output`) before anything is written or solved, so an
-    unwritable output folder, or a second sweep into the same folder, is refused at the start."""
+    unwritable output folder, or a second sweep into the same folder, is refused at the start.
+    Without ``serial``, Dask's ``distributed`` must be installed (``aerokit[sweep]``)."""
+    if not serial:
+        require_dask()
     with claim_output(spec.output / INDEX_NAME, overwrite=True):
         return _run_sweep(spec, registry, scheduler=scheduler, workers=workers, serial=serial,
                           disabled=disabled, on_start=on_start, on_point=on_point,

@@ -69,8 +69,9 @@ class SweepPoint:
                 **{k: v for k, v in self.values}}
 
 
-def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and check a sweep file; every problem names the file and the field."""
+def load_sweep(path: str | Path, *, output: str | Path | None = None) -> SweepSpec:
+    """Read and check a sweep file; every problem names the file and the field. ``output``
+    (relative to the current folder, as ``aerokit sweep -o``) replaces the file's ``output``."""
     path = Path(path)
     src = str(path)
     try:
@@ -146,7 +147,8 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if problems:
         raise SweepError([f"{src}: {p}" for p in problems], source=src)
     return SweepSpec(source=path.resolve(), configs=tuple(configs), tracks=tuple(tracks), parameters=tuple(items),
-                     output=(path.parent / out).resolve(), warm_start=warm, warm_mu_init=float(mu))
+                     output=Path(output).resolve() if output is not None else (path.parent / out).resolve(),
+                     warm_start=warm, warm_mu_init=float(mu))
 
 
 def _key_problem(parts: Sequence[str]) -> str | None:
