@@ -18,7 +18,6 @@ from __future__ import annotations
 import logging
 import os
 import time
-import tomllib
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -64,15 +63,15 @@ def _document(config: str | os.PathLike | Mapping) -> Document:
         return Document.read(config)
     if not isinstance(config, str):
         raise TypeError(f"a configuration is a path, a TOML string, a dict or a RunConfig (got {type(config).__name__})")
-    if "\n" in config or not Path(config).is_file() and _is_toml(config):
+    if not _is_file(config) and ("\n" in config or "=" in config):
         return Document.parse(config, name="<string>")
     return Document.read(config)
 
 
-def _is_toml(text: str) -> bool:
+def _is_file(text: str) -> bool:
     try:
-        return bool(tomllib.loads(text))
-    except tomllib.TOMLDecodeError:
+        return Path(text).is_file()
+    except (OSError, ValueError):  # e.g. longer than a file name can be
         return False
 
 
@@ -118,8 +117,8 @@ class Session:
         values of ``overrides`` and ``key_paths`` set (dotted key paths, ``devices.NAME.key`` by
         device name).
 
-        A ``str`` is a path unless it holds a newline or is TOML (``'extends = "q.toml"'``) and no
-        file of that name exists; a ``pathlib.Path`` is always a path. In a TOML string or a dict,
+        A ``str`` is TOML text if it holds a newline or an ``=`` (``'extends = "q.toml"'``) and
+        no file of that name exists, else a path; a ``pathlib.Path`` is always a path. In a TOML string or a dict,
         ``extends`` and other paths are relative to the current folder. Raises ConfigError, which
         lists every problem, each naming the file or ``<string>``/``<dict>`` and the key (``override``
         for a key set here).

@@ -48,6 +48,10 @@ def test_overrides_as_a_dict_and_as_keywords_are_validated_and_named_in_messages
 def test_bad_toml_text_and_a_bad_dict_name_what_they_are():
     with pytest.raises(aerokit.ConfigError, match="<string>: not valid TOML"):
         aerokit.load_config("[grid\nstep = 3\n")
+    with pytest.raises(aerokit.ConfigError, match="<string>: not valid TOML"):  # one line with "=": TOML
+        aerokit.load_config("extends = configs/quickstart.toml")
+    with pytest.raises(aerokit.ConfigError, match="nothere.toml: file not found"):
+        aerokit.load_config("nothere.toml")
     with pytest.raises(aerokit.ConfigError) as exc:
         aerokit.load_config({"extends": QUICK, "grid": {"step": -1.0}})
     assert exc.value.problems == ["<dict>: grid.step: must be between 0.5 and 100 (got -1)"]
