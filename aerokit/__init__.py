@@ -1,12 +1,14 @@
 """aerokit: minimum-lap-time optimisation of cars with active aerodynamics.
 
-Public API for plugin authors and scripts: the component interfaces, the variable and
-constraint records, aero coefficients and maps, and the ``hookimpl`` marker.
+Public API for plugin authors and scripts (docs/plugins.md): the component interfaces, the
+variable and constraint records, aero coefficients and maps, the formulas plugins share, a
+BuildContext outside a run, reading result files, and the ``hookimpl`` marker.
 """
 
 from aerokit.core.contract.api import PLUGIN_API_VERSION, __version__, hookimpl
 from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
 from aerokit.core.contract.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
+from aerokit.core.contract.formulas import magic_formula, magic_formula_peak
 from aerokit.core.contract.interfaces import (
     WHEELS,
     BuildContext,
@@ -23,10 +25,21 @@ from aerokit.core.contract.variables import Constraint, Output, ParamSpec, VarSp
 
 
 def read_result(path):
-    """Read a result file written by ``aerokit run`` (see docs/results-format.md)."""
+    """Read a result file written by ``aerokit run`` (see docs/results-format.md): a ``Result``
+    (``laptime``, ``parameters``, ``result["vx"]`` for any trajectory, ``summary()``; docs/analysis.md)."""
     from aerokit.core.results.hdf5 import read_result as _read
 
     return _read(path)
+
+
+def build_context(car=None, *, vehicle=None, **kw) -> BuildContext:
+    """The BuildContext a run of ``car`` (a car or run configuration file; default: the study's car,
+    shipped with aerokit) gives its components; ``vehicle`` changes keys of its ``[vehicle]`` table,
+    ``aero_map`` (a file, a PolynomialAeroMap or None) replaces its map, ``base_dir`` the folder
+    relative paths are read from. Raises ConfigError for a car or key that is not valid."""
+    from aerokit.core.config.context import build_context as _build
+
+    return _build(car, vehicle=vehicle, **kw)
 
 
 __all__ = [
@@ -34,5 +47,6 @@ __all__ = [
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
-    "VarSpec", "__version__", "hookimpl", "polynomial", "read_result",
+    "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
+    "read_result",
 ]

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import attrs
-import casadi as ca
 
-from aerokit import Constraint, Tyre, hookimpl
+from aerokit import Constraint, Tyre, hookimpl, magic_formula, magic_formula_peak
 from aerokit.config import field, gt, one_of, optional
 
 
@@ -38,27 +36,6 @@ class Pacejka96Config:
             raise ValueError("curvature factors Ex and Ey must be <= 1 (the curve would fold over)")
 
 
-def magic_formula(B: float, C: float, E: float, D: Any, x: Any) -> Any:
-    """Eqs. (11)-(12): D sin(C atan(Bx - E(Bx - atan(Bx))))."""
-    bx = B * x
-    return D * ca.sin(C * ca.atan(bx - E * (bx - ca.atan(bx))))
-
-
-def peak_input(B: float, C: float, E: float) -> float:
-    """Slip at which the magic formula peaks: C atan(phi) = pi/2 (Newton on phi(x) = tan(pi/2C))."""
-    target = math.tan(math.pi / (2 * C))
-    x = target / B
-    for _ in range(50):
-        bx = B * x
-        phi = bx - E * (bx - math.atan(bx))
-        dphi = B * (1 - E) + E * B / (1 + bx * bx)
-        step = (phi - target) / dphi
-        x -= step
-        if abs(step) < 1e-14:
-            break
-    return x
-
-
 class Pacejka96(Tyre):
     """Pacejka '96 with D = mu(Fz) Fz; combined slip limited by the friction circle of Eq. (40)."""
 
@@ -72,7 +49,7 @@ class Pacejka96(Tyre):
     def forces(self, slip_ratio: Any, slip_angle: Any, fz: Any) -> tuple[Any, Any]:
         c = self.config
         d = self.friction(fz) * fz  # Eq. (13)
-        fx = magic_formula(c.Bx, c.Cx, c.Ex, d, slip_ratio)  # Eq. (11)
+        fx = magic_formula(c.Bx, c.Cx, c.Ex, d, slip_ratio)  # Eq. (11), aerokit.magic_formula
         fy = magic_formula(c.By, c.Cy, c.Ey, d, slip_angle)  # Eq. (12)
         return fx, fy
 
@@ -107,7 +84,7 @@ class Pacejka96(Tyre):
 
     def peak_slip(self) -> tuple[float, float]:
         c = self.config
-        return peak_input(c.Bx, c.Cx, c.Ex), peak_input(c.By, c.Cy, c.Ey)
+        return magic_formula_peak(c.Bx, c.Cx, c.Ex), magic_formula_peak(c.By, c.Cy, c.Ey)
 
 
 @hookimpl

@@ -18,8 +18,8 @@ from typing import Any
 
 import attrs
 
-from aerokit import AeroCoefficients, Device, ParamSpec, PolynomialAeroMap, VarSpec, hookimpl
-from aerokit.config import Param, field, gt, one_of, optional, weights3
+from aerokit import AeroCoefficients, Device, ParamSpec, VarSpec, hookimpl
+from aerokit.config import Param, field, gt, height_field, one_of, optional, weights3
 
 RAD = 180.0 / math.pi  # deg per rad: regularisation weights act on radians
 
@@ -42,8 +42,7 @@ class SplitFrontWingConfig:
     left_element: str = field(default="FW_L", doc="aero-map element of the left side")
     right_element: str = field(default="FW_R", doc="aero-map element of the right side")
     map: str | None = field(default=None, doc="aero-map file (default: the run's [aero] map)")
-    height: float | None = field(unit="m", default=None, validator=optional(gt(0.0)),
-                                 doc="height at which its drag and side force act (default: vehicle h_rw)")
+    height: float | None = height_field()
 
     def __attrs_post_init__(self):
         if self.left == "linked" and self.right == "linked":
@@ -60,9 +59,7 @@ class SplitFrontWing(Device):
 
     def __init__(self, *, name, config, context):
         super().__init__(name=name, config=config, context=context)
-        amap = PolynomialAeroMap.load(context.base_dir / config.map) if config.map else context.aero_map
-        if amap is None:
-            raise ValueError("no aero map: set [aero] map in the run or map in this device")
+        amap = context.aero_map_for(config.map)
         where = f"devices.{name}"
         self._elem = {"left": amap.element(config.left_element, where=where),
                       "right": amap.element(config.right_element, where=where)}
@@ -112,9 +109,6 @@ class SplitFrontWing(Device):
 
     def elements(self) -> Sequence[str]:
         return (self.config.left_element, self.config.right_element)
-
-    def force_height(self) -> float:
-        return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 
 
 @hookimpl

@@ -7,8 +7,8 @@ from typing import Any
 
 import attrs
 
-from aerokit import AeroCoefficients, Device, ParamSpec, PolynomialAeroMap, hookimpl
-from aerokit.config import Param, field, optional, gt
+from aerokit import AeroCoefficients, Device, ParamSpec, hookimpl
+from aerokit.config import Param, field, height_field
 
 
 @attrs.frozen(kw_only=True)
@@ -17,8 +17,7 @@ class StaticWingConfig:
                                           "(e.g. [\"FW_L\", \"FW_R\"] for a symmetric front wing)")
     angle: Param = field(unit="deg", doc="wing angle: a number (fixed) or {optimise = true, min, max, value}")
     map: str | None = field(default=None, doc="aero-map file (default: the run's [aero] map)")
-    height: float | None = field(unit="m", default=None, validator=optional(gt(0.0)),
-                                 doc="height at which its drag and side force act (default: vehicle h_rw)")
+    height: float | None = height_field()
 
     def __attrs_post_init__(self):
         if not self.elements:
@@ -33,9 +32,7 @@ class StaticWing(Device):
 
     def __init__(self, *, name, config, context):
         super().__init__(name=name, config=config, context=context)
-        amap = (PolynomialAeroMap.load(context.base_dir / config.map) if config.map else context.aero_map)
-        if amap is None:
-            raise ValueError("no aero map: set [aero] map in the run or map in this device")
+        amap = context.aero_map_for(config.map)
         self._elements = [amap.element(e, where=f"devices.{name}.elements") for e in config.elements]
         self._range = (max(e.range[0] for e in self._elements), min(e.range[1] for e in self._elements))
 
@@ -55,9 +52,6 @@ class StaticWing(Device):
 
     def elements(self) -> Sequence[str]:
         return self.config.elements
-
-    def force_height(self) -> float:
-        return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 
 
 @hookimpl

@@ -15,8 +15,8 @@ from typing import Any
 
 import attrs
 
-from aerokit import AeroCoefficients, Device, ParamSpec, PolynomialAeroMap, VarSpec, hookimpl
-from aerokit.config import Param, field, gt, one_of, optional, weights3
+from aerokit import AeroCoefficients, Device, ParamSpec, VarSpec, hookimpl
+from aerokit.config import Param, field, gt, height_field, one_of, optional, weights3
 
 RAD = 180.0 / math.pi
 
@@ -41,8 +41,7 @@ class TiltRearWingConfig:
     aoa_element: str = field(default="RW", doc="aero-map element of the angle of attack")
     tilt_element: str = field(default="TW", doc="aero-map element of the tilt")
     map: str | None = field(default=None, doc="aero-map file (default: the run's [aero] map)")
-    height: float | None = field(unit="m", default=None, validator=optional(gt(0.0)),
-                                 doc="height of its drag and side force (default: vehicle h_rw)")
+    height: float | None = height_field()
 
     def __attrs_post_init__(self):
         if self.aoa == "static" and self.static_aoa is None:
@@ -57,9 +56,7 @@ class TiltRearWing(Device):
 
     def __init__(self, *, name, config, context):
         super().__init__(name=name, config=config, context=context)
-        amap = PolynomialAeroMap.load(context.base_dir / config.map) if config.map else context.aero_map
-        if amap is None:
-            raise ValueError("no aero map: set [aero] map in the run or map in this device")
+        amap = context.aero_map_for(config.map)
         self._aoa = amap.element(config.aoa_element, where=f"devices.{name}")
         self._tilt = amap.element(config.tilt_element, where=f"devices.{name}")
 
@@ -103,9 +100,6 @@ class TiltRearWing(Device):
         """The elements of the degrees of freedom that are not "off" (those add nothing)."""
         c = self.config
         return tuple(e for dof, e in ((c.aoa, c.aoa_element), (c.tilt, c.tilt_element)) if dof != "off")
-
-    def force_height(self) -> float:
-        return self.config.height if self.config.height is not None else self.context.vehicle.h_rw
 
 
 @hookimpl

@@ -7,8 +7,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from aerokit import magic_formula_peak
 from aerokit.core.config.load import load_config
-from aerokit.plugins.pacejka96 import Pacejka96, peak_input
+from aerokit.plugins.pacejka96 import Pacejka96
 from tests.conftest import CONFIGS
 
 
@@ -60,7 +61,7 @@ def test_peak_force_is_mu_times_load_at_the_peak_slip(tyre, fz):
 
 def test_peak_slip_by_hand():
     # C atan(phi) = pi/2 with phi = Bx - E(Bx - atan Bx): for B=6, C=2.5, E=0.5, phi = tan(pi/5)
-    x = peak_input(6.0, 2.5, 0.5)
+    x = magic_formula_peak(6.0, 2.5, 0.5)
     bx = 6 * x
     assert bx - 0.5 * (bx - math.atan(bx)) == pytest.approx(math.tan(math.pi / 5))
 

@@ -19,11 +19,10 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import attrs
 import numpy as np
 
-from .aero import AeroCoefficients
+from .aero import AeroCoefficients, PolynomialAeroMap
 from .variables import Constraint, Output, ParamSpec, VarSpec
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .aero import PolynomialAeroMap
     from ..config.vehicle import VehicleConfig
 
 #: Wheel order used everywhere: front-left, front-right, rear-left, rear-right.
@@ -32,11 +31,25 @@ WHEELS = ("fl", "fr", "rl", "rr")
 
 @attrs.frozen(kw_only=True)
 class BuildContext:
-    """What a component may know about the rest of the run when it is built."""
+    """What a component may know about the rest of the run when it is built: the chassis
+    (``vehicle``, the run's ``[vehicle]`` table), the run's aero map (``[aero] map``, or None)
+    and the folder of the run's configuration (``base_dir``). ``aerokit.build_context()`` makes one
+    outside a run."""
 
     vehicle: "VehicleConfig"
     aero_map: "PolynomialAeroMap | None" = None
     base_dir: Path = Path(".")
+
+    def aero_map_for(self, path: str | Path | None = None) -> PolynomialAeroMap:
+        """The aero map of file ``path`` (relative to ``base_dir``), or the run's when None.
+
+        :raises ValueError: there is none (a run without ``[aero] map`` and no ``path``).
+        """
+        if path is not None:
+            return PolynomialAeroMap.load(self.base_dir / path)
+        if self.aero_map is None:
+            raise ValueError("no aero map: set [aero] map in the run or map in this device")
+        return self.aero_map
 
 
 @attrs.frozen(kw_only=True)
@@ -99,8 +112,13 @@ class Device(Component):
         return ()
 
     def force_height(self) -> float:
-        """Height (m) at which this device's drag and side force act (load transfer, Eqs. 20-21)."""
-        return self.context.vehicle.h_rw
+        """Height (m) at which this device's drag and side force act (load transfer, Eqs. 20-21).
+
+        Default: the Config's ``height`` when it has one that is set (``aerokit.config.height_field``),
+        else the vehicle's rear-wing height ``h_rw``.
+        """
+        height = getattr(self.config, "height", None)
+        return self.context.vehicle.h_rw if height is None else float(height)
 
     def constraints(self, values: Mapping[str, Any], point: PointState) -> Sequence[Constraint]:
         """Extra path constraints (e.g. an activation rule). Default: none."""

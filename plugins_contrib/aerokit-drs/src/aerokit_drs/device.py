@@ -1,7 +1,8 @@
 """The DRS flap device: one control (how far open, 0-1), its aero effect, and its activation zones.
 
 Uses only aerokit's public API: ``aerokit.Device``, ``VarSpec``, ``Constraint``, ``Output``,
-``AeroCoefficients`` and the config helpers of ``aerokit.config``.
+``AeroCoefficients`` and the config helpers of ``aerokit.config`` (``height_field``: the height
+of its drag, which ``Device.force_height()`` reads).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import attrs
 import casadi as ca
 
 from aerokit import AeroCoefficients, Constraint, Device, Output, VarSpec
-from aerokit.config import field, ge, gt, optional, weights3
+from aerokit.config import field, ge, gt, height_field, optional, weights3
 
 
 def _zones(_inst, attr, value):
@@ -35,7 +36,7 @@ class DRSFlapConfig:
                                               doc="r0, r1, r2 of Eq. (43) on the opening")
     max_lateral_acceleration: float | None = field(unit="m/s^2", default=None, validator=optional(ge(0.0)),
                                                    doc="optional: the flap may be open only while |a_y| stays below this")
-    height: float | None = field(unit="m", default=None, doc="height of its drag change (default: vehicle h_rw)")
+    height: float | None = height_field("height of its drag change (default: vehicle h_rw)")
 
 
 class DRSFlap(Device):
@@ -73,6 +74,3 @@ class DRSFlap(Device):
 
     def outputs(self, values, point) -> Sequence[Output]:
         return (Output(name="allowed", expr=self.allowed(point.s), unit="-", description="DRS allowed here"),)
-
-    def force_height(self) -> float:
-        return self.config.height if self.config.height is not None else self.context.vehicle.h_rw

@@ -11,37 +11,21 @@ built into the force law and no friction-circle constraint is added (Eq. 40 is n
 the friction circle, a tyre sliding in one direction loses force in the other, which costs lap time
 where the car brakes or drives while cornering.
 
-Uses only aerokit's public API (``aerokit.Tyre``, ``aerokit.config``).
+Uses only aerokit's public API (``aerokit.Tyre``, ``aerokit.magic_formula`` and
+``magic_formula_peak``, ``aerokit.config``).
 """
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import attrs
 import casadi as ca
 
-from aerokit import Tyre
+from aerokit import Tyre, magic_formula, magic_formula_peak
 from aerokit.config import field, gt
 
 _EPS = 1e-4  # smooths |sigma| at zero slip (derivatives stay finite)
-
-
-def magic_formula(B: float, C: float, E: float, D: Any, x: Any) -> Any:
-    bx = B * x
-    return D * ca.sin(C * ca.atan(bx - E * (bx - ca.atan(bx))))
-
-
-def peak_input(B: float, C: float, E: float) -> float:
-    target = math.tan(math.pi / (2 * C))
-    x = target / B
-    for _ in range(60):
-        bx = B * x
-        phi = bx - E * (bx - math.atan(bx))
-        dphi = B * (1 - E) + E * B / (1 + bx * bx)
-        x -= (phi - target) / dphi
-    return x
 
 
 @attrs.frozen(kw_only=True)
@@ -64,8 +48,8 @@ class PacejkaCombined(Tyre):
     def __init__(self, *, name, config, context):
         super().__init__(name=name, config=config, context=context)
         c = config
-        self._sx = peak_input(c.Bx, c.Cx, c.Ex)
-        self._sy = peak_input(c.By, c.Cy, c.Ey)
+        self._sx = magic_formula_peak(c.Bx, c.Cx, c.Ex)
+        self._sy = magic_formula_peak(c.By, c.Cy, c.Ey)
 
     def friction(self, fz: Any) -> Any:
         c = self.config
