@@ -78,8 +78,9 @@ class NoUnit(Device):
         return AeroCoefficients()
 
 
-@pytest.mark.parametrize("cls, message", [(NoBound, "needs finite bounds"), (NaNAtBound, "NaN or infinite"),
-                                          (NoUnit, "has no unit")])
+@pytest.mark.parametrize("cls, message", [(NoBound, "'x' is a control within \\[0, inf\\] -; expected finite bounds"),
+                                          (NaNAtBound, "NaN or infinite value at {x = 0}"),
+                                          (NoUnit, "parameters\\(\\): 'p' has no unit")])
 def test_broken_devices_are_caught(cls, message):
     with pytest.raises(ContractError, match=message):
         check_device(cls, {}, context=default_context())

@@ -138,9 +138,11 @@ def test_one_element_one_device_goes_through_the_interface(tmp_path):
     from aerokit.core.ocp.build import build_model
     from tests.conftest import write_config
 
+    from aerokit.config import field
+
     @attrs.frozen(kw_only=True)
     class FlapConfig:
-        drives: tuple[str, ...] = ()
+        drives: tuple[str, ...] = field(default=(), doc="the aero-map elements it drives")
 
     class Flap(Device):
         Config = FlapConfig

@@ -5,9 +5,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..contract.errors import TrackError
+from ..contract.errors import AerokitError, TrackError
 from ..contract.interfaces import Track
 from .registry import Registry
+from .validation import plugin_error, raised_at, track_problems
 
 TRACK_PATH_ENV = "AEROKIT_TRACK_PATH"
 
@@ -35,14 +36,26 @@ def open_track(registry: Registry, ref: str, *, source: str | None = None, smoot
     entries = [registry.entry("track", source)] if source else registry.entries("track")
     looked: list[str] = []
     for entry in entries:
-        if repair:
-            try:
-                track = entry.obj.open(ref, paths, smoothing=smoothing, repair=True)
-            except TypeError:
-                raise TrackError(f"track source {entry.name} cannot repair tracks; fix the track file instead") \
-                    from None
-        else:
-            track = entry.obj.open(ref, paths, smoothing=smoothing)
+        try:
+            if repair:
+                try:
+                    track = entry.obj.open(ref, paths, smoothing=smoothing, repair=True)
+                except TypeError:
+                    raise TrackError(f"track source {entry.name} cannot repair tracks; fix the track file instead") \
+                        from None
+            else:
+                track = entry.obj.open(ref, paths, smoothing=smoothing)
+        except AerokitError:
+            raise
+        except Exception as exc:  # a bug of the source, not of the track file
+            raise plugin_error(entry, f"track source {entry.name!r} (opening {ref!r})",
+                               [f"open(ref, search_path, smoothing): raised {type(exc).__name__}: {exc} "
+                                f"(at {raised_at(exc, type(entry.obj))}); expected a Track, None when {ref!r} is not "
+                                "this source's, or a TrackError saying what is wrong with the file"]) from None
+        if track is not None:
+            problems = track_problems(track)
+            if problems:
+                raise plugin_error(entry, f"track source {entry.name!r} (opening {ref!r})", problems)
         if track is not None and not hasattr(track, "repairs"):
             track.repairs = ()
         if track is not None:

@@ -17,10 +17,11 @@ import numpy as np
 
 from ..config.load import RunConfig
 from ..contract.aero import AeroCoefficients, PolynomialAeroMap
-from ..contract.errors import ConfigError, TrackError
+from ..contract.errors import AerokitError, ConfigError, TrackError
 from ..contract.interfaces import BuildContext, Track
 from ..host.plugins import PluginSet
 from ..host.tracks import open_track
+from ..host.validation import check_components, construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
 from .model import VehicleModel
@@ -39,6 +40,10 @@ def build_model(cfg: RunConfig) -> VehicleModel:
             problems.append(f"{comp.source or cfg.source}: {where}: {exc}")
         except ConfigError as exc:  # e.g. an element the aero map lacks: say which file asked for it
             problems.extend(p if _names_a_file(p) else f"{comp.source or cfg.source}: {p}" for p in exc.problems)
+        except AerokitError:
+            raise
+        except Exception as exc:  # a bug of the plugin, not of the configuration
+            raise construction_error(cfg.registry, comp, exc, cfg.source) from None
         return None
 
     tyre = make(cfg.tyre, "tyre")
@@ -54,9 +59,14 @@ def build_model(cfg: RunConfig) -> VehicleModel:
             comp.parameters()
         except (ValueError, TypeError) as exc:
             problems.append(f"{conf.source or cfg.source}: {where}: {exc}")
+        except Exception:  # noqa: S110 - a plugin bug: the contract checks below report it with its plugin
+            pass
     problems += shared_elements(cfg, devices)
     if problems:
         raise ConfigError(problems, source=cfg.source)
+    # the plugin contract (aerokit.testing checks the same): a broken plugin is a PluginError naming it
+    check_components(cfg.registry, [(cfg.tyre, tyre), (cfg.powertrain, powertrain), *zip(cfg.devices, devices)],
+                     cfg.source)
     nominal = amap.nominal if amap is not None else AeroCoefficients()
     if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
         nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))
@@ -74,7 +84,11 @@ def shared_elements(cfg: RunConfig, devices) -> list[str]:
         if dev is None:
             continue
         mine: set[str] = set()
-        for element in dev.elements():
+        try:
+            elements = [e for e in dev.elements() if isinstance(e, str)]
+        except Exception:  # noqa: S112 - a plugin bug: the contract checks report it with its plugin
+            continue
+        for element in elements:
             if element in mine:
                 what = f"drives aero-map element {element!r} twice"
             elif element in owner:
