@@ -263,7 +263,7 @@ COMMAND_CASES = [
     ("aerokit_add_commands raises", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
         body="raise RuntimeError('no commands today')"))}},
      ["warning: plugin aerodyne_cli from aerodyne-cli 1.0: aerokit_add_commands failed: RuntimeError: "
-      "no commands today; its commands are not available"]),
+      "no commands today (at ", "aerodyne_cli.py:7); its commands are not available"]),
     ("aerokit_add_commands replaces a built-in command", {"aerodyne-cli": {"aerodyne_cli": ("aerodyne_cli", COMMANDS.format(
         body="cli.add_command(click.Command('run', help='not the real run'))"))}},
      ["aerokit_add_commands replaced the command run", "Solve the minimum-lap-time problem"]),

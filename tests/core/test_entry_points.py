@@ -90,6 +90,32 @@ def test_a_failing_registration_is_isolated():
     assert "pacejka96" in ps.registry.names("tyre")
 
 
+def test_a_hook_that_raises_registers_nothing_of_its_plugin():
+    from aerokit import hookimpl
+    from aerokit.plugins.pacejka96 import Pacejka96
+    from aerokit.plugins.static_wing import StaticWing
+
+    class Half:
+        @hookimpl
+        def aerokit_register_devices(self, registry):
+            registry.add_device("half_wing", StaticWing)
+
+        @hookimpl
+        def aerokit_register_tyres(self, registry):
+            registry.add_tyre("half_tyre", Pacejka96)
+            raise RuntimeError("not ready")
+
+    ps = make_plugin_manager(extra=[("half", Half())])
+    (failure,) = [f for f in ps.failures if f.name == "half"]
+    assert "aerokit_register_tyres failed: RuntimeError: not ready (at " in failure.error
+    assert f"{__file__}:" in failure.error and "nothing the plugin registered is kept" in failure.error
+    assert "Traceback" in failure.traceback and "not ready" in failure.traceback
+    # neither the device of its first hook nor the tyre of the second; the plugin is not listed as loaded
+    assert "half_wing" not in ps.registry.names("device") and "half_tyre" not in ps.registry.names("tyre")
+    assert "half" not in [p.name for p in ps.plugins] and ps.manager.get_plugin("half") is None
+    assert "static_wing" in ps.registry.names("device")  # the others load
+
+
 def test_a_preferred_distribution_wins_a_component_name():
     from aerokit import hookimpl
     from aerokit.plugins.static_wing import StaticWing
@@ -137,6 +163,8 @@ def test_add_commands_reports_a_raising_or_replacing_plugin_and_keeps_the_others
                              use_entry_points=False)
     failures = {f.name: f.error for f in add_commands(ps, group)}
     assert sorted(group.commands) == ["hello", "run"] and group.commands["run"].help == "the real one"
-    assert failures == {"raises": "aerokit_add_commands failed: RuntimeError: boom; its commands are not available",
+    line = Raises.aerokit_add_commands.__code__.co_firstlineno + 3  # the raise, with the file and line
+    assert failures == {"raises": f"aerokit_add_commands failed: RuntimeError: boom (at {__file__}:{line}); its "
+                                  "commands are not available",
                         "replaces": "aerokit_add_commands replaced the command run; a plugin may only add commands "
                                     "of new names; its commands are not available"}

@@ -24,6 +24,7 @@ from ..contract.api import PLUGIN_API_VERSION
 from . import hookspecs
 from ..contract.errors import PluginError
 from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
+from .validation import formatted_traceback, raised_at
 
 ENTRY_POINT_GROUP = "aerokit"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",
@@ -44,7 +45,8 @@ class PluginFailure:
     name: str
     distribution: str
     version: str
-    error: str
+    error: str  # what failed, with the file and line that raised
+    traceback: str = ""  # the whole traceback, shown with AEROKIT_DEBUG=1
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -144,8 +146,10 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
         try:
             obj = ep.load()
         except Exception as exc:  # a broken plugin must not take aerokit down
+            at = f"{exc.filename}:{exc.lineno}" if isinstance(exc, SyntaxError) else raised_at(exc)
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
-                                          error=f"failed to import {ep.value}: {type(exc).__name__}: {exc}"))
+                                          error=f"failed to import {ep.value}: {type(exc).__name__}: {exc} (at {at})",
+                                          traceback=formatted_traceback(exc)))
             continue
         api = getattr(obj, "AEROKIT_PLUGIN_API", PLUGIN_API_VERSION)
         if api != PLUGIN_API_VERSION:
@@ -169,18 +173,30 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
         raise PluginError(f"a plugin implements a hook aerokit does not define: {exc}") from None
 
     registry = Registry(disabled={n: how[n] for n in blocked + tuple(lost)}, prefer=preferred)
+    # one plugin at a time, all its registration hooks or none: a hook that raises leaves nothing
+    # of its plugin registered (nor its commands), so what is listed as not loaded is not usable
+    impls: dict[str, list] = {}
     for hook_name in REGISTRATION_HOOKS:
-        hook = getattr(pm.hook, hook_name)
-        for impl in sorted(hook.get_hookimpls(), key=lambda i: i.plugin_name):
-            dist, ver, _ = dists.get(impl.plugin_name, ("?", "?", "?"))
-            registry._set_current(impl.plugin_name, dist, ver)
+        for impl in getattr(pm.hook, hook_name).get_hookimpls():
+            impls.setdefault(impl.plugin_name, []).append((hook_name, impl))
+    for plugin_name in sorted(impls):
+        dist, ver, _ = dists.get(plugin_name, ("?", "?", "?"))
+        registry._set_current(plugin_name, dist, ver)
+        saved = registry._snapshot()
+        for hook_name, impl in impls[plugin_name]:
             try:
                 impl.function(registry=registry)
             except PluginError:
                 raise
             except Exception as exc:
-                failures.append(PluginFailure(name=impl.plugin_name, distribution=dist, version=ver,
-                                              error=f"{hook_name} failed: {type(exc).__name__}: {exc}"))
+                registry._restore(saved)
+                pm.unregister(name=plugin_name)
+                dists.pop(plugin_name, None)
+                failures.append(PluginFailure(
+                    name=plugin_name, distribution=dist, version=ver,
+                    error=f"{hook_name} failed: {type(exc).__name__}: {exc} (at {raised_at(exc, impl.plugin)}); "
+                          "nothing the plugin registered is kept", traceback=formatted_traceback(exc)))
+                break
     infos = []
     for name, (dist, ver, module) in sorted(dists.items()):
         plugin = pm.get_plugin(name)
@@ -207,7 +223,7 @@ def add_commands(plugin_set: PluginSet, cli) -> list[PluginFailure]:
             error = (f"aerokit_add_commands replaced the command{'s' if len(replaced) > 1 else ''} "
                      f"{', '.join(replaced)}; a plugin may only add commands of new names") if replaced else None
         except Exception as exc:  # a broken plugin must not break the command line
-            error = f"aerokit_add_commands failed: {type(exc).__name__}: {exc}"
+            error = f"aerokit_add_commands failed: {type(exc).__name__}: {exc} (at {raised_at(exc, impl.plugin)})"
         if error is not None:
             cli.commands.clear()
             cli.commands.update(before)

@@ -43,9 +43,16 @@ class Registry:
         """Components not registered because a preferred distribution registered the same name."""
         return tuple(self._lost)
 
-    # called by the plugin manager around each plugin's registration hook
+    # called by the plugin manager around each plugin's registration hooks
     def _set_current(self, plugin: str, distribution: str, version: str) -> None:
         self._current = (plugin, distribution, version)
+
+    def _snapshot(self) -> tuple[dict, list]:
+        return dict(self._entries), list(self._lost)
+
+    def _restore(self, saved: tuple[dict, list]) -> None:
+        """Back to a snapshot: what a plugin whose hook raised had registered is gone."""
+        self._entries, self._lost = dict(saved[0]), list(saved[1])
 
     def _add(self, kind: str, name: str, obj: object) -> None:
         base = KINDS[kind]
