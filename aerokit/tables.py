@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from rich import box
 from rich.table import Table
 
 from aerokit.safetext import escape
@@ -44,6 +45,69 @@ def plugin_data(ps) -> dict:
             "failures": [{"name": f.name, "distribution": f.distribution, "version": f.version,
                           "error": f.error} for f in ps.failures],
             "disabled": list(ps.disabled), "warnings": list(ps.warnings)}
+
+
+def plugin_options_data(ps, name: str) -> list[dict]:
+    """The components that ``name`` names (a component name or the entry-point name of the plugin
+    that registers them), each with its configuration keys (``aerokit plugins NAME --json``)."""
+    from aerokit import PluginError
+    from aerokit.config import config_options
+
+    entries = [e for e in ps.registry.entries() if name in (e.name, e.plugin)]
+    if not entries:
+        names = sorted({e.name for e in ps.registry.entries()} | {e.plugin for e in ps.registry.entries()})
+        raise PluginError(f"no installed plugin or component is called {name!r}; installed: {', '.join(names)}")
+    out = []
+    for e in entries:
+        config = getattr(e.obj, "Config", None)
+        out.append({"kind": e.kind, "name": e.name, "plugin": e.plugin, "distribution": e.distribution,
+                    "version": e.version, "description": e.summary,
+                    "options": config_options(config) if config is not None else []})
+    return out
+
+
+def plugin_options_view(components: Sequence[dict]) -> list:
+    """One table per component: its configuration keys (key, type, default, range, unit, description)."""
+    from rich.text import Text
+
+    parts: list = []
+    for c in components:
+        head = (f"{c['kind']} {c['name']!r} from {c['distribution']} {c['version']} (plugin {c['plugin']})"
+                + (f": {c['description']}" if c["description"] else ""))
+        if not c["options"]:
+            parts.append(Text(head + "\n  no configuration keys" + (
+                " (a track source is chosen by [track] source = NAME)" if c["kind"] == "track" else "")))
+            continue
+        where = {"device": "a [[devices]] table (beside its name and plugin)", "tyre": "the [tyre] table",
+                 "powertrain": "the [powertrain] table"}.get(c["kind"], "its table")
+        tbl = Table(title=escape(f"{head}\nkeys of {where}:"), title_justify="left", box=box.SIMPLE_HEAD,
+                    pad_edge=False, expand=True)
+        tbl.add_column("key", no_wrap=True, style="bold")
+        tbl.add_column("type, range", ratio=2)
+        tbl.add_column("default", ratio=1, overflow="fold")
+        tbl.add_column("unit", no_wrap=True)
+        tbl.add_column("description", ratio=3)
+        for o in c["options"]:
+            default = "required" if o["required"] else "(none)" if o["default"] is None else _toml(o["default"])
+            kind = o["type"] + (f"; {o['range']}" if o["range"] else "")
+            tbl.add_row(*map(escape, (o["key"], kind, default, o["unit"], o["description"])))
+        parts.append(tbl)
+    return parts
+
+
+def _toml(value) -> str:
+    """A default as a configuration writes it."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(map(_toml, value)) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
+    return str(value)
 
 
 def tracks_view(infos) -> Table:

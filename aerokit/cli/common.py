@@ -67,9 +67,9 @@ def reports_errors(*, interrupted: str | None = None):
     return decorate
 
 
-#: skip plugins: on every command that loads them
+#: skip plugins: on every command that loads them, one spelling (as messages give it)
 disable_plugin_option = click.option(
-    "--disable-plugin", "--disable", "disabled", multiple=True, metavar="NAME",
+    "--disable-plugin", "disabled", multiple=True, metavar="NAME",
     help="skip this plugin: NAME, or DIST:NAME for one distribution's (repeatable; or set "
          "AEROKIT_DISABLE_PLUGINS=a,b)")
 
@@ -110,6 +110,8 @@ def load_plugins(disabled: tuple[str, ...], err: Console, quiet: bool = False):
 def warn_failure(err: Console, f, what: str = ": ") -> None:
     err.print(f"[yellow]warning:[/] plugin {escape(f.name)} from {escape(f.distribution)} {escape(f.version)}"
               f"{what}{escape(f.error)}")
+    if os.environ.get("AEROKIT_DEBUG") and getattr(f, "traceback", ""):
+        err.print(escape(f.traceback.rstrip()), highlight=False)
 
 
 def local_options(hsl_library=None, ipopt_log=None) -> LocalOptions:

@@ -8,11 +8,22 @@ from pathlib import Path
 import click
 
 from aerokit.safetext import escape
+from aerokit.scaffold import KINDS
 
 from .common import CONTEXT, consoles, disable_plugin_option, load_plugins, reports_errors
 
 
-@click.group(context_settings=CONTEXT, invoke_without_command=True)
+class _PluginsGroup(click.Group):
+    """``aerokit plugins NAME``: a first argument that is not a sub-command names a plugin to show."""
+
+    def resolve_command(self, ctx, args):
+        if args and args[0] not in self.commands and not args[0].startswith("-"):
+            return "options", self.commands["options"], args
+        return super().resolve_command(ctx, args)
+
+
+@click.group(cls=_PluginsGroup, context_settings=CONTEXT, invoke_without_command=True,
+             subcommand_metavar="[NAME | new KIND NAME]")
 @click.option("--json", "as_json", is_flag=True, help="print as JSON")
 @disable_plugin_option
 @click.pass_context
@@ -22,7 +33,10 @@ def plugins(out, err, ctx, as_json, disabled):
     the hooks each plugin implements, and any plugin that failed to load.
 
     \b
-    aerokit plugins new device NAME    write the skeleton of a new plugin package
+    aerokit plugins NAME               the configuration keys of a plugin or component: key, type,
+                                       default, range, unit and description (--json too)
+    aerokit plugins new KIND NAME      write the skeleton of a new plugin package
+                                       (KIND: device, tyre, powertrain or track)
     """
     if ctx.invoked_subcommand is not None:
         return
@@ -37,14 +51,35 @@ def plugins(out, err, ctx, as_json, disabled):
     out.print(plugin_table(ps))
 
 
+@plugins.command("options", context_settings=CONTEXT, hidden=True)
+@click.argument("name")
+@click.option("--json", "as_json", is_flag=True, help="print as JSON")
+@disable_plugin_option
+@click.pass_context
+@reports_errors()
+def plugin_options(out, err, ctx, name, as_json, disabled):
+    """The configuration keys of plugin or component NAME: key, type, default, range, unit and description."""
+    from aerokit.tables import plugin_options_data, plugin_options_view
+
+    parent = ctx.parent.params if ctx.parent is not None else {}
+    as_json = as_json or parent.get("as_json", False)
+    ps = load_plugins(tuple(parent.get("disabled", ())) + tuple(disabled), err, quiet=as_json)
+    data = plugin_options_data(ps, name)
+    if as_json:
+        click.echo(json.dumps(data if len(data) > 1 else data[0], indent=2))
+        return
+    for part in plugin_options_view(data):
+        out.print(part)
+
+
 @plugins.command("new", context_settings=CONTEXT)
-@click.argument("kind", type=click.Choice(["device", "tyre"]))
+@click.argument("kind", type=click.Choice(list(KINDS)))
 @click.argument("name")
 @click.option("-d", "--directory", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
               show_default=True, help="folder in which the package folder aerokit-NAME is created")
 def plugins_new(kind, name, directory):
-    """Write a plugin package skeleton: pyproject with an `aerokit` entry point, the component,
-    contract tests (aerokit.testing) and a README.
+    """Write a plugin package skeleton: pyproject with an `aerokit` entry point, the component
+    (a device, tyre, powertrain or track source), contract tests (aerokit.testing) and a README.
 
     \b
     Example:
@@ -66,13 +101,14 @@ def plugins_new(kind, name, directory):
 
 @click.command(context_settings=CONTEXT)
 @click.option("--json", "as_json", is_flag=True, help="print as JSON")
+@disable_plugin_option
 @reports_errors()
-def tracks(out, err, as_json):
+def tracks(out, err, as_json, disabled):
     """List the tracks aerokit can open by name (search path and generated circuits)."""
     from aerokit.core.host.tracks import TRACK_PATH_ENV, search_path
     from aerokit.tables import tracks_view
 
-    ps = load_plugins((), err, quiet=as_json)
+    ps = load_plugins(disabled, err, quiet=as_json)
     paths = search_path()
     infos = [i for e in ps.registry.entries("track") for i in e.obj.available(paths)]
     if as_json:

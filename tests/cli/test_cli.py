@@ -41,6 +41,38 @@ def test_plugins_table(runner):
     assert res.exit_code == 0 and "pacejka96" in res.output
 
 
+def test_plugins_name_lists_its_options(runner):
+    res = runner.invoke(cli, ["plugins", "static_wing", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert (data["kind"], data["name"], data["distribution"]) == ("device", "static_wing", "aerokit")
+    opts = {o["key"]: o for o in data["options"]}
+    assert list(opts) == ["elements", "angle", "map", "height"]
+    assert opts["angle"] == {"key": "angle", "type": "number, or {value, optimise, min, max}", "required": True,
+                             "default": None, "range": "", "unit": "deg",
+                             "description": "wing angle: a number (fixed) or {optimise = true, min, max, value}"}
+    assert (opts["height"]["range"], opts["height"]["unit"], opts["height"]["default"]) == ("> 0", "m", None)
+    power = {o["key"]: o for o in json.loads(runner.invoke(cli, ["plugins", "--json", "electric_4wd"]).output)["options"]}
+    assert power["torque_split"]["range"] == "0 to 1" and power["exclusive_at"]["range"] == "one of 'mesh', 'all'"
+    assert power["drive_rate_limit"]["default"] == 2e4 and power["max_power"]["required"]
+    table = runner.invoke(cli, ["plugins", "pacejka96"], env={"COLUMNS": "160"})
+    assert table.exit_code == 0 and "keys of the [tyre] table" in table.output
+    assert "slip_limit_points" in table.output and "one of 'interval', 'all'" in table.output
+    unknown = runner.invoke(cli, ["plugins", "statik_wing"])
+    assert unknown.exit_code == 2 and "no installed plugin or component is called 'statik_wing'" in unknown.output
+
+
+def test_one_spelling_of_the_disable_option_on_every_command_that_loads_plugins(runner):
+    for command in (["plugins"], ["tracks"], ["check", "x.toml"], ["run", "x.toml"], ["study", "x.toml"],
+                    ["sweep", "x.toml"], ["convergence", "x.toml"]):
+        helped = runner.invoke(cli, [*command[:1], "--help"])
+        assert "--disable-plugin NAME" in helped.output, command
+        old = runner.invoke(cli, [*command, "--disable", "static_wing"])
+        assert old.exit_code == 2 and "No such option '--disable'. Did you mean '--disable-plugin'?" in old.output, command
+    res = runner.invoke(cli, ["tracks", "--json", "--disable-plugin", "generated_tracks"])
+    assert res.exit_code == 0 and "quickstart" not in {t["name"] for t in json.loads(res.output)["tracks"]}
+
+
 def test_tracks_lists_generated(runner):
     res = runner.invoke(cli, ["tracks", "--json"])
     assert res.exit_code == 0
