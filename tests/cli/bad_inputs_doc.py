@@ -67,7 +67,7 @@ def _msg(args):
 
 
 def _clean(output, limit=420):
-    out = re.sub(r"/tmp/[^ ]*?/(?=[\w.\[\]-]+\.(toml|csv|h5))", "", output.strip())
+    out = re.sub(r"/tmp/[^ ]*?/(?=[\w.\[\]-]+\.(toml|csv|h5|py))", "", output.strip())
     out = out.replace(str(CAR.parent.parent.parent) + "/", "")
     return out.replace("\n", " ").replace("|", "/").replace("`", "'")[:limit]
 

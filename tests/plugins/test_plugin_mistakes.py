@@ -313,3 +313,9 @@ def test_a_hook_that_raises_registers_nothing_and_says_where(tmp_path):
     debug = invoke(tmp_path / "debug", source, config, "check", env={"AEROKIT_DEBUG": "1"})
     assert debug.exit_code == 2
     assert "Traceback (most recent call last)" in debug.output and 'raise RuntimeError("the second wing' in debug.output
+
+
+def test_the_table_of_mistakes_in_the_docs_is_current():
+    from tests.plugins.plugin_mistakes_doc import current, table
+
+    assert current() == table(), "regenerate it: python -m tests.plugins.plugin_mistakes_doc --write"

@@ -630,9 +630,7 @@ def identify(entry: Any) -> str:
 
 def plugin_error(entry: Any, component: str, problems: list[str]) -> PluginError:
     """One error for a component that broke the contract: who, then every problem."""
-    head = (f"{identify(entry)}: {component} does not keep the aerokit plugin contract "
-            f"({len(problems)} problem{'s' if len(problems) != 1 else ''}; docs/plugins.md, and aerokit.testing "
-            "checks the same):")
+    head = f"{identify(entry)}: {component} does not keep the aerokit plugin contract (docs/plugins.md):"
     return PluginError(head + "\n" + "\n".join(f"  - {p}" for p in problems))
 
 
