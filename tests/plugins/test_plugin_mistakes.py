@@ -319,3 +319,14 @@ def test_the_table_of_mistakes_in_the_docs_is_current():
     from tests.plugins.plugin_mistakes_doc import current, table
 
     assert current() == table(), "regenerate it: python -m tests.plugins.plugin_mistakes_doc --write"
+
+
+@pytest.mark.parametrize("source, error", [
+    ("import math\n\nimport no_such_dependency_of_aerokit\n",
+     "failed to import bad_plugin: ModuleNotFoundError: No module named 'no_such_dependency_of_aerokit' (at "),
+    ("import math\n\ndef broken(:\n", "failed to import bad_plugin: SyntaxError: ")])
+def test_a_plugin_that_fails_to_import_says_where(tmp_path, source, error):
+    with installed(tmp_path, {"aerokit-bad": {"bad_plugin": ("bad_plugin", source)}}):
+        res = CliRunner().invoke(cli, ["plugins", "--json"])
+    (failure,) = [f for f in json.loads(res.output)["failures"] if f["name"] == "bad_plugin"]
+    assert error in failure["error"] and f"{tmp_path / 'bad_plugin.py'}:3)" in failure["error"]

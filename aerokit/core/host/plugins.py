@@ -24,7 +24,7 @@ from ..contract.api import PLUGIN_API_VERSION
 from . import hookspecs
 from ..contract.errors import PluginError
 from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
-from .validation import formatted_traceback, raised_at
+from .validation import formatted_traceback, module_file, raised_at
 
 ENTRY_POINT_GROUP = "aerokit"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",
@@ -146,7 +146,7 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
         try:
             obj = ep.load()
         except Exception as exc:  # a broken plugin must not take aerokit down
-            at = f"{exc.filename}:{exc.lineno}" if isinstance(exc, SyntaxError) else raised_at(exc)
+            at = raised_at(exc, module_file(ep.module))
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
                                           error=f"failed to import {ep.value}: {type(exc).__name__}: {exc} (at {at})",
                                           traceback=formatted_traceback(exc)))

@@ -49,8 +49,11 @@ _FAILED = object()  # what a call that raised returns
 # --- where an exception was raised --------------------------------------------------------------
 
 def raised_at(exc: BaseException, near: object | None = None) -> str:
-    """``file:line`` of the frame that raised ``exc`` in the code of ``near`` (a class or a module:
-    its package folder), else the deepest frame outside aerokit and the libraries, else the deepest."""
+    """``file:line`` of the frame that raised ``exc`` in the code of ``near`` (a class, a module or
+    a module's file: its package folder), else the deepest frame outside aerokit and the
+    libraries, else the deepest."""
+    if isinstance(exc, SyntaxError) and exc.filename:
+        return f"{exc.filename}:{exc.lineno}"
     frames = traceback.extract_tb(exc.__traceback__)
     if not frames:
         return "?"
@@ -60,16 +63,31 @@ def raised_at(exc: BaseException, near: object | None = None) -> str:
         pick = next((f for f in reversed(frames) if _under(f.filename, folder)), None)
     if pick is None:
         pick = next((f for f in reversed(frames) if not _under(f.filename, _AEROKIT)
-                     and "site-packages" not in f.filename and "/lib/python" not in f.filename), None)
+                     and not f.filename.startswith("<") and "site-packages" not in f.filename
+                     and "/lib/python" not in f.filename), None)
     pick = pick or frames[-1]
     return f"{pick.filename}:{pick.lineno}"
+
+
+def module_file(name: str) -> Path | None:
+    """Where module ``name`` would be imported from, without importing it (None if unknown)."""
+    import importlib.util
+
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+    return Path(spec.origin) if spec is not None and spec.origin and spec.has_location else None
 
 
 def _package_folder(obj: object | None) -> Path | None:
     if obj is None:
         return None
-    module = obj if hasattr(obj, "__file__") else sys.modules.get(getattr(obj, "__module__", ""), None)
-    path = getattr(module, "__file__", None)
+    if isinstance(obj, (str, Path)):
+        path = obj
+    else:
+        module = obj if hasattr(obj, "__file__") else sys.modules.get(getattr(obj, "__module__", ""), None)
+        path = getattr(module, "__file__", None)
     if not path:
         return None
     path = Path(path).resolve()
