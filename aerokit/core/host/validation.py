@@ -18,8 +18,9 @@ PluginError naming the plugin, its distribution and version and the component.
 
 from __future__ import annotations
 
+import importlib.util
 import math
-import os
+import numbers
 import re
 import sys
 import traceback
@@ -71,8 +72,6 @@ def raised_at(exc: BaseException, near: object | None = None) -> str:
 
 def module_file(name: str) -> Path | None:
     """Where module ``name`` would be imported from, without importing it (None if unknown)."""
-    import importlib.util
-
     try:
         spec = importlib.util.find_spec(name)
     except (ImportError, ValueError):
@@ -124,7 +123,7 @@ def not_scalar(x: Any) -> str | None:
     else what it is instead."""
     if isinstance(x, bool):
         return "a bool"
-    if isinstance(x, (int, float)):  # numpy float64 included
+    if isinstance(x, numbers.Real):  # numpy's scalars included
         return None if math.isfinite(x) else f"the number {x}"
     if isinstance(x, (ca.SX, ca.DM)):
         return None if x.shape == (1, 1) else _what(x)
@@ -157,10 +156,25 @@ def _sequence(problems: list[str], what: str, value: Any, item: type, expected: 
     return out
 
 
+def _is_number(x: Any) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def _pair(value: Any) -> tuple[float, float] | None:
+    """Two numbers (a tuple, list or array of them), or None."""
+    try:
+        items = tuple(value)
+    except TypeError:
+        return None
+    if len(items) != 2 or not all(_is_number(x) for x in items):
+        return None
+    return float(items[0]), float(items[1])
+
+
 def _number(problems: list[str], what: str, value: Any, expected: str, ok) -> float | None:
     if value is _FAILED:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not ok(float(value)):
+    if not _is_number(value) or not ok(float(value)):
         problems.append(f"{what}: returned {value!r} ({_what(value)}); expected {expected}")
         return None
     return float(value)
@@ -241,10 +255,14 @@ def _records(problems: list[str], what: str, value: Any, kind: type) -> list | N
             problems.append(f"{what}: output {r.name!r} has no unit; expected its unit (\"-\" if dimensionless)")
             good = False
         if kind is Constraint:
-            if not r.lower <= r.upper:
+            if not (_is_number(r.lower) and _is_number(r.upper)):
+                problems.append(f"{what}: {r.name!r} has bounds {r.lower!r} and {r.upper!r}; expected numbers "
+                                "(math.inf for none)")
+                good = False
+            elif not r.lower <= r.upper:
                 problems.append(f"{what}: {r.name!r} has lower bound {r.lower:g} above upper bound {r.upper:g}")
                 good = False
-            if not (isinstance(r.scale, (int, float)) and math.isfinite(r.scale) and r.scale > 0):
+            if not (_is_number(r.scale) and math.isfinite(r.scale) and r.scale > 0):
                 problems.append(f"{what}: {r.name!r} has scale {r.scale!r}; expected a finite number > 0")
                 good = False
     good &= _unique(problems, what, [r.name for r in items])
@@ -380,17 +398,15 @@ def tyre_problems(tyre: Tyre, *, loads: Sequence[float] | None = None) -> list[s
     rng = _call(problems, "load_range()", tyre.load_range, near=near)
     lo, hi = 0.0, math.inf
     if rng is not _FAILED:
-        if (not isinstance(rng, Sequence) or len(rng) != 2
-                or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in rng)
-                or not (0 <= rng[0] < rng[1]) or math.isnan(rng[1])):
+        pair = _pair(rng)
+        if pair is None or not (0 <= pair[0] < pair[1]):
             problems.append(f"load_range(): returned {rng!r}; expected two numbers (lowest, highest) in N with "
                             "0 <= lowest < highest (highest may be math.inf)")
         else:
-            lo, hi = float(rng[0]), float(rng[1])
+            lo, hi = pair
     peak = _call(problems, "peak_slip()", tyre.peak_slip, near=near)
-    if peak is not _FAILED and (not isinstance(peak, Sequence) or len(peak) != 2
-                                or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in peak)
-                                or not all(0 < x < 1 for x in peak)):
+    pair = _pair(peak) if peak is not _FAILED else (0.5, 0.5)
+    if pair is None or not all(0 < x < 1 for x in pair):
         problems.append(f"peak_slip(): returned {peak!r}; expected two numbers in (0, 1): the slip ratio and the "
                         "slip angle (rad) at which the pure-slip forces peak")
     if loads is None:
@@ -533,7 +549,7 @@ def track_problems(track: Any) -> list[str]:
     if not isinstance(name, str) or not name:
         problems.append(f"name: {name!r}; expected the track's name, a non-empty string")
     length = getattr(track, "length", None)
-    if isinstance(length, bool) or not isinstance(length, (int, float)) or not (math.isfinite(length) and length > 0):
+    if not _is_number(length) or not (math.isfinite(length) and length > 0):
         problems.append(f"length: {length!r}; expected the lap length in m, a finite number > 0")
         return problems
     sectors = getattr(track, "sectors", ())
@@ -684,8 +700,3 @@ def construction_error(registry: Any, comp: Any, exc: Exception, source: str = "
     """A component whose constructor raised something other than a configuration problem."""
     entry = registry.entry(comp.kind, comp.plugin)
     return plugin_error(entry, _component_label(comp, comp.source or source), [construction_problem(exc, comp.cls)])
-
-
-def debug() -> bool:
-    """Whether AEROKIT_DEBUG asks for tracebacks."""
-    return bool(os.environ.get("AEROKIT_DEBUG"))
