@@ -84,7 +84,7 @@ def plugin_options_view(components: Sequence[dict]) -> list:
                     pad_edge=False, expand=True)
         tbl.add_column("key", no_wrap=True, style="bold")
         tbl.add_column("type, range", ratio=2)
-        tbl.add_column("default", ratio=1, overflow="fold")
+        tbl.add_column("default", ratio=1, min_width=8, overflow="fold")
         tbl.add_column("unit", no_wrap=True)
         tbl.add_column("description", ratio=3)
         for o in c["options"]:

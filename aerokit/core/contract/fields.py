@@ -154,6 +154,12 @@ def describe_fields(cls: type) -> list[tuple[str, str, str, Any]]:
              None if f.default is attrs.NOTHING else f.default) for f in attrs.fields(cls)]
 
 
+def _plural(text: str) -> str:
+    """'number' -> 'numbers', 'list of numbers' -> 'lists of numbers' (the first noun only)."""
+    head, sep, rest = text.partition(" ")
+    return (head if head.endswith("s") else head + "s") + sep + rest
+
+
 def _type_text(tp: Any) -> str:
     """A field's type as a configuration writes it."""
     origin = typing.get_origin(tp)
@@ -163,8 +169,7 @@ def _type_text(tp: Any) -> str:
         return "number, or {value, optimise, min, max}"
     if origin in (tuple, list) or tp in (tuple, list):
         args = [a for a in typing.get_args(tp) if a is not Ellipsis]
-        return f"list of {_type_text(args[0]).replace('number', 'numbers').replace('string', 'strings')}" \
-            if args else "list"
+        return f"list of {_plural(_type_text(args[0]))}" if args else "list"
     if tp is dict or origin is dict or tp is Mapping:
         return "table"
     return {float: "number", int: "integer", bool: "true or false", str: "string"}.get(tp, getattr(tp, "__name__",
