@@ -10,7 +10,7 @@ coefficients and maps, the formulas plugins share, a BuildContext outside a run,
 from aerokit.core.contract.api import PLUGIN_API_VERSION, __version__, hookimpl
 from aerokit.core.contract.aero import COMPONENTS, AeroCoefficients, MapElement, PolynomialAeroMap, polynomial
 from aerokit.core.contract.errors import AerokitError, ConfigError, PluginError, ResultFileError, SolveFailed, TrackError
-from aerokit.core.contract.formulas import magic_formula, magic_formula_peak
+from aerokit.core.contract.formulas import magic_formula, magic_formula_angle, magic_formula_peak
 from aerokit.core.contract.interfaces import (
     WHEELS,
     BuildContext,
@@ -63,6 +63,6 @@ __all__ = [
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
-    "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
+    "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_angle", "magic_formula_peak", "polynomial",
     "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import attrs
 
-from aerokit import Constraint, Tyre, hookimpl, magic_formula, magic_formula_peak
+from aerokit import Constraint, Tyre, hookimpl, magic_formula, magic_formula_angle, magic_formula_peak
 from aerokit.config import field, gt, one_of, optional
 
 
@@ -30,10 +31,17 @@ class Pacejka96Config:
     slip_limit_points: str = field(default="all", validator=one_of("interval", "all"),
                                    doc="where the slip limits hold: once per interval (a guard, the middle "
                                        "collocation point) or at every collocation point")
+    grip_limit: str = field(default="forces", validator=one_of("forces", "angles"),
+                            doc="how Eq. (40) is written: on the forces, Fx^2 + Fy^2 <= (mu Fz)^2, or on the "
+                                "magic formula's angles, |phi_x| + |phi_y| <= pi/2 (the same set when the slips "
+                                "stay below their peaks; needs limit_slip_to_peak)")
 
     def __attrs_post_init__(self):
         if self.Ex > 1 or self.Ey > 1:
             raise ValueError("curvature factors Ex and Ey must be <= 1 (the curve would fold over)")
+        if self.grip_limit == "angles" and not self.limit_slip_to_peak:
+            raise ValueError("grip_limit = 'angles' is the friction circle only while the slips stay below their "
+                             "peaks: set limit_slip_to_peak = true, or grip_limit = 'forces'")
 
 
 class Pacejka96(Tyre):
@@ -53,8 +61,26 @@ class Pacejka96(Tyre):
         fy = magic_formula(c.By, c.Cy, c.Ey, d, slip_angle)  # Eq. (12)
         return fx, fy
 
+    def grip_constraints(self, fx: Any, fy: Any, fz: Any):
+        if self.config.grip_limit == "angles":
+            return ()  # Eq. (40) is held on the slips' angles (slip_constraints)
+        return super().grip_constraints(fx, fy, fz)
+
     def slip_constraints(self, slip_ratio: Any, slip_angle: Any, fz: Any):
-        if not self.config.limit_slip_to_peak:
+        c = self.config
+        if c.grip_limit == "angles":
+            # Eq. (40) with Eqs. (11)-(13): Fx = D sin(phi_x), Fy = D sin(phi_y) with the same D, so
+            # Fx^2 + Fy^2 <= D^2 is sin^2 phi_x <= cos^2 phi_y, i.e. |phi_x| + |phi_y| <= pi/2 for
+            # |phi| <= pi/2; that diamond also keeps each slip below its peak. Written on the angles its
+            # rows keep their gradient at the pure-slip peaks, where the force form's vanishes
+            # (docs/modelling-choices.md)
+            phi_x = magic_formula_angle(c.Bx, c.Cx, c.Ex, slip_ratio)
+            phi_y = magic_formula_angle(c.By, c.Cy, c.Ey, slip_angle)
+            half_pi = 0.5 * math.pi
+            return (Constraint(name="grip_sum", expr=phi_x + phi_y, lower=-half_pi, upper=half_pi, scale=half_pi),
+                    Constraint(name="grip_difference", expr=phi_x - phi_y, lower=-half_pi, upper=half_pi,
+                               scale=half_pi))
+        if not c.limit_slip_to_peak:
             return ()
         s_peak, a_peak = self.peak_slip()
         # they keep the iterates on the rising side of the force curves and are hardly ever active at

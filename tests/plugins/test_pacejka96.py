@@ -73,11 +73,43 @@ def test_forces_are_odd_and_zero_at_zero_slip(tyre):
 
 
 def test_friction_circle_is_eq_40_without_division(tyre):
+    forces = Pacejka96(name="t", config=attrs.evolve(tyre.config, grip_limit="forces"), context=None)
     fx, fy, fz = ca.SX.sym("fx"), ca.SX.sym("fy"), ca.SX.sym("fz")
-    (c,) = tyre.grip_constraints(fx, fy, fz)
+    (c,) = forces.grip_constraints(fx, fy, fz)
     f = ca.Function("g", [fx, fy, fz], [c.expr / c.scale])
     for args in [(3000.0, 4000.0, 4000.0), (0.0, 100.0, 6000.0)]:
         mu = float(tyre.friction(args[2]))
         eq40 = (args[0] ** 2 + args[1] ** 2) / args[2] ** 2 - mu ** 2
         assert np.sign(float(f(*args))) == np.sign(eq40)
         assert float(f(*args)) == pytest.approx(eq40 * args[2] ** 2 / 4905.0 ** 2)
+
+
+def test_grip_limit_on_the_angles_is_the_friction_circle_within_the_peaks(tyre):
+    """|phi_x| + |phi_y| <= pi/2 holds exactly where Fx^2 + Fy^2 <= (mu Fz)^2, for slips below their peaks."""
+    angles = Pacejka96(name="t", config=attrs.evolve(tyre.config, grip_limit="angles"), context=None)
+    assert angles.grip_constraints(ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("z")) == ()
+    sr, sa, fz = ca.SX.sym("sr"), ca.SX.sym("sa"), ca.SX.sym("fz")
+    rows = angles.slip_constraints(sr, sa, fz)
+    assert [c.name for c in rows] == ["grip_sum", "grip_difference"]
+    g = ca.Function("g", [sr, sa, fz], [ca.vertcat(*[c.expr for c in rows])])
+    sr_peak, sa_peak = tyre.peak_slip()
+    # at a pure-slip peak the angle is pi/2 exactly: the row is active there, as the circle is
+    assert np.asarray(g(sr_peak, 0.0, 4000.0)).ravel() == pytest.approx([math.pi / 2, math.pi / 2])
+    rng = np.random.default_rng(7)
+    agree = 0
+    for x, y in rng.uniform(-1.0, 1.0, (400, 2)):
+        s, a, load = x * sr_peak, y * sa_peak, 4000.0
+        fx, fy = _forces(tyre, s, a, load)
+        circle = fx ** 2 + fy ** 2 <= (float(tyre.friction(load)) * load) ** 2
+        v = np.asarray(g(s, a, load)).ravel()
+        diamond = bool(np.all(np.abs(v) <= math.pi / 2))
+        assert circle == diamond, (s, a)
+        agree += circle
+    assert 0 < agree < 400  # both inside and outside points were tried
+    # and beyond a peak the angle exceeds pi/2: the diamond also keeps each slip below its peak
+    assert float(g(1.05 * sr_peak, 0.0, 4000.0)[0]) > math.pi / 2
+
+
+def test_grip_limit_on_the_angles_needs_the_slip_limits(tyre):
+    with pytest.raises(ValueError, match="limit_slip_to_peak"):
+        attrs.evolve(tyre.config, grip_limit="angles", limit_slip_to_peak=False)

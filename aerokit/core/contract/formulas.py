@@ -9,14 +9,23 @@ from typing import Any
 import casadi as ca
 
 
+def magic_formula_angle(B: float, C: float, E: float, x: Any) -> Any:
+    """The argument of the sine in Eqs. (11)-(12), C atan(Bx - E(Bx - atan(Bx))) (rad).
+
+    It rises monotonically with the slip ``x`` and is pi/2 at the force peak
+    (:func:`magic_formula_peak`), so a limit on it is a limit on the slip.
+    """
+    bx = B * x
+    return C * ca.atan(bx - E * (bx - ca.atan(bx)))
+
+
 def magic_formula(B: float, C: float, E: float, D: Any, x: Any) -> Any:
     """Eqs. (11)-(12): D sin(C atan(Bx - E(Bx - atan(Bx)))), a CasADi expression of the slip ``x``.
 
     ``B`` stiffness, ``C`` shape and ``E`` curvature factor (numbers); ``D`` the peak force (an
     expression, e.g. mu(Fz) Fz, Eq. 13).
     """
-    bx = B * x
-    return D * ca.sin(C * ca.atan(bx - E * (bx - ca.atan(bx))))
+    return D * ca.sin(magic_formula_angle(B, C, E, x))
 
 
 def magic_formula_peak(B: float, C: float, E: float) -> float:
