@@ -4,7 +4,9 @@
 
 - `slip_guards`: the Pacejka tyre's slip-peak limits, which keep the iterates on the rising side
   of the force curves and are not active at the optimum, held once per interval at its middle
-  collocation point (`[tyre] slip_limit_points = "interval"`) instead of at all three.
+  collocation point (`[tyre] slip_limit_points = "interval"`) instead of at all three. The
+  slip limits exist only with the force form of the grip limit, so this variant also sets
+  `grip_limit = "forces"` (benchmarks/grip_limit.py compares the two forms).
 - `exclusive_mesh`: Eq. (39), Te Tb = 0, on the torques' mesh values U_k
   (`[powertrain] exclusive_at = "mesh"`) instead of on the interpolated torques at every
   collocation point, which forces an interval of coasting at each drive/brake switch.
@@ -23,7 +25,7 @@ import _variants  # noqa: E402
 
 VARIANTS = {  # name: (TOML table, body)
     "default": ("tyre", ""),
-    "slip_guards": ("tyre", 'slip_limit_points = "interval"'),
+    "slip_guards": ("tyre", 'grip_limit = "forces"\nslip_limit_points = "interval"'),
     "exclusive_mesh": ("powertrain", 'exclusive_at = "mesh"'),
 }
 

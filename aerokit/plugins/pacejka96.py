@@ -29,8 +29,8 @@ class Pacejka96Config:
                                        "file (default: twice Fz0); never beyond the load at which Eq. (14) makes "
                                        "the friction coefficient zero")
     slip_limit_points: str = field(default="all", validator=one_of("interval", "all"),
-                                   doc="where the slip limits hold: once per interval (a guard, the middle "
-                                       "collocation point) or at every collocation point")
+                                   doc="where the slip limits of grip_limit = 'forces' hold: once per interval "
+                                       "(a guard, the middle collocation point) or at every collocation point")
     grip_limit: str = field(default="forces", validator=one_of("forces", "angles"),
                             doc="how Eq. (40) is written: on the forces, Fx^2 + Fy^2 <= (mu Fz)^2, or on the "
                                 "magic formula's angles, |phi_x| + |phi_y| <= pi/2 (the same set when the slips "

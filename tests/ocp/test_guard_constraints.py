@@ -7,7 +7,7 @@ from aerokit.core.ocp.build import build_problem
 from tests.conftest import quickstart_config
 
 
-GUARDS = '[tyre]\nslip_limit_points = "interval"\n'
+GUARDS = '[tyre]\ngrip_limit = "forces"\nslip_limit_points = "interval"\n'  # the slip limits of the force form
 
 
 def test_slip_guards_once_per_interval(tmp_path, session_plugins):
