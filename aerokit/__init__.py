@@ -22,7 +22,7 @@ from aerokit.core.contract.interfaces import (
     TrackSource,
     Tyre,
 )
-from aerokit.core.contract.track import CentrelineTrack
+from aerokit.core.contract.track import CentrelineTrack, RibbonTrack
 from aerokit.core.contract.variables import Constraint, Output, ParamSpec, VarSpec
 
 
@@ -62,7 +62,7 @@ __all__ = [
     "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "CentrelineTrack",
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
-    "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
+    "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
     "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
     "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]

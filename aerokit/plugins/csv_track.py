@@ -7,6 +7,7 @@ centre-line point of a closed loop (the last point connects back to the first).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -157,17 +158,98 @@ def _check_line(path: Path, data: np.ndarray, notes: list[str], hint: str):
         i = int(np.argmax(seg))
         raise TrackError(f"{path}: points {i + 1} and {i + 2} are {seg.max():.0f} m apart; resample the centre "
                          f"line to at most {MAX_SPACING:.0f} m spacing")
-    crossing = first_crossing(xy)
-    if crossing is not None:
-        i, j = crossing
-        raise TrackError(f"{path}: the centre line crosses itself: the segment from point {i + 1} to {i + 2} "
-                         f"crosses the one from point {j + 1} to {j + 2} (near x = {xy[i, 0]:.0f} m, "
-                         f"y = {xy[i, 1]:.0f} m); a circuit must be a simple closed loop (check the point order)")
+    check_crossings(path, xy, declared_bridges(path))
     return xy, data[:, 2], data[:, 3], notes
+
+
+#: a crossing is a bridge only between parts of the lap at least this far apart along it (m), both ways
+BRIDGE_SEPARATION = 100.0
+#: ... and only where the two centre lines cross at least this steeply (deg); a graze is a fold
+BRIDGE_ANGLE = 20.0
+_BRIDGES = re.compile(r"#\s*bridges\s*[=:]\s*(\S+)\s*$", re.IGNORECASE)
+
+
+def declared_bridges(path: Path) -> int:
+    """The number of bridges a CSV track declares in a comment line ``# bridges = N`` (default 0)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        return 0
+    for lineno, line in enumerate(lines, start=1):
+        m = _BRIDGES.match(line.strip())
+        if m:
+            try:
+                count = int(m.group(1))
+            except ValueError:
+                count = -1
+            if count < 0:
+                raise TrackError(f"{path}:{lineno}: bridges must be a whole number >= 0 (got {m.group(1)!r})")
+            return count
+    return 0
+
+
+def check_crossings(path, xy: np.ndarray, bridges: int = 0) -> list[tuple[int, int]]:
+    """Refuse a centre line that crosses itself, except at up to ``bridges`` declared bridges.
+
+    A crossing is a bridge when the two parts of the lap are at least BRIDGE_SEPARATION apart
+    along it (both ways round) and cross at BRIDGE_ANGLE or more: a figure of eight over a
+    bridge. A line folding back on itself (points out of order, a loop of a few points) crosses
+    near itself or at a grazing angle and is refused with the message a simple loop gets.
+    Returns the bridges' segment pairs (docs/modelling-choices.md, "Crossings").
+    """
+    pairs = crossing_pairs(xy)
+    if not pairs.size:
+        return []
+    n = len(xy)
+    seg = np.linalg.norm(np.diff(np.vstack([xy, xy[:1]]), axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    length = s[-1]
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = np.abs(s[j] - s[i])
+    apart = np.minimum(gap, length - gap)
+    d = np.diff(np.vstack([xy, xy[:1]]), axis=0)
+    cos = np.abs(np.sum(d[i] * d[j], axis=1)) / (seg[i] * seg[j])
+    angle = np.degrees(np.arccos(np.clip(cos, 0.0, 1.0)))
+    clean = (apart >= BRIDGE_SEPARATION) & (angle >= BRIDGE_ANGLE)
+    # pairs through one point (a crossing at a vertex) are one crossing
+    distinct: list[tuple[int, int]] = []
+    for a, b in pairs[clean].tolist():
+        if not any(min(abs(a - p), n - abs(a - p)) <= 2 and min(abs(b - q), n - abs(b - q)) <= 2 for p, q in distinct):
+            distinct.append((a, b))
+    bad = np.flatnonzero(~clean)
+    if bridges and not bad.size and len(distinct) <= bridges:
+        return distinct
+    k = int(bad[0]) if bad.size else 0
+    a, b = (int(v) for v in pairs[k])
+    why = ""
+    if not bridges and not bad.size:  # every crossing would be a bridge: say how to declare them
+        why = (f"; if it crosses over a bridge, declare it in the file (a line '# bridges = {len(distinct)}' in a CSV "
+               "track, <bridges> in the header of an XML one)")
+    elif bridges and bad.size:
+        why = (f"; it is not a bridge: the two parts are {apart[k]:.0f} m apart along the lap (a bridge needs "
+               f"{BRIDGE_SEPARATION:.0f} m) and cross at {angle[k]:.0f} deg (a bridge needs {BRIDGE_ANGLE:.0f})")
+    elif bridges:
+        why = f"; the file declares {bridges} bridge(s) but the line crosses itself {len(distinct)} times"
+    raise TrackError(f"{path}: the centre line crosses itself: the segment from point {a + 1} to {a + 2} "
+                     f"crosses the one from point {b + 1} to {b + 2} (near x = {xy[a, 0]:.0f} m, "
+                     f"y = {xy[a, 1]:.0f} m); a circuit must be a simple closed loop (check the point order)"
+                     + why)
 
 
 def first_crossing(xy: np.ndarray, max_pairs: int = 4_000_000) -> tuple[int, int] | None:
     """The first pair (i, j), i < j, of non-adjacent segments of the closed polyline ``xy`` that cross.
+
+    Smallest i, then smallest j, of :func:`crossing_pairs`.
+    """
+    pairs = crossing_pairs(xy, max_pairs)
+    if not pairs.size:
+        return None
+    key = (pairs[:, 0] * len(xy) + pairs[:, 1]).min()
+    return int(key // len(xy)), int(key % len(xy))
+
+
+def crossing_pairs(xy: np.ndarray, max_pairs: int = 4_000_000) -> np.ndarray:
+    """Every pair (i, j), i < j, of non-adjacent segments of the closed polyline ``xy`` that cross, (k, 2), sorted.
 
     Segment i runs from point i to point i + 1 (the last back to the first); "first" is the
     smallest i, then the smallest j, as a test of every pair would find. Only segments that share
@@ -178,7 +260,7 @@ def first_crossing(xy: np.ndarray, max_pairs: int = 4_000_000) -> tuple[int, int
     xy = np.asarray(xy, float)
     n = len(xy)
     if n < 4:
-        return None
+        return np.zeros((0, 2), np.int64)
     a = xy
     b = np.roll(xy, -1, axis=0)
     d = b - a
@@ -215,7 +297,7 @@ def first_crossing(xy: np.ndarray, max_pairs: int = 4_000_000) -> tuple[int, int
     ends = np.r_[starts[1:], cell_id.size]
     end_of = np.repeat(ends, ends - starts)
     count = end_of - np.arange(cell_id.size) - 1
-    best = None
+    found = []
     cum = np.cumsum(count)
     e0 = 0
     while e0 < cell_id.size:
@@ -230,11 +312,10 @@ def first_crossing(xy: np.ndarray, max_pairs: int = 4_000_000) -> tuple[int, int
         far = (j - i > 1) & ~((i == 0) & (j == n - 1))
         i, j = i[far], j[far]
         hit = _crosses(a[i], b[i], a[j], b[j])
-        if hit.any():
-            key = (i[hit] * n + j[hit]).min()
-            best = key if best is None else min(best, key)
+        found.append(i[hit] * n + j[hit])
         e0 = e1
-    return None if best is None else (int(best // n), int(best % n))
+    keys = np.unique(np.concatenate(found)) if found else np.zeros(0, np.int64)
+    return np.column_stack([keys // n, keys % n]).astype(np.int64)
 
 
 def _orient(p, q, r):

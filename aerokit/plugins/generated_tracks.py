@@ -5,6 +5,9 @@ Names it opens:
 - ``quickstart``: a 1.2 km club circuit (hairpin, fast sweeper, chicane), 12 m wide.
 - ``circle-R``: a circle of radius R metres, e.g. ``circle-60`` (12 m wide), for steady cornering.
 - ``oval-L-R``: two straights of L metres joined by half circles of radius R, e.g. ``oval-1500-60``.
+- ``figure8-R``: a figure of eight over a bridge, two loops of radius R metres joined by straights
+  that cross at 60 deg, e.g. ``figure8-50`` (the crossing is a declared bridge, the rule of
+  ``csv_track.check_crossings``).
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from aerokit import CentrelineTrack, Track, TrackInfo, TrackSource, hookimpl
+
+from .csv_track import check_crossings
 
 # (kind, length or radius, turn in degrees (left +)); "auto_x"/"auto_y" straights close the loop
 QUICKSTART = [
@@ -96,18 +101,34 @@ def build(segments, width: float) -> np.ndarray:
     return pts[:-1]
 
 
+def figure_eight(radius: float, crossing: float = 60.0) -> np.ndarray:
+    """Points of a figure of eight: from the crossing, a straight, a right-hand loop of ``radius``,
+    a straight back through the crossing (``crossing`` deg to the first), a left-hand loop, and the
+    straight back to the start. The loops' centres lie on the bisector, tangent to both straights."""
+    half = math.radians(90.0 - crossing / 2)  # each straight's angle to the line of the two centres
+    a = radius / math.tan(half)  # crossing to tangent point
+    turn = 180.0 + 2 * math.degrees(half)
+    pts, _ = _walk([("straight", a, 0.0), ("arc", radius, -turn), ("straight", 2 * a, 0.0),
+                    ("arc", radius, turn), ("straight", a, 0.0)])
+    c, s = math.cos(half), math.sin(half)
+    pts = pts[:-1] @ np.array([[c, s], [-s, c]])  # start heading at +half, not east
+    return np.roll(pts, -len(pts) // 8, axis=0)  # the lap starts on the right-hand loop, not at the crossing
+
+
 def oval(straight: float, radius: float) -> list:
     return [("straight", straight, 0.0), ("arc", radius, 180.0), ("straight", straight, 0.0), ("arc", radius, 180.0)]
 
 
 class GeneratedTracks(TrackSource):
-    summary = "circuits generated from straights and arcs: quickstart, circle-R, oval-L-R"
+    summary = "circuits generated from straights and arcs: quickstart, circle-R, oval-L-R, figure8-R"
     WIDTH = 12.0
 
     def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
         return [TrackInfo(name="quickstart", source="generated", location="built in (1.2 km club circuit)"),
                 TrackInfo(name="circle-R", source="generated", location="built in (circle of radius R m)"),
-                TrackInfo(name="oval-L-R", source="generated", location="built in (straights L m, half circles R m)")]
+                TrackInfo(name="oval-L-R", source="generated", location="built in (straights L m, half circles R m)"),
+                TrackInfo(name="figure8-R", source="generated",
+                          location="built in (figure of eight over a bridge, loops of R m)")]
 
     def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
         name = ref.strip().lower()
@@ -130,6 +151,13 @@ class GeneratedTracks(TrackSource):
             pts, _ = _walk(oval(length, r))
             pts = pts[:-1]
             sectors = ()
+        elif m := re.fullmatch(r"figure8-(\d+(?:\.\d+)?)", name):
+            r = float(m.group(1))
+            if r < 15:
+                return None
+            pts = figure_eight(r)
+            check_crossings(f"generated:{name}", pts, bridges=1)
+            sectors = ()
         else:
             return None
         n = len(pts)
@@ -137,7 +165,8 @@ class GeneratedTracks(TrackSource):
                                smoothing=smoothing, sectors=sectors, origin=f"generated:{name}")
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
-        return ["generated tracks: quickstart, circle-R (e.g. circle-60), oval-L-R (e.g. oval-1500-60)"]
+        return ["generated tracks: quickstart, circle-R (e.g. circle-60), oval-L-R (e.g. oval-1500-60), "
+                "figure8-R (e.g. figure8-50)"]
 
 
 @hookimpl

@@ -23,6 +23,8 @@ class TrackConfig:
                              doc="Gaussian width applied to the centre line's heading and widths")
     sectors: tuple[float, ...] | None = field(unit="m", default=None,
                                               doc="sector boundaries along the centre line (default: the track's own)")
+    flat: bool = field(default=False, doc="solve a 3-D track flattened: slope and banking set to zero, the same "
+                                          "distances, widths and heading (for comparisons)")
     repair: bool = field(default=False, doc="fix a few bad rows of the track file (dropped or replaced; each "
                                             "change is reported); `aerokit run --repair` sets it")
 

@@ -228,6 +228,35 @@ class Track(abc.ABC):
     def heading(self, s: np.ndarray) -> np.ndarray:
         """Centre-line heading (rad from the x axis)."""
 
+    # -- the road as a 3-D ribbon (docs/modelling-choices.md, "Three-dimensional roads") ----------
+    # A flat road is the default: a track that overrides none of these is solved exactly as a
+    # planar one. ``curvature`` stays the curvature the car sees in the road plane (the road
+    # frame's rate about its own normal, Eq. 3D-1); ``s`` is the distance along the 3-D centre line.
+
+    def is_flat(self) -> bool:
+        """True if slope and banking are zero everywhere (then the model has no 3-D terms at all)."""
+        return True
+
+    def elevation(self, s: np.ndarray) -> np.ndarray:
+        """Height (m) of the centre line above the track's datum, up positive."""
+        return np.zeros(np.shape(s))
+
+    def slope(self, s: np.ndarray) -> np.ndarray:
+        """Road-frame pitch (rad): positive uphill in the direction of travel."""
+        return np.zeros(np.shape(s))
+
+    def banking(self, s: np.ndarray) -> np.ndarray:
+        """Road-frame roll (rad): positive with the right edge lower than the left."""
+        return np.zeros(np.shape(s))
+
+    def slope_rate(self, s: np.ndarray) -> np.ndarray:
+        """d(slope)/ds (rad/m); minus the vertical curvature of a crest on a road without banking."""
+        return np.zeros(np.shape(s))
+
+    def banking_rate(self, s: np.ndarray) -> np.ndarray:
+        """d(banking)/ds (rad/m)."""
+        return np.zeros(np.shape(s))
+
 
 @attrs.frozen(kw_only=True)
 class TrackInfo:

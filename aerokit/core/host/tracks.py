@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..contract.errors import AerokitError, TrackError
 from ..contract.interfaces import Track
+from ..contract.road import FlattenedTrack
 from .registry import Registry
 from .validation import plugin_error, raised_at, track_problems
 
@@ -27,8 +28,10 @@ def search_path() -> list[Path]:
 
 
 def open_track(registry: Registry, ref: str, *, source: str | None = None, smoothing: float = 5.0,
-               sectors: tuple[float, ...] | None = None, repair: bool = False) -> Track:
+               sectors: tuple[float, ...] | None = None, repair: bool = False, flat: bool = False) -> Track:
     """Open track ``ref`` (a name or a file path) with the named source, or with the first that can.
+
+    ``flat``: the track with its slope and banking set to zero (:class:`~..contract.road.FlattenedTrack`).
 
     ``repair`` is passed to sources only when asked for; what they changed is ``track.repairs``.
     """
@@ -59,6 +62,8 @@ def open_track(registry: Registry, ref: str, *, source: str | None = None, smoot
         if track is not None and not hasattr(track, "repairs"):
             track.repairs = ()
         if track is not None:
+            if flat and not track.is_flat():
+                track = FlattenedTrack(track)
             if sectors is not None:
                 bad = [s for s in sectors if not 0 < s < track.length]
                 if bad or list(sectors) != sorted(sectors):

@@ -35,7 +35,8 @@ from ..contract.interfaces import Track
 from .band import allowed_band
 from .layout import Layout, VariableLayout
 from .mesh import Mesh
-from .model import PointFunction, VehicleModel
+from ..contract.road import road_frame
+from .model import ROAD_INPUTS, PointFunction, VehicleModel
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation, DirectCollocation
 
@@ -62,6 +63,8 @@ class NLPProblem:
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h_k * B_j: lap time = sum(weights * S_f)
     controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
+    #: (4, d, N) the road at the collocation points (model.ROAD_INPUTS); None on a flat track
+    road_colloc: np.ndarray | None = None
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
@@ -124,7 +127,7 @@ class _PathRouting:
 
     at: np.ndarray
     mesh: np.ndarray
-    g: ca.SX  # the constraints, symbolic in (x, u, z, p, s, kappa) below
+    g: ca.SX  # the constraints, symbolic in (x, u, z, p, s, kappa[, road]) below
     u: ca.SX
     p: ca.SX
 
@@ -160,8 +163,10 @@ def route_path_constraints(point: PointFunction, lay: Layout, linear: bool) -> _
     none (a ``"mesh"`` constraint on the controls' mesh values U_k, in its own block)."""
     nx, nu, nz, n_par, d = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d
     ng = len(point.constraints)
-    x_s, u_s, z_s, p_s, d_s = (ca.SX.sym(n, k) for n, k in (("x", nx), ("u", nu), ("z", nz), ("p", n_par), ("d", 2)))
-    g_s = point.function(x_s, u_s, z_s, p_s, d_s[0], d_s[1])[3]
+    n_road = len(ROAD_INPUTS) if point.road else 0
+    x_s, u_s, z_s, p_s, d_s = (ca.SX.sym(n, k) for n, k in (("x", nx), ("u", nu), ("z", nz), ("p", n_par),
+                                                              ("d", 2 + n_road)))
+    g_s = point(x_s, u_s, z_s, p_s, d_s[0], d_s[1], d_s[2:] if n_road else None)[3]
     varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
     at = np.zeros((d, ng), bool)
     for c, con in enumerate(point.constraints):
@@ -220,7 +225,8 @@ def constraint_bounds(n_g: int, point: PointFunction, routing: _PathRouting, p_r
 
 
 def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, s_colloc: np.ndarray,
-                kappa_colloc: np.ndarray, linear: bool, first: Mapping[str, int], p_rows: np.ndarray) -> StageBlock:
+                kappa_colloc: np.ndarray, linear: bool, first: Mapping[str, int], p_rows: np.ndarray,
+                road_colloc: np.ndarray | None = None) -> StageBlock:
     """The model at every collocation point: its derivative feeds the collocation rows, S_f the lap
     time, the load-transfer residuals and the routed path constraints their rows."""
     col = transcription.collocation
@@ -234,17 +240,20 @@ def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocat
     jj, kk = jj.ravel(), kk.ravel()  # instance order: j-major
     u_cols = [lay.u(kk[:, None], np.arange(nu)[None, :])]
     point_data = [s_colloc.ravel(), kappa_colloc.ravel()]
+    n_data = 2 + (1 if linear else 0)
+    if road_colloc is not None:  # the road at each point: rows after s, kappa (and tau)
+        point_data += [road_colloc[i].ravel() for i in range(road_colloc.shape[0])]
+    dat = ca.SX.sym("data", n_data + (0 if road_colloc is None else road_colloc.shape[0]))
     if linear:  # u = (1 - tau_j) U_k + tau_j U_k+1 at collocation point j
         u_next = ca.SX.sym("u_next", nu)
-        dat = ca.SX.sym("data", 3)
         u_at = (1 - dat[2]) * u_sym + dat[2] * u_next
         u_in = ca.vertcat(u_sym, u_next)
         u_cols.append(lay.u(((kk + 1) % N)[:, None], np.arange(nu)[None, :]))
-        point_data.append(col.tau[jj])
+        point_data.insert(2, col.tau[jj])
     else:
-        dat = ca.SX.sym("data", 2)
         u_at, u_in = u_sym, u_sym
-    dxds, sf, alg, gpath, _ = point.function(x_sym, u_at, z_sym, p_sym, dat[0], dat[1])
+    dxds, sf, alg, gpath, _ = point(x_sym, u_at, z_sym, p_sym, dat[0], dat[1],
+                                    dat[n_data:] if road_colloc is not None else None)
     pfn = ca.Function("point", [ca.vertcat(x_sym, u_in, z_sym, p_sym), dat], [ca.vertcat(dxds, sf, alg, gpath)])
     n_o = nx + 1 + nz + ng
     idx = np.concatenate([
@@ -335,16 +344,26 @@ def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, re
             if qn else ca.DM(0, lay.size))
 
 
+def road_data(track: Track, s: np.ndarray) -> np.ndarray | None:
+    """The road at distances ``s`` as the model's ROAD_INPUTS (a leading axis of 4), or None if the
+    track is flat: then the point function has no 3-D terms and the NLP is the planar one."""
+    if track.is_flat():
+        return None
+    rf = road_frame(track, s)
+    return np.stack([getattr(rf, name) for name in ROAD_INPUTS])
+
+
 def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``."""
     col = Collocation.create(grid.degree, grid.scheme)
     mesh = Mesh.uniform_step(track.length, grid.step)
     lay = Layout(N=mesh.N, d=col.degree, variables=model.variables)
     transcription = DirectCollocation(col, mesh, lay)
-    point = model.point_function()
     linear = grid.controls == "linear"
     N = lay.N
     s_col = mesh.points(col.tau)  # (d, N)
+    road_col = road_data(track, s_col)
+    point = model.point_function(road=road_col is not None)
     kap_col = track.curvature(s_col)
     kap_mesh = track.curvature(mesh.s[:N])
 
@@ -364,7 +383,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     lbg, ubg, rate_rows = constraint_bounds(rows.count, point, routing, p_rows, m_rows, lay.variables.controls,
                                             rated, first["rate_limits"], N)
 
-    stage_blocks = [point_block(point, lay, transcription, s_col, kap_col, linear, first, p_rows)]
+    stage_blocks = [point_block(point, lay, transcription, s_col, kap_col, linear, first, p_rows, road_col)]
     if routing.mesh.size:
         stage_blocks.append(mesh_path_block(routing, lay, m_rows))
     if rated:
@@ -377,4 +396,4 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
         g_blocks=tuple(rows.blocks), mesh=mesh, s_colloc=s_col, kappa_colloc=kap_col, model=model, point=point,
         collocation=col, rate_rows=rate_rows, laptime_weights=transcription.quadrature_weights(),
-        controls=grid.controls)
+        controls=grid.controls, road_colloc=road_col)

@@ -114,7 +114,7 @@ def _names_a_file(problem: str) -> bool:
 def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
     t = cfg.track
     track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors,
-                       repair=t.repair)
+                       repair=t.repair, flat=t.flat)
     if cfg.grid.step > track.length / 10:
         raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
                           f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .assembler import NLPProblem
+from .assembler import NLPProblem, road_data
 from ..contract.interfaces import WHEELS
 
 #: share of the quasi-steady grip limit the guess uses, leaving room for transients
@@ -71,7 +71,7 @@ class _Car:
             u[i] = np.clip(ctrl[c.name], c.lower, c.upper)
         return u
 
-    def evaluate(self, vx, gx, gy, s=None, kappa=None, u=None, x=None):
+    def evaluate(self, vx, gx, gy, s=None, kappa=None, u=None, x=None, road=None):
         n = vx.size
         if x is None:
             x = np.tile(self.x0[:, None], (1, n))
@@ -82,7 +82,10 @@ class _Car:
         s = np.zeros(n) if s is None else s
         kappa = np.zeros(n) if kappa is None else kappa
         z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
-        res = self.fn.map(n)(x, u, z, np.tile(self.params[:, None], (1, n)), s[None, :], kappa[None, :])
+        args = [x, u, z, np.tile(self.params[:, None], (1, n)), s[None, :], kappa[None, :]]
+        if self.prob.point.road:  # a 3-D road: the points' own, or a flat road for the speed tables
+            args.append(np.zeros((self.prob.road_colloc.shape[0], n)) if road is None else road)
+        res = self.fn.map(n)(*args)
         return np.array(res[4]), np.array(res[2]).reshape(-1, n)
 
     def out(self, outs, name):
@@ -119,8 +122,11 @@ class _Car:
         return usage, brake, np.minimum(drive_grip, drive_pt), resist, fz, fy
 
 
-def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterations: int = 2):
-    """Quasi-steady periodic speed and longitudinal acceleration on a uniform periodic grid ``s``."""
+def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterations: int = 2,
+             grade: np.ndarray | float = 0.0):
+    """Quasi-steady periodic speed and longitudinal acceleration on a uniform periodic grid ``s``;
+    ``grade`` (N) the force gravity takes from the car along the road (m g sin(slope), Eq. 3D-2)."""
+    grade = np.broadcast_to(np.asarray(grade, float), s.shape)
     v, m = car.v, car.v.mass
     n = s.size
     ds = np.diff(np.concatenate([s, [length]]))
@@ -155,12 +161,12 @@ def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterati
             for step in range(n):  # forward: traction and power
                 i = (start + step) % n
                 j = (i + 1) % n
-                a = (np.interp(vel[i], speeds, drive[i]) - np.interp(vel[i], speeds, resist[i])) / m
+                a = (np.interp(vel[i], speeds, drive[i]) - np.interp(vel[i], speeds, resist[i]) - grade[i]) / m
                 vel[j] = min(vel[j], np.sqrt(max(vel[i] ** 2 + 2 * a * ds[i], 4.0)))
             for step in range(n):  # backward: braking
                 j = (start - step) % n
                 i = (j - 1) % n
-                a = (np.interp(vel[j], speeds, brake[j]) + np.interp(vel[j], speeds, resist[j])) / m
+                a = (np.interp(vel[j], speeds, brake[j]) + np.interp(vel[j], speeds, resist[j]) + grade[j]) / m
                 vel[i] = min(vel[i], np.sqrt(vel[j] ** 2 + 2 * a * ds[i]))
         dv = np.gradient(np.concatenate([vel[-1:], vel, vel[:1]]), np.concatenate([[s[-1] - length], s, [length]]))
         ax = vel * dv[1:-1]
@@ -197,21 +203,25 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     s_all = np.concatenate([prob.s_colloc.T.reshape(-1)])
     k_all = prob.kappa_colloc.T.reshape(-1)
     kap_f = np.interp(s_f, s_all, k_all, period=L)
-    vel_f, ax_f = _profile(car, s_f, kap_f, L)
+    on_road = prob.road_colloc is not None
+    grade_f = m * v.gravity * np.sin(prob.track.slope(s_f)) if on_road else 0.0
+    vel_f, ax_f = _profile(car, s_f, kap_f, L, grade=grade_f)
 
     # every point of the grid: mesh points (N) and collocation points (d, N)
     s_pts = np.concatenate([prob.s_mesh[:N], prob.s_colloc.reshape(-1)])
     kap = np.interp(s_pts, s_all, k_all, period=L)
+    road = None if prob.road_colloc is None else road_data(prob.track, s_pts)
     vel = np.interp(s_pts, s_f, vel_f, period=L)
     ax = np.interp(s_pts, s_f, ax_f, period=L)
     ay = vel ** 2 * kap
     npts = s_pts.size
     usage, brake, drive, resist, fz, fy_abs = car.limits(vel, ax, ay)
-    fx_total = np.clip(m * ax + resist, -brake, drive)
+    grade = m * v.gravity * np.sin(prob.track.slope(s_pts)) if on_road else 0.0
+    fx_total = np.clip(m * ax + resist + grade, -brake, drive)
     u_pts = car.controls_for(fx_total * v.wheel_radius)
     gx = v.h_cog * m * ax / v.wheelbase
     gy = v.h_cog * m * ay / v.track_width
-    outs, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u_pts)
+    outs, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u_pts, road=road)
     torques = np.vstack([car.out(outs, f"torque_{w}") for w in WHEELS])
     fz = np.maximum(np.vstack([car.out(outs, f"Fz_{w}") for w in WHEELS]), 1.0)
     fx_w = torques / v.wheel_radius
@@ -247,7 +257,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
         u[i] = np.clip(u[i], c.lower, c.upper)
     # with the interval's torques, each wheel is in balance: F_x = T / R_w (Eq. 9 with dOmega = 0)
     interval = np.concatenate([np.arange(N), np.tile(np.arange(N), d)])
-    outs_u, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u[:, interval])
+    outs_u, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u[:, interval], road=road)
     torques = np.vstack([car.out(outs_u, f"torque_{w}") for w in WHEELS])
     fx_w = np.clip(torques / v.wheel_radius, -0.98 * car.mu(fz) * fz, 0.98 * car.mu(fz) * fz)
     slip_ratio = _invert(lambda x: np.array(tmap(x.reshape(1, -1), zeros, flat_fz)[0]).reshape(-1),
@@ -262,7 +272,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     i_gx, i_gy = var.indices("z", ("Gamma_x", "Gamma_y"))
     z = var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((var.size("z"), npts)))
     for _ in range(4):
-        _, alg = car.evaluate(vel, z[i_gx], z[i_gy], s_pts, kap, u=u[:, interval], x=x_all)
+        _, alg = car.evaluate(vel, z[i_gx], z[i_gy], s_pts, kap, u=u[:, interval], x=x_all, road=road)
         z = z - alg * var.values("z", "scale")[:, None]
 
     xm = x_all[:, :N]
