@@ -124,6 +124,11 @@ class _Figures:
 
     def _columns(self) -> dict:
         cols = {"s": self.s.astype(np.float32)}
+        tr = self.ref.track
+        if tr.three_dimensional:  # the road under the speed trace (first result's track)
+            at = lambda v: np.interp(self.s, tr.s, v, period=tr.length).astype(np.float32)  # noqa: E731
+            cols.update({"road_elevation": at(tr.elevation - np.min(tr.elevation)),
+                         "road_banking": at(np.degrees(tr.banking)), "road_slope": at(np.degrees(tr.slope))})
         for run in self.runs:
             r, k = run.result, run.key
             x, y = racing_line(r)
@@ -194,6 +199,8 @@ class _Figures:
         f = self._trace_figure("speed (km/h)")
         self._lines(f, "speed", "km/h", fmt="0.0")
         figs.append(f)
+        if "road_elevation" in self.source.data:
+            figs += self._road_figures()
         others = [r for r in self.runs if not r.baseline]
         if self.base is not None:
             for q, what, unit, fmt in (("dspeed", "speed", "km/h", "+0.00"), ("dtime", "time", "s", "+0.000")):
@@ -222,6 +229,22 @@ class _Figures:
         figs[-1].xaxis.axis_label = "distance along the centre line s (m)"
         figs[-1].height += 40
         return gridplot([[f] for f in figs], toolbar_location="right", merge_tools=True, sizing_mode="stretch_width")
+
+    def _road_figures(self) -> list:
+        """Elevation (m) and banking and slope (deg) of a 3-D track, each a trace under the speed."""
+        out = []
+        for cols, ylabel, unit in ((("road_elevation", "elevation", "#6b4f2a"),), "elevation (m)", "m"), (
+                (("road_banking", "banking (right edge lower +)", "#1b7837"),
+                 ("road_slope", "slope (uphill +)", "#762a83")), "banking, slope (deg)", "deg"):
+            f = self._trace_figure(ylabel, height=TRACE_HEIGHT * 2 // 3)
+            drawn = [f.line("s", col, source=self.source, legend_label=name, line_color=colour, line_width=1.2)
+                     for col, name, colour in cols]
+            f.add_tools(HoverTool(renderers=drawn[-1:], mode="vline", line_policy="nearest",
+                                  tooltips=[("s", "@s{0.0} m")] + [(name, f"@{col}{{0.0}} {unit}")
+                                                                   for col, name, _ in cols]))
+            _legend(f)
+            out.append(f)
+        return out
 
     def _corner_strip(self):
         f = figure(height=60, sizing_mode="stretch_width", x_range=self.x_range, y_range=(0, 1), tools=TOOLS,

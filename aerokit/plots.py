@@ -133,11 +133,30 @@ def track_map(result: Result, baseline: Result | None = None, *, corners=None, c
     return fig
 
 
+def road_axes(ax, track) -> None:
+    """Elevation (m, left axis) and banking and slope (deg, right axis) of a 3-D track over distance."""
+    ax.plot(track.s, track.elevation - np.min(track.elevation), color="#6b4f2a", lw=1.2, label="elevation")
+    ax.set_ylabel("elevation (m)")
+    right = ax.twinx()
+    right.plot(track.s, np.degrees(track.banking), color="#1b7837", lw=1.0, label="banking (right edge lower +)")
+    right.plot(track.s, np.degrees(track.slope), color="#762a83", lw=0.8, ls="--", label="slope (uphill +)")
+    right.axhline(0.0, color="k", lw=0.4)
+    right.set_ylabel("banking, slope (deg)")
+    lines = ax.get_lines() + right.get_lines()[:2]
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="upper right", fontsize=7, ncol=3)
+
+
 def speed_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure:
-    """Fig. 10: speed, Δspeed and Δtime to the baseline, steering angle and total wheel torque over distance."""
+    """Fig. 10: speed, Δspeed and Δtime to the baseline, steering angle and total wheel torque over
+    distance; on a 3-D track the elevation, banking and slope under the speed."""
     has_base = baseline is not None
-    fig = _figure(11.0, 10.0 if has_base else 7.5)
-    axes = _distance_axes(fig, 5 if has_base else 3)
+    road = next((r.track for r in (result, baseline) if r is not None and r.track.three_dimensional), None)
+    extra = 1 if road is not None else 0
+    fig = _figure(11.0, (10.0 if has_base else 7.5) + 1.8 * extra)
+    axes = _distance_axes(fig, (5 if has_base else 3) + extra)
+    if road is not None:
+        road_axes(axes[1], road)
+        axes = np.concatenate([axes[:1], axes[2:], axes[1:2]])  # the road stays second; indices below skip it
     ref = baseline if has_base else result
     cs = _corners(ref, corners)
     lap = ref.track.length
@@ -168,7 +187,8 @@ def speed_traces(result: Result, baseline: Result | None = None, *, corners=None
         _mark_corners(ax, cs, lap, ref.track.sectors, numbers=(k == 0))
         ax.grid(alpha=0.3)
     axes[-1].set_xlim(0.0, lap)
-    fig.suptitle(f"speed and driver inputs: {subject(result, baseline)}")
+    fig.suptitle(f"speed and driver inputs: {subject(result, baseline)}"
+                 + (" (3-D road: elevation, banking and slope under the speed)" if road is not None else ""))
     return fig
 
 

@@ -560,7 +560,14 @@ def track_problems(track: Any) -> list[str]:
     if not ok:
         problems.append(f"sectors: {sectors!r}; expected increasing distances in m inside (0, {length:g})")
     s = np.linspace(0.0, float(length), 64, endpoint=False)
-    for method, positive in (("curvature", False), ("width_left", True), ("width_right", True), ("heading", False)):
+    methods = [("curvature", False), ("width_left", True), ("width_right", True), ("heading", False)]
+    flat = _call(problems, "is_flat()", track.is_flat, near=near)
+    if flat is not _FAILED and not isinstance(flat, (bool, np.bool_)):
+        problems.append(f"is_flat(): returned {_what(flat)}; expected True or False")
+    three_d = flat is not _FAILED and isinstance(flat, (bool, np.bool_)) and not flat
+    if three_d:  # a 3-D road: its geometry is checked too
+        methods += [(m, False) for m in ("elevation", "slope", "banking", "slope_rate", "banking_rate")]
+    for method, positive in methods:
         got = _call(problems, f"{method}(s)", getattr(track, method), s, near=near)
         if got is _FAILED:
             continue
@@ -570,6 +577,13 @@ def track_problems(track: Any) -> list[str]:
                 f"values from {np.nanmin(arr):g} to {np.nanmax(arr):g}" + ("" if np.all(np.isfinite(arr)) else " and NaN")
             problems.append(f"{method}(s): returned {shown} for s of shape {s.shape}; expected finite numbers of "
                             "the same shape" + (", all > 0 (m)" if positive else ""))
+    if three_d:
+        for method in ("slope", "banking"):
+            got = np.asarray(getattr(track, method)(s), dtype=float) if not any(
+                p.startswith(f"{method}(s)") for p in problems) else None
+            if got is not None and got.shape == s.shape and np.abs(got).max() >= math.pi / 2:
+                problems.append(f"{method}(s): returned values up to {np.abs(got).max():g} rad; expected angles in "
+                                "radians within (-pi/2, pi/2)")
     xy = _call(problems, "position(s)", track.position, s, near=near)
     if xy is not _FAILED:
         if (not isinstance(xy, Sequence) or len(xy) != 2 or not all(_numeric(c) for c in xy)

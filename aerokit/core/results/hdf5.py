@@ -153,6 +153,12 @@ def _write(f: h5py.File, r: Result) -> None:
         d = _ds(tg, name, getattr(r.track, name), unit, long)
         d.dims[0].attach_scale(ts)
     _ds(tg, "sectors", np.asarray(r.track.sectors, float), "m", "sector boundaries")
+    if r.track.three_dimensional:  # the road in 3-D (absent for a flat track)
+        for name, unit, long in (("elevation", "m", "centre-line height above the track's datum (up +)"),
+                                 ("slope", "rad", "road slope (uphill +)"),
+                                 ("banking", "rad", "road banking (right edge lower +)")):
+            d = _ds(tg, name, getattr(r.track, name), unit, long)
+            d.dims[0].attach_scale(ts)
     # solution
     sg = f.create_group("solution", track_order=True)
     ss = _ds(sg, "s", r.s, "m", "distance along the centre line (collocation points)")
@@ -271,7 +277,8 @@ def _read(f: h5py.File) -> Result:
     track = TrackData(name=_attr(tg, "name"), origin=_attr(tg, "origin"), length=float(_attr(tg, "length")),
                       s=tg["s"][()], x=tg["x"][()], y=tg["y"][()], heading=tg["heading"][()], kappa=tg["kappa"][()],
                       width_left=tg["width_left"][()], width_right=tg["width_right"][()],
-                      sectors=tuple(float(x) for x in tg["sectors"][()]))
+                      sectors=tuple(float(x) for x in tg["sectors"][()]),
+                      **{k: tg[k][()] for k in ("elevation", "slope", "banking") if k in tg})
     sg = f["solution"]
     traj: dict[str, Series] = {}
     groups: dict[str, tuple[str, ...]] = {}

@@ -101,6 +101,15 @@ class TrackData:
     width_left: np.ndarray
     width_right: np.ndarray
     sectors: tuple[float, ...]
+    #: the road in 3-D at ``s`` (None on a flat track): elevation (m, up +), slope (rad, uphill +),
+    #: banking (rad, right edge lower +)
+    elevation: np.ndarray | None = None
+    slope: np.ndarray | None = None
+    banking: np.ndarray | None = None
+
+    @property
+    def three_dimensional(self) -> bool:
+        return self.slope is not None
 
     def __repr__(self) -> str:
         return (f"TrackData({self.name!r}, {self.length:.0f} m, {len(self.s)} centre-line points, "

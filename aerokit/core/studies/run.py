@@ -122,5 +122,7 @@ def _track_data(prob: NLPProblem) -> TrackData:
     x, y = tr.position(s)
     return TrackData(name=tr.name, origin=getattr(tr, "origin", ""), length=tr.length, s=s, x=x, y=y,
                      heading=tr.heading(s), kappa=tr.curvature(s), width_left=tr.width_left(s),
-                     width_right=tr.width_right(s), sectors=tuple(tr.sectors))
+                     width_right=tr.width_right(s), sectors=tuple(tr.sectors),
+                     **({} if tr.is_flat() else {"elevation": tr.elevation(s), "slope": tr.slope(s),
+                                                 "banking": tr.banking(s)}))
 
