@@ -62,7 +62,8 @@ __all__ = [
     "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "CentrelineTrack",
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
-    "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
+    "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource",
+    "Tyre",
     "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
     "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]

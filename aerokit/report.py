@@ -42,6 +42,12 @@ def summary(result: Result, title: str | None = None) -> Group:
     head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
                  f"{result.grid.get('step', 0):.2f} m"
                  + (f", {escape(result.grid['controls'])} controls" if result.grid.get('controls') else ""))
+    tr = result.track
+    if tr.three_dimensional:
+        deg = np.degrees
+        head.add_row("road (3-D)", f"elevation {np.ptp(tr.elevation):.1f} m range, slope {deg(tr.slope.min()):+.1f} to "
+                     f"{deg(tr.slope.max()):+.1f} deg, banking {deg(tr.banking.min()):+.1f} to "
+                     f"{deg(tr.banking.max()):+.1f} deg")
     ch = result.checks
     if ch:
         from aerokit.core.results.checks import Checks

@@ -26,7 +26,7 @@ from aerokit import RibbonTrack, Track, TrackError, TrackInfo, TrackSource, hook
 
 from .csv_track import MAX_SPACING, check_crossings
 
-MAX_BYTES = 64 * 1024 * 1024  # larger files are not track files
+MAX_BYTES = 64_000_000  # bytes; larger files are not track files
 MAX_ANGLE = 0.5  # rad (29 deg): steeper slope or banking is not a road
 FORMAT = ('a 3-D track file is XML: <circuit format="discrete" type="closed" dimensions="3"> with '
           '<data number_of_points="N"> holding comma-separated arrays of N values: arclength, '

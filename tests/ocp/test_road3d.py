@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from aerokit import RibbonTrack, Track, TrackSource
+from aerokit import RibbonTrack, TrackSource
 from aerokit.core.config.load import load_config
 from aerokit.core.contract.road import FlattenedTrack, road_frame
 from aerokit.core.ocp.build import build_model
@@ -27,30 +27,15 @@ M, G, RHO, AREA = 1565.0, 9.81, 1.204, 2.16
 CD0, CL0 = 0.346, -0.291  # the car's coefficients with both wings at 0 deg (Table 4)
 
 
-class _ZeroRibbon(Track):
+class _ZeroRibbon(FlattenedTrack):
     """A flat track that says it is not flat: the model then carries every 3-D term, all zero."""
 
     def __init__(self, base):
-        self.base = base
-        self.name, self.length, self.sectors, self.origin = base.name, base.length, base.sectors, "test"
+        super().__init__(base)
+        self.name = base.name
 
     def is_flat(self):
         return False
-
-    def curvature(self, s):
-        return self.base.curvature(s)
-
-    def width_left(self, s):
-        return self.base.width_left(s)
-
-    def width_right(self, s):
-        return self.base.width_right(s)
-
-    def position(self, s):
-        return self.base.position(s)
-
-    def heading(self, s):
-        return self.base.heading(s)
 
 
 def _circle_ribbon(radius: float, banking_deg: float, width: float = 12.0) -> RibbonTrack:
@@ -233,6 +218,19 @@ def test_banked_circle_steady_speed_matches_the_banked_turn_formula(tmp_path, pl
     v_lap = 2 * math.pi * driven / res.laptime
     mu_driven = _grip_of(_steady_speed(model, 1.0 / driven, (0.0, 0.0, 0.0, 0.0)), driven)
     assert v_lap == pytest.approx(_banked_turn_speed(driven, b, mu_driven), rel=0.01)
+    # the result keeps the road (with units), and the speed figure shows it under the speed
+    from aerokit import read_result
+    from aerokit.core.results.hdf5 import write_result
+    from aerokit.plots import speed_traces
+
+    back = read_result(write_result(res, tmp_path / "banked.h5"))
+    assert np.allclose(back.track.banking, -b) and np.allclose(back.track.slope, 0.0)
+    assert np.allclose(back["normal_load_factor"], res["normal_load_factor"])
+    # N / (m g) = cos(b) + v^2 sin(b) / (g R): the banking presses the car into the road
+    assert np.mean(back["normal_load_factor"]) == pytest.approx(
+        math.cos(b) + v_lap ** 2 * math.sin(b) / (G * driven), rel=0.01)
+    fig = speed_traces(back)
+    assert any(ax.get_ylabel() == "elevation (m)" for ax in fig.axes)
 
 
 def test_constant_slope_top_speed_matches_the_power_balance(tmp_path, plugins):

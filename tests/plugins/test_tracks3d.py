@@ -40,7 +40,8 @@ def test_catalunya_3d_reads_with_the_documented_sign_conventions():
     text = path.read_text()
     assert d["length"] == pytest.approx(4638.112, abs=1e-3)
     # elevation up: the file's z points down, -144.5 .. -111.6 m
-    assert d["elevation"].max() == pytest.approx(144.53, abs=0.01) and np.ptp(d["elevation"]) == pytest.approx(33.0, abs=0.1)
+    assert d["elevation"].max() == pytest.approx(144.53, abs=0.01)
+    assert np.ptp(d["elevation"]) == pytest.approx(33.0, abs=0.1)
     # positive slope is uphill: slope = atan(d elevation / ds) along the centre line
     s = d["s"]
     rise = np.gradient(np.concatenate([d["elevation"], d["elevation"][:1]]), np.concatenate([s, [d["length"]]]))[:-1]

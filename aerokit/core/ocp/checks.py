@@ -79,7 +79,8 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
         p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"], [kap_mesh[k]],
                               prob.kappa_colloc[:, k],
                               [prob.mesh.h[k], prob.s_mesh[k]],
-                              *([np.concatenate([[road_mesh[i, k]], prob.road_colloc[i, :, k]]) for i in range(n_road)])])
+                              *[np.concatenate([[road_mesh[i, k]], prob.road_colloc[i, :, k]])
+                                for i in range(n_road)]])
         try:
             with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
                 res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
