@@ -268,3 +268,40 @@ def test_a_flat_ribbon_gives_the_planar_quick_start_lap(tmp_path, plugins):
     assert "normal_load_factor" in ribbon.trajectory and "normal_load_factor" not in planar.trajectory
     assert np.all(ribbon["normal_load_factor"] == 1.0)
     assert ribbon.laptime == pytest.approx(planar.laptime, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_top_speed_up_a_constant_slope_in_the_lap_matches_the_power_balance(tmp_path, plugins):
+    # the oval of the flat top-speed test, uphill everywhere at 3 deg (the lap closes in the
+    # states, not in height): the straight's top speed is where P = (drag + rolling + grade) v
+    from aerokit.core.host.tracks import open_track
+
+    theta = math.radians(3.0)
+
+    def uphill_oval():
+        base = open_track(plugins.registry, "oval-2000-100")
+        n = int(base.length / 2.0)
+        s = np.arange(n) * base.length / n
+        x, y = base.position(s)
+        return RibbonTrack(name="uphill-oval", s=s, length=base.length, x=x, y=y, elevation=s * math.sin(theta),
+                           heading=base.heading(s), slope=np.full(n, theta), banking=np.zeros(n),
+                           width_left=base.width_left(s), width_right=base.width_right(s), smoothing=0.0)
+
+    plugins.registry.add_track_source("test3d", _Source({"uphill-oval": uphill_oval}))
+    path = write_config(tmp_path, '[track]\nname = "uphill-oval"\n[grid]\nstep = 20.0\n'
+                        "[vehicle]\nfrontal_area = 8.64\nroll_stiffness_split = 0.46\n"
+                        "[powertrain]\nmax_speed_rpm = 60000.0\ntorque_split = 0.73\nbrake_balance = 0.68\n"
+                        + wings("0.0", "0.0"))
+    res = run(load_config(path, plugins.registry), plugins)
+    v = res["vx"].max()
+    area, pmax, cf = 8.64, 456e3, 0.012
+
+    def residual(speed):
+        q = 0.5 * RHO * area * speed ** 2
+        return pmax - (q * CD0 + cf * (M * G * math.cos(theta) - q * CL0) + M * G * math.sin(theta)) * speed
+
+    lo, hi = 10.0, 200.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if residual(mid) > 0 else (lo, mid)
+    assert v == pytest.approx(lo, rel=0.01)
