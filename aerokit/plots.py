@@ -329,6 +329,36 @@ def aero_combined(result: Result, levels: int = 14) -> Figure | None:
     return fig
 
 
+def mesh_spacing(result: Result, *, corners=None) -> Figure | None:
+    """The mesh: each interval's length over distance and its error estimate (the re-integration
+    defect relative to the states' scales, log scale), for a uniform or an adaptive mesh (None for
+    a result written before the estimate was stored)."""
+    err = result.interval_error
+    s = np.asarray(result.mesh["s"], float)
+    if err is None or s.size != np.size(err) + 1:
+        return None
+    fig = _figure(11.0, 5.0)
+    axes = _distance_axes(fig, 2)
+    h = np.diff(s)
+    axes[0].stairs(h, s, color=RESULT_COLOUR, lw=1.2)
+    axes[0].set_ylabel("interval length h (m)")
+    axes[0].set_ylim(0.0, 1.1 * float(h.max()))
+    e = np.where(np.asarray(err, float) > 0, err, np.nan)
+    axes[1].stairs(e, s, color="C3", lw=1.0)
+    if np.any(np.isfinite(e)):
+        axes[1].set_yscale("log")
+    axes[1].set_ylabel("error estimate (-)")
+    cs = _corners(result, corners)
+    for k, ax in enumerate(axes):
+        _mark_corners(ax, cs, result.track.length, result.track.sectors, numbers=(k == 0))
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlim(0.0, result.track.length)
+    g = result.grid
+    what = (f"adaptive, {g.get('rounds')} rounds" if g.get("mesh") == "adaptive" else "uniform")
+    fig.suptitle(f"mesh ({what}): {h.size} intervals of {h.min():.2f} to {h.max():.2f} m: {label(result)}")
+    return fig
+
+
 #: figure name -> (function, takes a baseline)
 FIGURES = {
     "track_map": (track_map, True),
@@ -337,6 +367,7 @@ FIGURES = {
     "aero_controls": (aero_controls, True),
     "aero_elements": (aero_elements, False),
     "aero_combined": (aero_combined, False),
+    "mesh": (mesh_spacing, False),
 }
 
 
@@ -348,7 +379,7 @@ def all_figures(result: Result, baseline: Result | None = None, skipped: list[st
     cs = an.detect_corners(baseline if baseline is not None else result)
     out = {}
     for name, (fn, takes_base) in FIGURES.items():
-        kwargs = {"corners": cs} if name in ("track_map", "speed", "aero_controls") else {}
+        kwargs = {"corners": cs} if name in ("track_map", "speed", "aero_controls", "mesh") else {}
         args = (result, baseline) if takes_base else (result,)
         fig = unless_unreadable(name, lambda: fn(*args, **kwargs), skipped)  # noqa: B023 (called at once)
         if fig is not None:

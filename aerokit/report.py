@@ -39,9 +39,19 @@ def summary(result: Result, title: str | None = None) -> Group:
     head.add_row("NLP size", f"{st.n_variables} variables, {st.n_constraints} constraints")
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
-    head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
-                 f"{result.grid.get('step', 0):.2f} m"
-                 + (f", {escape(result.grid['controls'])} controls" if result.grid.get('controls') else ""))
+    g = result.grid
+    if g.get("mesh") == "adaptive":
+        rounds = result.refinement
+        laps = ", ".join(f"{r['laptime_s']:.3f}" for r in rounds)
+        head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m)"
+                     + (f", {escape(g['controls'])} controls" if g.get('controls') else ""))
+        head.add_row("mesh", f"adaptive: {g.get('intervals')} intervals of {g.get('min_step', 0):.2f} to "
+                     f"{g.get('max_step', 0):.2f} m, {g.get('rounds')} rounds"
+                     + (f" (laps {laps} s; tolerance {g['tolerance']:.2g})" if rounds and 'tolerance' in g else ""))
+    else:
+        head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
+                     f"{g.get('step', 0):.2f} m"
+                     + (f", {escape(g['controls'])} controls" if g.get('controls') else ""))
     ch = result.checks
     if ch:
         from aerokit.core.results.checks import Checks

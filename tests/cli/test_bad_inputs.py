@@ -99,6 +99,12 @@ CONFIG_CASES = [
     ("unknown aero element", QUICK + _device("rear_wing", ["RX"]),
      ["bad.toml: devices.rear_wing.elements", "no element 'RX'", "FW_L, FW_R, RW, TW"]),
     ("grid given as text", 'grid = "coarse"\n' + QUICK + wings(), ["bad.toml: grid: must be a table", "step"]),
+    ("unknown mesh kind", '[grid]\nmesh = "fine"\n' + QUICK + wings(),
+     ["bad.toml: grid.mesh", "'uniform', 'adaptive'"]),
+    ("adaptive mesh with min_step above max_step", '[grid]\nmesh = "adaptive"\nmin_step = 30.0\nmax_step = 10.0\n'
+     + QUICK + wings(), ["bad.toml: grid", "min_step (30 m) must be shorter than max_step (10 m)"]),
+    ("adaptive tolerance out of range", '[grid]\nmesh = "adaptive"\ntolerance = 0.5\n' + QUICK + wings(),
+     ["bad.toml: grid.tolerance", "0.05"]),
     ("solver given as a number", "solver = 5\n" + QUICK + wings(), ["bad.toml: solver: must be a table", "tol"]),
     ("sensitivities given as text", 'sensitivities = "x"\n' + QUICK + wings(),
      ["bad.toml: sensitivities: must be a table", "values, step"]),

@@ -37,7 +37,10 @@ class TrackConfig:
 
 @attrs.frozen(kw_only=True)
 class GridConfig:
-    step: float = field(unit="m", default=10.0, validator=between(0.5, 100.0), doc="mesh interval length")
+    step: float = field(unit="m", default=10.0, validator=between(0.5, 100.0),
+                        doc="mesh interval length; with mesh = 'adaptive', the initial step in a 100 m radius "
+                            "corner and where the car brakes or accelerates at 5 m/s^2 (shorter where sharper "
+                            "or harder, up to max_step)")
     degree: int = field(unit="-", default=3, validator=between(1, 9), doc="collocation polynomial degree")
     scheme: str = field(unit="-", default="legendre", validator=one_of("legendre", "radau"),
                         doc="collocation points")
@@ -48,6 +51,28 @@ class GridConfig:
                                       doc="step at which the Eq. (43) weights hold as printed; on another step "
                                           "each term is scaled by step / this, so the regulariser is the same "
                                           "per-metre integral on every grid (0: a plain sum over intervals)")
+    mesh: str = field(unit="-", default="uniform", validator=one_of("uniform", "adaptive"),
+                      doc="'uniform': every interval grid.step long (the paper's); 'adaptive': an initial "
+                          "spacing from the track and a speed profile, then rounds that split intervals "
+                          "whose error estimate is large and merge where it is small "
+                          "(docs/modelling-choices.md)")
+    tolerance: float = field(unit="-", default=5e-4, validator=between(1e-6, 0.05),
+                             doc="adaptive mesh: stop when the lap time changes by less than this fraction "
+                                 "between two rounds")
+    refine_fraction: float = field(unit="-", default=0.5, validator=between(0.05, 1.0),
+                                   doc="adaptive mesh: each round splits the intervals with the largest error "
+                                       "estimates that together carry this fraction of the lap's estimate")
+    min_step: float = field(unit="m", default=1.0, validator=between(0.25, 100.0),
+                            doc="adaptive mesh: no interval shorter (splitting stops there)")
+    max_step: float = field(unit="m", default=20.0, validator=between(0.5, 100.0),
+                            doc="adaptive mesh: no interval longer (the step on straights; merging stops there)")
+    max_rounds: int = field(unit="-", default=4, validator=between(1, 20),
+                            doc="adaptive mesh: solves at most, the first on the initial spacing included")
+
+    def __attrs_post_init__(self):
+        if self.mesh == "adaptive" and not self.min_step < self.max_step:
+            raise ValueError(f"min_step ({self.min_step:g} m) must be shorter than max_step ({self.max_step:g} m) "
+                             "for an adaptive mesh")
 
 
 def _check_ipopt_options(_inst, _attr, options) -> None:

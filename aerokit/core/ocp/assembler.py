@@ -292,8 +292,12 @@ def _rate_function(variables: VariableLayout, rated: list[int]) -> ca.Function:
     return ca.Function("rate", [v, data], [ca.vertcat(*rates)])
 
 
-def rate_block(lay: Layout, mesh: Mesh, kappa_mesh: np.ndarray, rated: list[int], first: int) -> StageBlock:
-    """The rate limits of the rated controls at every mesh point (between interval k and k+1)."""
+def rate_block(lay: Layout, mesh: Mesh, kappa_mesh: np.ndarray, rated: list[int], first: int,
+               linear: bool = True) -> StageBlock:
+    """The rate limits of the rated controls at every mesh point (between interval k and k+1).
+    The distance between U_k and U_k+1 is h_k for linear controls (values at the mesh points)
+    and (h_k + h_k+1) / 2 for constant ones (each standing for its interval); the same h on a
+    uniform mesh."""
     N, nr = lay.N, len(rated)
     k_all = np.arange(N)
     knext = (k_all + 1) % N
@@ -303,42 +307,86 @@ def rate_block(lay: Layout, mesh: Mesh, kappa_mesh: np.ndarray, rated: list[int]
                            lay.u(knext[:, None], np.array(rated)[None, :])], axis=1)
     rrows = first + np.arange(nr)[None, :] * N + k_all[:, None]
     return StageBlock(name="rate", fn=_rate_function(lay.variables, rated), index=ridx,
-                      data=np.vstack([np.roll(kappa_mesh, -1), mesh.h]), g_rows=rrows,
+                      data=np.vstack([np.roll(kappa_mesh, -1), _sample_distances(mesh, linear)]), g_rows=rrows,
                       g_coef=np.ones((N, nr)), f_coef=np.zeros((N, nr)))
 
 
-def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, reference_step: float) -> ca.DM:
+def _sample_distances(mesh: Mesh, at_points: bool) -> np.ndarray:
+    """(N,) distance from sample k to sample k+1 (periodic): h_k for samples at the mesh points,
+    (h_k + h_k+1) / 2 for samples that stand for their interval (its middle)."""
+    if at_points or mesh.uniform:
+        return mesh.h
+    return 0.5 * (mesh.h + np.roll(mesh.h, -1))
+
+
+def _difference_rows(mesh: Mesh, at_points: bool, m: int, reference_step: float) -> list[tuple[int, np.ndarray]]:
+    """The m-th derivative per metre of a periodic series sampled once per interval on a
+    non-uniform mesh, as (shift, coefficients) pairs, each term weighted by sqrt(length it stands
+    for / reference step) so that the sum of squares is the per-metre integral (on a uniform mesh
+    these are the stencils (1), (1, -1), (1, -2, 1) over h^m, weighted sqrt(h / reference)). With
+    the distances between the samples (d_k from sample k to k+1): the first difference
+    (y_k+1 - y_k) / d_k over d_k, the second 2 / (d_k-1 + d_k) ((y_k+1 - y_k) / d_k - (y_k - y_k-1) / d_k-1)
+    over (d_k-1 + d_k) / 2, the value over its cell."""
+    h = mesh.h
+
+    def weight(length):
+        return np.sqrt(length / reference_step) if reference_step > 0 else np.ones_like(length)
+    d = _sample_distances(mesh, at_points)
+    d_prev = np.roll(d, 1)
+    cell = 0.5 * (d + d_prev) if at_points else h
+    if m == 0:
+        return [(0, weight(cell))]
+    if m == 1:
+        return [(1, weight(d) / d), (0, -weight(d) / d)]
+    mid = 0.5 * (d + d_prev)
+    wgt = weight(mid) / mid
+    return [(1, wgt / d), (0, -wgt * (1 / d + 1 / d_prev)), (-1, wgt / d_prev)]
+
+
+def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, reference_step: float,
+                linear: bool = True) -> ca.DM:
     """Q of the quadratic regulariser |Q w|^2 (Eq. 43): sum_k (r_m d^m y / ds^m)^2 over the controls
     and algebraics, periodic finite differences per metre; each term weighted by h_k / reference
-    step, so the printed sum holds at the reference step and the same integral on any grid."""
+    step, so the printed sum holds at the reference step and the same integral on any grid
+    (:func:`_difference_rows` on a non-uniform one). Linear controls are samples at the mesh
+    points; constant controls and the algebraics' interval means stand for their intervals."""
     N, d = lay.N, lay.d
     k_all = np.arange(N)
     qrows, qcols, qvals = [], [], []
     qn = 0
-    series = [(c, [(lay.u(k_all, i), np.ones(N))]) for i, c in enumerate(lay.variables.controls)]
-    series += [(a, [(lay.z(j, k_all, i), np.full(N, col.B[j])) for j in range(d)])
+    series = [(c, linear, [(lay.u(k_all, i), np.ones(N))]) for i, c in enumerate(lay.variables.controls)]
+    series += [(a, False, [(lay.z(j, k_all, i), np.full(N, col.B[j])) for j in range(d)])
                for i, a in enumerate(lay.variables.algebraics)]
-    for spec, terms in series:
+    for spec, at_points, terms in series:
         for m, wgt in enumerate(spec.regularisation):
             if wgt == 0:
                 continue
-            stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
-            factor = np.array([(math.sqrt(h / reference_step) if reference_step > 0 else 1.0) * wgt / h ** m
-                               / spec.reg_unit for h in mesh.h.tolist()])
-            for shift, sc in stencil:
+            if mesh.uniform:  # the printed stencils, computed as they always were
+                stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
+                factor = np.array([(math.sqrt(h / reference_step) if reference_step > 0 else 1.0) * wgt / h ** m
+                                   / spec.reg_unit for h in mesh.h.tolist()])
+                rows_m = [(shift, factor * sc) for shift, sc in stencil]
+            else:
+                rows_m = [(shift, wgt / spec.reg_unit * coef)
+                          for shift, coef in _difference_rows(mesh, at_points, m, reference_step)]
+            for shift, coef in rows_m:
                 for cols_k, w_k in terms:
                     src = np.roll(cols_k, -shift)
                     qrows.append(qn + k_all); qcols.append(src)
-                    qvals.append(factor * sc * np.roll(w_k, -shift) * scale[src])
+                    qvals.append(coef * np.roll(w_k, -shift) * scale[src])
             qn += N
     return (sparse_dm(qn, lay.size, np.concatenate(qrows), np.concatenate(qcols), np.concatenate(qvals))
             if qn else ca.DM(0, lay.size))
 
 
-def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
-    """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``."""
+def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | None = None) -> NLPProblem:
+    """Build the NLP of the minimum-lap-time problem for ``model`` on ``track``, on ``mesh`` (by
+    default the uniform one of ``grid.step``)."""
     col = Collocation.create(grid.degree, grid.scheme)
-    mesh = Mesh.uniform_step(track.length, grid.step)
+    if mesh is None:
+        mesh = Mesh.uniform_step(track.length, grid.step)
+    elif abs(mesh.length - track.length) > 1e-6 * track.length:
+        raise ValueError(f"the mesh ends at {mesh.length:.3f} m, the track {track.name} at {track.length:.3f} m")
     lay = Layout(N=mesh.N, d=col.degree, variables=model.variables)
     transcription = DirectCollocation(col, mesh, lay)
     point = model.point_function()
@@ -368,9 +416,9 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     if routing.mesh.size:
         stage_blocks.append(mesh_path_block(routing, lay, m_rows))
     if rated:
-        stage_blocks.append(rate_block(lay, mesh, kap_mesh, rated, first["rate_limits"]))
+        stage_blocks.append(rate_block(lay, mesh, kap_mesh, rated, first["rate_limits"], linear))
     A = sparse_dm(rows.count, lay.size, *transcription.linear_rows(first))
-    Q = regulariser(lay, mesh, col, scale, grid.reg_reference_step)
+    Q = regulariser(lay, mesh, col, scale, grid.reg_reference_step, linear)
 
     snlp = StructuredNLP(n_w=lay.size, n_g=rows.count, scale=scale, blocks=tuple(stage_blocks), linear=A, quadratic=Q)
     return NLPProblem(

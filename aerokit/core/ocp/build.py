@@ -24,6 +24,7 @@ from ..host.tracks import open_track
 from ..host.validation import check_components, construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
+from .mesh import Mesh
 from .model import VehicleModel
 
 
@@ -115,8 +116,9 @@ def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
     t = cfg.track
     track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors,
                        repair=t.repair)
-    if cfg.grid.step > track.length / 10:
-        raise ConfigError(f"{cfg.source}: grid.step: {cfg.grid.step:g} m is longer than a tenth of the track "
+    key, step = ("max_step", cfg.grid.max_step) if cfg.grid.mesh == "adaptive" else ("step", cfg.grid.step)
+    if step > track.length / 10:
+        raise ConfigError(f"{cfg.source}: grid.{key}: {step:g} m is longer than a tenth of the track "
                           f"({track.length:.0f} m); use at most {track.length / 10:.1f} m", source=cfg.source)
     check_drivable(track, cfg.vehicle)
     return track
@@ -174,11 +176,12 @@ def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
         raise ConfigError(problems, source=cfg.source)
 
 
-def build_problem(cfg: RunConfig, plugins: PluginSet) -> NLPProblem:
+def build_problem(cfg: RunConfig, plugins: PluginSet, mesh: Mesh | None = None) -> NLPProblem:
+    """The NLP of ``cfg`` on ``mesh`` (default: the uniform mesh of ``grid.step``)."""
     model = build_model(cfg)
     check_tyre_loads(model, cfg)
     track = load_track(cfg, plugins)
     try:
-        return assemble(model, track, cfg.grid)
+        return assemble(model, track, cfg.grid, mesh)
     except ValueError as exc:
         raise TrackError(str(exc)) from None

@@ -83,12 +83,21 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajectory) -> Checks:
     """All guard-rail figures of a solution (``s`` and ``trajectory`` at the collocation points)."""
+    return checks_and_error(prob, w_phys, s, trajectory)[0]
+
+
+def checks_and_error(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajectory) -> tuple[Checks, np.ndarray]:
+    """:func:`solution_checks`, and the error estimate of each interval from the same
+    re-integration: the largest difference between its re-integrated end state and the next mesh
+    state, relative to each state's scale (the defect the checks report, per interval; NaN where
+    the integration failed). The adaptive mesh refines where it is large (docs/modelling-choices.md)."""
     lay, model = prob.layout, prob.model
     parts = lay.unpack(w_phys)
     ends, failed = reintegrate(prob, w_phys)
     nxt = np.roll(parts["x"], -1, axis=1)
     scales = np.array([v.scale for v in model.states])
     rel = np.abs(ends - nxt) / scales[:, None]
+    interval_error = np.where(failed, np.nan, np.max(np.where(np.isfinite(rel), rel, np.nan), axis=0))
     if failed.all():  # nothing was integrated: the defect is unknown, not zero
         defect, i_state, k_worst = math.nan, 0, 0
     else:
@@ -104,13 +113,14 @@ def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, traject
     n = trajectory["n"].values
     left, right = allowed_band(prob.track, model.vehicle, s)
     outside = np.maximum(n - left, -right - n)
-    return Checks(dynamics_defect=defect, dynamics_defect_state=model.states[i_state].name,
-                  dynamics_defect_s=float(prob.s_mesh[k_worst]), integration_failures=int(failed.sum()),
-                  grip_usage=float(usage.max()), grip_usage_s=float(s[int(np.argmax(usage))]),
-                  min_wheel_load_N=float(loads.min()), min_wheel_load_s=float(s[int(np.argmin(loads))]),
-                  edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]),
-                  intervals=int(lay.N), min_grip_usage=float(usage_low.min()),
-                  min_grip_usage_s=float(s[int(np.argmin(usage_low))]), max_wheel_load_N=float(loads_high.max()),
-                  max_wheel_load_s=float(s[int(np.argmax(loads_high))]), min_friction=float(mu_low.min()),
-                  min_friction_s=float(s[int(np.argmin(mu_low))]), tyre_load_min_N=float(load_lo),
-                  tyre_load_max_N=float(load_hi))
+    checks = Checks(dynamics_defect=defect, dynamics_defect_state=model.states[i_state].name,
+                    dynamics_defect_s=float(prob.s_mesh[k_worst]), integration_failures=int(failed.sum()),
+                    grip_usage=float(usage.max()), grip_usage_s=float(s[int(np.argmax(usage))]),
+                    min_wheel_load_N=float(loads.min()), min_wheel_load_s=float(s[int(np.argmin(loads))]),
+                    edge_violation_m=float(max(outside.max(), 0.0)), edge_violation_s=float(s[int(np.argmax(outside))]),
+                    intervals=int(lay.N), min_grip_usage=float(usage_low.min()),
+                    min_grip_usage_s=float(s[int(np.argmin(usage_low))]), max_wheel_load_N=float(loads_high.max()),
+                    max_wheel_load_s=float(s[int(np.argmax(loads_high))]), min_friction=float(mu_low.min()),
+                    min_friction_s=float(s[int(np.argmin(mu_low))]), tyre_load_min_N=float(load_lo),
+                    tyre_load_max_N=float(load_hi))
+    return checks, interval_error

@@ -179,6 +179,19 @@ def _invert(fun, target: np.ndarray, peak: float) -> np.ndarray:
     return 0.5 * (lo + hi)
 
 
+def speed_profile(prob: NLPProblem, *, step: float = 2.0, compile_code: bool = True):
+    """The quasi-steady speed profile of the initial guess on a uniform periodic grid of about
+    ``step`` metres: (s, curvature, speed m/s, longitudinal acceleration m/s^2), for placing an
+    adaptive mesh before any solve."""
+    var = prob.model.variables
+    car = _Car(prob, var.values("p", "value"), var.values("u", "initial"), compile_code)
+    L = prob.mesh.length
+    s_f = np.linspace(0.0, L, max(int(L / step), 64), endpoint=False)
+    kap_f = prob.track.curvature(s_f)
+    vel_f, ax_f = _profile(car, s_f, kap_f, L)
+    return s_f, kap_f, vel_f, ax_f
+
+
 def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     """A scaled decision vector to start IPOPT from."""
     model = prob.model

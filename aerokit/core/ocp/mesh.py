@@ -3,8 +3,11 @@
 A mesh holds its points s_0 = 0 < s_1 < ... < s_N (the lap length) and the interval lengths
 h_k = s_k+1 - s_k. Everything that integrates over an interval (the collocation equations, the
 lap-time quadrature, the rate limits, the regulariser, the re-integration checks) takes h_k of
-its interval from here. Only uniform meshes are built (:meth:`Mesh.uniform`, the paper's fixed
-step); their points are computed as k * h, exactly as a fixed step always was.
+its interval from here. A uniform mesh (:meth:`Mesh.uniform_step`, the paper's fixed step) has
+its points computed as k * h, exactly as a fixed step always was; a non-uniform one
+(``grid.mesh = "adaptive"``) is placed from a wanted local step (:meth:`Mesh.from_spacing`,
+:func:`initial_spacing`) and then refined where a per-interval error estimate is large
+(:func:`refine`; the rounds are driven by :mod:`aerokit.core.studies.run`).
 """
 
 from __future__ import annotations
@@ -26,6 +29,37 @@ class Mesh:
         h = length / n
         return cls(s=np.arange(n + 1) * h, h=np.full(n, h), uniform=True)
 
+    @classmethod
+    def from_points(cls, s: np.ndarray) -> "Mesh":
+        """A mesh through the points ``s`` (increasing, s[0] = 0, s[-1] = the lap length)."""
+        s = np.asarray(s, float)
+        h = np.diff(s)
+        if s.ndim != 1 or s.size < 5 or s[0] != 0.0 or not np.all(h > 0):
+            raise ValueError("mesh points must start at 0 and increase, with at least four intervals")
+        return cls(s=s, h=h, uniform=False)
+
+    @classmethod
+    def from_spacing(cls, length: float, s: np.ndarray, step: np.ndarray, min_step: float,
+                     max_step: float) -> "Mesh":
+        """Points placed so that each interval is about the local ``step`` (m) wanted at the
+        distances ``s`` (increasing periodic samples over [0, length), s[0] = 0), clipped to
+        [min_step, max_step]: the mesh equidistributes the density 1 / step (point k where the
+        integral of 1 / step from 0 reaches k, scaled to a whole number of intervals)."""
+        s = np.asarray(s, float)
+        dens = 1.0 / np.clip(np.asarray(step, float), min_step, max_step)
+        ss = np.concatenate([s, [length]])
+        dd = np.concatenate([dens, dens[:1]])
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (dd[1:] + dd[:-1]) * np.diff(ss))])
+        n = max(int(np.ceil(cum[-1] - 1e-9)), 4)
+        pts = np.interp(np.arange(n + 1) * (cum[-1] / n), cum, ss)
+        pts[0], pts[-1] = 0.0, length
+        return cls.from_points(pts)
+
+    def interval_of(self, s: np.ndarray) -> np.ndarray:
+        """Index of the interval holding each distance ``s`` (taken modulo the lap length)."""
+        s = np.mod(np.asarray(s, float), self.length)
+        return np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.N - 1)
+
     @property
     def N(self) -> int:
         return int(self.h.size)
@@ -45,3 +79,75 @@ class Mesh:
         if self.uniform:
             return (np.arange(self.N)[None, :] + tau[:, None]) * self.h[0]
         return self.s[None, :-1] + tau[:, None] * self.h[None, :]
+
+
+def initial_spacing(s: np.ndarray, kappa: np.ndarray, accel: np.ndarray, max_step: float, *,
+                    heading_step: float = 0.2, accel_length: float = 100.0, grade: float = 0.3) -> np.ndarray:
+    """The step (m) wanted at the distances ``s`` (a uniform periodic grid) from the track and a
+    speed profile's longitudinal acceleration (m/s^2): short where the heading turns fast (at
+    most ``heading_step`` rad per interval: h <= heading_step / |kappa|) or the speed changes fast
+    (h <= accel_length / |a_x|: 8 m braking at 12.5 m/s^2, 20 m at 5 m/s^2 with the default
+    100 m^2/s^2), ``max_step`` elsewhere; and graded, the step growing by at most ``grade`` metres
+    per metre away from a short one, so that neighbouring intervals differ by a ratio of about
+    1 + grade at most."""
+    ds = float(s[1] - s[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h_turn = heading_step / np.abs(kappa)
+        h_speed = accel_length / np.abs(accel)
+    h = np.minimum(np.nan_to_num(np.minimum(h_turn, h_speed), nan=max_step, posinf=max_step), max_step)
+    out = h.copy()
+    for shift in range(1, int(np.ceil(max_step / (grade * ds))) + 1):
+        out = np.minimum(out, np.minimum(np.roll(h, shift), np.roll(h, -shift)) + grade * shift * ds)
+    return out
+
+
+@attrs.frozen(kw_only=True)
+class Refinement:
+    """What one refinement pass did: the new mesh, how many intervals were split and merged."""
+
+    mesh: Mesh
+    split: int
+    merged: int
+
+
+def refine(mesh: Mesh, estimate: np.ndarray, *, fraction: float, min_step: float, max_step: float,
+           merge_below: float = 1.0 / 16.0) -> Refinement:
+    """Split in halves the intervals with the largest ``estimate`` that together carry
+    ``fraction`` of the estimate summed over the lap (bulk marking; none below ``min_step``), and
+    merge two neighbouring intervals whose estimates are both below ``merge_below`` times the
+    mean when the merged one is at most ``max_step`` long and neither is next to a split one.
+    An estimate that is not finite (an interval that could not be checked) is always split."""
+    est = np.asarray(estimate, float)
+    h = mesh.h
+    can = h / 2 >= min_step * (1 - 1e-9)
+    bad = ~np.isfinite(est)
+    est = np.where(bad, 0.0, est)
+    split = bad & can
+    total = float(est[can].sum())
+    if total > 0:
+        order = np.argsort(-np.where(can, est, -1.0), kind="stable")
+        cum = np.cumsum(est[order])
+        count = int(np.searchsorted(cum, fraction * total * (1 - 1e-12))) + 1
+        split[order[:count]] = True
+        split &= can
+    low = (est < merge_below * float(est.mean())) & ~bad
+    near_split = split | np.roll(split, 1) | np.roll(split, -1)
+    points = [0.0]
+    merged = 0
+    k = 0
+    N = mesh.N
+    while k < N:
+        a, b = mesh.s[k], mesh.s[k + 1]
+        if split[k]:
+            points += [0.5 * (a + b), b]
+            k += 1
+        elif (k + 1 < N and low[k] and low[k + 1] and not near_split[k] and not near_split[k + 1]
+              and h[k] + h[k + 1] <= max_step * (1 + 1e-9)):
+            points.append(mesh.s[k + 2])
+            merged += 1
+            k += 2
+        else:
+            points.append(b)
+            k += 1
+    new = Mesh.from_points(np.array(points)) if (split.any() or merged) else mesh
+    return Refinement(mesh=new, split=int(split.sum()), merged=merged)

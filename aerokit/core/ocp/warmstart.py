@@ -1,7 +1,7 @@
 """Starting a solve from a previous result (``aerokit run --init``).
 
-Same problem structure (same grid and variables): the previous decision vector and multipliers
-are used as they are. Otherwise states, controls and algebraics are interpolated over distance
+Same problem structure (same mesh points and variables): the previous decision vector and
+multipliers are used as they are. Otherwise states, controls and algebraics are interpolated over distance
 (as a fraction of the lap, so a different track length works too) and the solve starts cold
 from that primal point.
 """
@@ -19,7 +19,10 @@ def warm_start_vector(prob: NLPProblem, init: Result):
     """(w0 scaled, lam_x0 or None, lam_g0 or None) for ``prob`` from ``init``."""
     ws = init.warm_start
     w = ws.get("w")
-    if w is not None and w.size == prob.n_w and ws.get("lam_g") is not None and ws["lam_g"].size == prob.n_g:
+    mesh_old = np.asarray(init.mesh.get("s", ()), float)
+    same_mesh = mesh_old.shape == prob.s_mesh.shape and np.allclose(mesh_old, prob.s_mesh, rtol=0, atol=1e-6)
+    if (w is not None and w.size == prob.n_w and same_mesh and ws.get("lam_g") is not None
+            and ws["lam_g"].size == prob.n_g):
         return (np.clip(w / prob.scale, prob.lbx, prob.ubx), ws["lam_x"], ws["lam_g"])
     model, lay = prob.model, prob.layout
     L_old, L_new = init.track.length, prob.mesh.length

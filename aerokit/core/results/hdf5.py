@@ -23,7 +23,7 @@ from ..contract.errors import ResultFileError
 from .record import Parameter, Result, Series, SolverStats, SolveStage, TrackData, ValueSensitivity
 
 ENCODING_TYPE = "aerokit-result"
-ENCODING_VERSION = "1.1"
+ENCODING_VERSION = "1.2"
 FULL_SUM = "full-sha256"  # attribute names of the two checksums (docs/results-format.md)
 DATA_SUM = "content-sha256"
 _STR = h5py.string_dtype("utf-8")
@@ -174,6 +174,17 @@ def _write(f: h5py.File, r: Result) -> None:
             d = _ds(mg, name, val, units.get(name, "-"), f"{name} at the mesh points")
             d.dims[0].attach_scale(ms)
     _ds(sg, "sector_times", np.asarray(r.sector_times, float), "s", "sector times")
+    if r.interval_error is not None or r.refinement:  # (1.2) outside /solution/mesh, which 1.1 readers list
+        rg = f.create_group("refinement", track_order=True)
+        if r.interval_error is not None:
+            _ds(rg, "error_estimate", np.asarray(r.interval_error, float), "-",
+                "error estimate of each mesh interval (s[k] to s[k+1] of /solution/mesh/s): the re-integration "
+                "defect, largest over the states, relative to each state's scale")
+        if r.refinement:
+            og = rg.create_group("rounds", track_order=True)
+            og.attrs["long_name"] = "the solves of an adaptive mesh, in order"
+            for key in r.refinement[0]:
+                _ds(og, key, np.asarray([row[key] for row in r.refinement]))
     # parameters
     pg = f.create_group("parameters", track_order=True)
     for p in r.parameters:
@@ -284,6 +295,13 @@ def _read(f: h5py.File) -> Result:
             d = g[name]
             traj[name] = Series(values=d[()], unit=_attr(d, "units", "-"), description=_attr(d, "long_name", ""))
     mesh = {k: sg["mesh"][k][()] for k in sg["mesh"]}
+    rg = f["refinement"] if "refinement" in f else {}
+    interval_error = rg["error_estimate"][()] if "error_estimate" in rg else None
+    refinement: tuple[dict, ...] = ()
+    if "rounds" in rg:
+        keys = list(rg["rounds"].keys())
+        cols = {k: rg["rounds"][k][()] for k in keys}
+        refinement = tuple({k: cols[k][i].item() for k in keys} for i in range(len(cols[keys[0]])))
     params = tuple(Parameter(name=k, value=float(d[()]), unit=_attr(d, "units", "-"), optimise=bool(_attr(d, "optimised")),
                              lower=float(_attr(d, "lower")), upper=float(_attr(d, "upper")),
                              description=_attr(d, "long_name", ""),
@@ -316,7 +334,8 @@ def _read(f: h5py.File) -> Result:
                   warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
                   checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
                   value_sensitivities=_value_sensitivities(f),
-                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""))
+                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""),
+                  interval_error=interval_error, refinement=refinement)
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:

@@ -136,6 +136,11 @@ class Result:
     #: physically valid (aerokit.core.ocp.checks: friction, wheel loads, grip usage, re-integration)
     valid: bool = True
     invalid_reason: str = ""  # why not, "; "-separated
+    #: (N,) the error estimate of each mesh interval (aerokit.core.ocp.checks.interval_error), or None
+    interval_error: np.ndarray | None = None
+    #: the rounds of an adaptive mesh, in order: intervals, laptime_s, iterations, wall_time_s,
+    #: max_estimate, split, merged (the refinement decided after that round's solve), success
+    refinement: tuple[dict, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -235,6 +240,9 @@ class Result:
             "track": self.track.name,
             "track_length_m": self.track.length,
             "grid_step_m": self.grid.get("step"),
+            "mesh": {"kind": self.grid.get("mesh", "uniform"), "intervals": self.grid.get("intervals"),
+                     "min_step_m": self.grid.get("min_step"), "max_step_m": self.grid.get("max_step"),
+                     "rounds": [dict(r) for r in self.refinement] or None},
             "n_variables": self.solver.n_variables,
             "n_constraints": self.solver.n_constraints,
             "sector_times_s": list(self.sector_times),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import time
 from collections.abc import Callable
 
@@ -14,10 +15,11 @@ from ..config.load import RunConfig
 from ..contract.api import __version__
 from ..contract.errors import SolveFailed
 from ..host.plugins import PluginSet
-from ..ocp.assembler import NLPProblem
+from ..ocp.assembler import NLPProblem, assemble
 from ..ocp.build import build_problem
-from ..ocp.checks import solution_checks
-from ..ocp.guess import initial_guess
+from ..ocp.checks import checks_and_error
+from ..ocp.guess import initial_guess, speed_profile
+from ..ocp.mesh import Mesh, initial_spacing, refine
 from ..ocp.structured import FunctionCache
 from ..ocp.sample import sample_solution, sector_times
 from ..ocp.warmstart import warm_start_vector
@@ -38,13 +40,29 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     ``cache``: functions of problems solved before in this process; a problem of the same
     structure (differing only in bounds) reuses them instead of building its own.
     ``local``: this machine's HSL library and IPOPT log (command line or environment, never ``cfg``).
+    With ``grid.mesh = "adaptive"`` the run is several solves on refined meshes (:func:`run_adaptive`).
     """
+    kw = dict(command=command, verbose=verbose, progress=progress, on_stage=on_stage, max_iter=max_iter,
+              max_wall_time=max_wall_time, cache=cache, local=local)
+    if cfg.grid.mesh == "adaptive":
+        return run_adaptive(cfg, plugins, init=init, **kw)
+    return _run_once(cfg, plugins, init=init, **kw)
+
+
+def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool = False,
+              progress: Callable[[Progress], None] | None = None, on_stage: Callable[[str], None] | None = None,
+              max_iter: int | None = None, max_wall_time: float | None = None,
+              init: Result | None = None, cache: FunctionCache | None = None,
+              local: LocalOptions | None = None, prob: NLPProblem | None = None,
+              sensitivities: bool = True) -> Result:
+    """One solve of ``cfg`` (on ``prob`` when given, else on the problem of ``cfg``'s uniform grid)."""
     t_run = time.perf_counter()
     wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
     deadline = time.time() + wall_limit if wall_limit else None
     if on_stage:
         on_stage("building the problem")
-    prob = build_problem(cfg, plugins)
+    if prob is None:
+        prob = build_problem(cfg, plugins)
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
     local = local or LocalOptions()
     solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
@@ -81,13 +99,13 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")
-    checked = solution_checks(prob, w_phys, s, traj)
+    checked, interval_error = checks_and_error(prob, w_phys, s, traj)
     invalid = checked.invalid_reasons()
     checks = checked.as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
     value_sens = ()
-    if cfg.sensitivities and lam_x is not None:
+    if cfg.sensitivities and lam_x is not None and sensitivities:
         if on_stage:
             on_stage("sensitivities to " + ", ".join(cfg.sensitivities))
         value_sens = value_sensitivities(cfg, plugins, prob, w_phys, lam_x, lam_g)
@@ -102,7 +120,9 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
                          for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
         grid={"step": prob.mesh.step, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
               "controls": prob.controls, "reg_reference_step": cfg.grid.reg_reference_step,
-              "intervals": prob.layout.N},
+              "intervals": prob.layout.N, "mesh": "uniform" if prob.mesh.uniform else "adaptive",
+              "min_step": float(prob.mesh.h.min()), "max_step": float(prob.mesh.h.max()), "rounds": 1},
+        interval_error=interval_error,
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
         warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks,
@@ -114,6 +134,110 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
                           "is not physically valid: " + "; ".join(invalid), result=result)
     return result
+
+
+def initial_mesh(cfg: RunConfig, prob: NLPProblem) -> Mesh:
+    """The first mesh of an adaptive run: the step wanted from the track's curvature and the
+    quasi-steady speed profile of the initial guess (:func:`~aerokit.core.ocp.mesh.initial_spacing`),
+    between ``grid.min_step`` and ``grid.max_step``: ``grid.step`` in a 100 m radius corner
+    (0.01 rad of heading per metre) and where the car brakes or accelerates at 5 m/s^2,
+    in proportion shorter where sharper or harder."""
+    g = cfg.grid
+    s, kappa, _speed, accel = speed_profile(prob, compile_code=cfg.solver.compile)
+    want = initial_spacing(s, kappa, accel, g.max_step, heading_step=0.01 * g.step, accel_length=5.0 * g.step)
+    return Mesh.from_spacing(prob.track.length, s, want, g.min_step, g.max_step)
+
+
+def run_adaptive(cfg: RunConfig, plugins: PluginSet, *, init: Result | None = None, on_stage=None,
+                 max_wall_time: float | None = None, **kw) -> Result:
+    """An adaptive-mesh run: solve on the initial mesh (or on ``init``'s mesh when that was an
+    adaptive one of the same track), estimate each interval's error (the re-integration defect
+    of :func:`~aerokit.core.ocp.checks.interval_error`), split the intervals that carry
+    ``grid.refine_fraction`` of it and merge where it is far below the mean, re-solve from the
+    previous solution interpolated onto the new mesh; stop when the lap time changes by less than
+    ``grid.tolerance`` between two rounds, when nothing can be split, or after ``grid.max_rounds``
+    solves. Every round is counted in the result's wall time and iterations."""
+    t0 = time.perf_counter()
+    g = cfg.grid
+    wall_limit = max_wall_time if max_wall_time is not None else cfg.solver.max_wall_time
+    if on_stage:
+        on_stage("building the problem")
+    base = build_problem(cfg, plugins)  # the model, the track and the checks of the configuration
+    if init is not None and init.grid.get("mesh") == "adaptive" and init.mesh["s"].size > 4 \
+            and abs(float(init.mesh["s"][-1]) - base.track.length) <= 1e-6 * base.track.length:
+        mesh = Mesh.from_points(np.asarray(init.mesh["s"], float))
+    else:
+        mesh = initial_mesh(cfg, base)
+    rounds: list[dict] = []
+    solved: list[SolverStats] = []  # every round's
+    previous: Result | None = init
+    result: Result | None = None
+    for r in range(g.max_rounds):
+        prob = assemble(base.model, base.track, g, mesh)
+        left = None if wall_limit is None else max(wall_limit - (time.perf_counter() - t0), 1e-3)
+        t_round = time.perf_counter()
+        last = r == g.max_rounds - 1
+        try:
+            result = _run_once(cfg, plugins, init=previous, on_stage=on_stage, max_wall_time=left, prob=prob,
+                               sensitivities=False, **kw)
+        except SolveFailed as exc:
+            if exc.result is None:
+                raise
+            rounds.append(_round_row(r, exc.result, time.perf_counter() - t_round, 0, 0))
+            solved.append(exc.result.solver)
+            raise SolveFailed(str(exc), result=_adaptive_result(exc.result, rounds, solved, t0, cfg)) from None
+        solved.append(result.solver)
+        est = result.interval_error
+        change = (abs(result.laptime - rounds[-1]["laptime_s"]) / result.laptime) if rounds else math.inf
+        step = refine(mesh, est, fraction=g.refine_fraction, min_step=g.min_step, max_step=g.max_step)
+        rounds.append(_round_row(r, result, time.perf_counter() - t_round, step.split, step.merged))
+        if on_stage:
+            on_stage(f"mesh round {r + 1}: {mesh.N} intervals ({mesh.h.min():.2f}-{mesh.h.max():.2f} m), "
+                     f"lap {result.laptime:.4f} s" + (f" ({100 * change:+.4f} %)" if rounds[:-1] else "")
+                     + f", estimate {np.nanmax(est):.2e} max; next: {step.split} split, {step.merged} merged")
+        if change < g.tolerance or step.split == 0 or last:
+            break
+        previous, mesh = result, step.mesh
+    assert result is not None
+    final = _adaptive_result(result, rounds, solved, t0, cfg)
+    if cfg.sensitivities and final.warm_start.get("lam_x") is not None:
+        final = _with_sensitivities(cfg, plugins, final, mesh, base, on_stage)
+    return final
+
+
+def _round_row(r: int, res: Result, wall: float, split: int, merged: int) -> dict:
+    est = res.interval_error
+    return {"round": r + 1, "intervals": int(res.grid.get("intervals", 0)), "laptime_s": float(res.laptime),
+            "iterations": int(res.solver.iterations), "wall_time_s": float(wall),
+            "max_estimate": float(np.nanmax(est)) if est is not None and est.size else math.nan,
+            "split": int(split), "merged": int(merged), "success": bool(res.success)}
+
+
+def _adaptive_result(res: Result, rounds: list[dict], solved: list[SolverStats], t0: float,
+                     cfg: RunConfig) -> Result:
+    """The last round's result with the whole run's figures: wall, build and IPOPT time,
+    iterations, stages (``meshR_<stage>``) and iteration history of every round, the rounds
+    themselves and the mesh settings."""
+    g = cfg.grid
+    stages = tuple(attrs.evolve(s, name=f"mesh{i + 1}_{s.name}") for i, st in enumerate(solved) for s in st.stages)
+    keys = [k for k in res.solver.history if all(k in st.history for st in solved)]
+    history = {k: np.concatenate([np.asarray(st.history[k]) for st in solved]) for k in keys}
+    st = attrs.evolve(res.solver, wall_time=time.perf_counter() - t0, iterations=sum(s.iterations for s in stages),
+                      solve_time=sum(s.solve_time for s in solved), build_time=sum(s.build_time for s in solved),
+                      stages=stages, history=history)
+    grid = {**res.grid, "mesh": "adaptive", "rounds": len(rounds), "tolerance": g.tolerance,
+            "refine_fraction": g.refine_fraction, "requested_min_step": g.min_step,
+            "requested_max_step": g.max_step}
+    return attrs.evolve(res, solver=st, grid=grid, refinement=tuple(rounds))
+
+
+def _with_sensitivities(cfg, plugins, res: Result, mesh: Mesh, base: NLPProblem, on_stage) -> Result:
+    prob = assemble(base.model, base.track, cfg.grid, mesh)
+    if on_stage:
+        on_stage("sensitivities to " + ", ".join(cfg.sensitivities))
+    ws = res.warm_start
+    return attrs.evolve(res, value_sensitivities=value_sensitivities(cfg, plugins, prob, ws["w"], ws["lam_x"],
+                                                                     ws["lam_g"]))
 
 
 def _track_data(prob: NLPProblem) -> TrackData:

@@ -47,7 +47,8 @@ def value_sensitivities(cfg: RunConfig, plugins, prob, w_phys: np.ndarray, lam_x
             value, eps, plus, minus = perturbed_configs(cfg, key)
             terms = []
             for c in (plus, minus):
-                p = build_problem(c, plugins)
+                # the same mesh: a non-uniform one is not the grid of the configuration
+                p = build_problem(c, plugins, mesh=None if prob.mesh.uniform else prob.mesh)
                 if (p.n_w, p.n_g) != (prob.n_w, prob.n_g):
                     raise ConfigError(f"{key} changes the problem's size ({prob.n_w} -> {p.n_w} variables): "
                                       "it is not a model value (e.g. the grid step)")
