@@ -158,19 +158,19 @@ def main():
     lines = [f"## Mesh accuracy: {config.name}", "",
              f"Written by `python benchmarks/mesh_accuracy.py {shown} --uniform {args.uniform} --adaptive "
              f"{args.adaptive} --repeat {data['repeat']}`. Each variant is a fresh `aerokit run` from a cold start, "
-             f"solved {data['repeat']} times; the table gives medians (wall time of the whole run, all refinement "
-             "rounds of an adaptive mesh included). Adaptive variants are written tolerance / initial step "
+             + (f"solved {data['repeat']} times; the table gives medians" if data["repeat"] > 1 else "solved once")
+             + " (wall time of the whole run, all refinement rounds of an adaptive mesh included). Adaptive variants are written tolerance / initial step "
              "(`grid.step`, the initial step in a 100 m radius corner and at 5 m/s^2) / most rounds, with `min_step` 1 m and `max_step` "
              f"20 m (the defaults). Reference: {data['reference']['laptime_s']:.4f} s "
              f"({data['reference'].get('note', '')}). " + args.note,
              "", f"![lap-time error against wall time]({fig_path.relative_to(ROOT).as_posix()})", "",
              "| mesh | intervals | steps (m) | rounds | variables | iterations | wall (s) | vs uniform 10 m | "
-             "peak memory (MB) | lap time (s) | error (%) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "fastest of the runs (s) | peak memory (MB) | lap time (s) | error (%) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for v in variants:
         runs = [r for r in v["runs"] if r["success"]]
         if not runs:
-            lines.append(f"| {v['name']} | | | | | | | | | | not converged |")
+            lines.append(f"| {v['name']} | | | | | | | | | | | not converged |")
             continue
         wall = _median(runs, "wall_time_s")
         lap = _median(runs, "laptime_s")
@@ -178,7 +178,8 @@ def main():
                  if runs[0].get("min_step_m") else "")
         lines.append(f"| {v['name']} | {_median(runs, 'intervals'):.0f} | {steps} | {_median(runs, 'rounds'):.0f} | "
                      f"{_median(runs, 'n_variables'):.0f} | {_median(runs, 'iterations'):.0f} | {wall:.1f} | "
-                     + (f"{wall / t10:.2f}x" if t10 else "") + f" | {_median(runs, 'peak_rss_mb'):.0f} | {lap:.4f} | "
+                     + (f"{wall / t10:.2f}x" if t10 else "") + f" | {min(r['wall_time_s'] for r in runs):.1f} | "
+                     f"{_median(runs, 'peak_rss_mb'):.0f} | {lap:.4f} | "
                      f"{100 * (lap - ref) / ref:+.3f} |" + ("" if len(runs) == len(v["runs"]) else
                                                          f" ({len(v['runs']) - len(runs)} runs failed)"))
     figure(variants, ref, f"{config.stem}: lap-time error against wall time", fig_path)

@@ -153,10 +153,11 @@ def check(out, err, config, disabled, repair, show_defaults, as_json):
         out.print(f"[yellow]repaired[/] {escape(note)}")
     g = cfg.grid
     if g.mesh == "adaptive":  # the mesh is placed when the run starts; the size shown is grid.step's
+        solves = f"at most {g.max_rounds} solve" + ("s" if g.max_rounds > 1 else "")
+        until = f", until the lap changes by less than {g.tolerance:g}" if g.max_rounds > 1 else ""
         out.print(f"[green]ok[/]: adaptive mesh on {escape(prob.track.name)} ({prob.track.length:.0f} m): intervals "
-                  f"of {g.min_step:g} to {g.max_step:g} m, at most {g.max_rounds} solves, until the lap changes by "
-                  f"less than {g.tolerance:g}; at a uniform {prob.mesh.step:.2f} m it would be {prob.n_w} variables, "
-                  f"{prob.n_g} constraints")
+                  f"of {g.min_step:g} to {g.max_step:g} m, {solves}{until}; at a uniform {prob.mesh.step:.2f} m it "
+                  f"would be {prob.n_w} variables, {prob.n_g} constraints")
         return
     out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape(prob.track.name)} "
               f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")

@@ -116,8 +116,8 @@ def test_an_adaptive_run_refines_and_records_its_rounds(adaptive, quick_result):
     assert res.success and res.grid["mesh"] == "adaptive" and res.grid["rounds"] == 2
     rounds = res.refinement
     assert [r["round"] for r in rounds] == [1, 2] and all(r["success"] for r in rounds)
-    assert rounds[0]["split"] > 0 and rounds[1]["intervals"] == rounds[0]["intervals"] + rounds[0]["split"] \
-        - rounds[0]["merged"]
+    assert rounds[0]["split"] > 0 and rounds[1]["split"] == 0  # the last round refines no more
+    assert rounds[1]["intervals"] == rounds[0]["intervals"] + rounds[0]["split"] - rounds[0]["merged"]
     # the whole run is counted: every round's iterations, and a wall time above the rounds' sum
     assert res.solver.iterations == sum(r["iterations"] for r in rounds) == sum(s.iterations for s in res.solver.stages)
     assert [s.name for s in res.solver.stages] == ["mesh1_solve", "mesh2_solve"]
@@ -151,3 +151,24 @@ def test_init_from_an_adaptive_result_starts_on_its_mesh(adaptive, session_plugi
     np.testing.assert_array_equal(again.mesh["s"], res.mesh["s"])  # the same mesh: a full warm start
     assert again.solver.stages[0].options.get("warm_start_init_point") == "yes"  # with the multipliers
     assert again.laptime == pytest.approx(res.laptime, abs=2e-3)
+
+
+def test_show_and_plot_name_the_mesh(adaptive):
+    import io
+
+    from rich.console import Console
+
+    from aerokit import plots
+    from aerokit.report import summary
+
+    _, res = adaptive
+    buf = io.StringIO()
+    Console(file=buf, width=200).print(summary(res))
+    text = buf.getvalue()
+    h = np.diff(res.mesh["s"])
+    assert f"adaptive: {h.size} intervals of {h.min():.2f} to {h.max():.2f} m, 2 rounds" in text
+    assert f"{res.refinement[0]['laptime_s']:.3f}, {res.laptime:.3f} s" in text  # the laps of the rounds
+    fig = plots.mesh_spacing(res)
+    spacing, estimate = fig.axes
+    assert spacing.get_ylabel() == "interval length h (m)" and estimate.get_yscale() == "log"
+    assert "adaptive, 2 rounds" in fig._suptitle.get_text()

@@ -188,14 +188,18 @@ def run_adaptive(cfg: RunConfig, plugins: PluginSet, *, init: Result | None = No
             raise SolveFailed(str(exc), result=_adaptive_result(exc.result, rounds, solved, t0, cfg)) from None
         solved.append(result.solver)
         est = result.interval_error
-        change = (abs(result.laptime - rounds[-1]["laptime_s"]) / result.laptime) if rounds else math.inf
+        change = (result.laptime - rounds[-1]["laptime_s"]) / result.laptime if rounds else math.inf
         step = refine(mesh, est, fraction=g.refine_fraction, min_step=g.min_step, max_step=g.max_step)
-        rounds.append(_round_row(r, result, time.perf_counter() - t_round, step.split, step.merged))
+        stop = ("the lap time changed by less than grid.tolerance" if abs(change) < g.tolerance
+                else "no interval can be split" if step.split == 0 else "grid.max_rounds solved" if last else "")
+        rounds.append(_round_row(r, result, time.perf_counter() - t_round, 0 if stop else step.split,
+                                 0 if stop else step.merged))
         if on_stage:
             on_stage(f"mesh round {r + 1}: {mesh.N} intervals ({mesh.h.min():.2f}-{mesh.h.max():.2f} m), "
-                     f"lap {result.laptime:.4f} s" + (f" ({100 * change:+.4f} %)" if rounds[:-1] else "")
-                     + f", estimate {np.nanmax(est):.2e} max; next: {step.split} split, {step.merged} merged")
-        if change < g.tolerance or step.split == 0 or last:
+                     f"lap {result.laptime:.4f} s" + (f" ({100 * change:+.4f} %)" if len(rounds) > 1 else "")
+                     + f", largest estimate {np.nanmax(est):.2e}; "
+                     + (f"done: {stop}" if stop else f"next: {step.split} split, {step.merged} merged"))
+        if stop:
             break
         previous, mesh = result, step.mesh
     assert result is not None
