@@ -23,7 +23,7 @@ from aerokit.core.contract.interfaces import (
     Tyre,
 )
 from aerokit.core.contract.track import CentrelineTrack
-from aerokit.core.contract.variables import Constraint, Output, ParamSpec, VarSpec
+from aerokit.core.contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 
 
 def read_result(path):
@@ -63,6 +63,6 @@ __all__ = [
     "ConfigError",
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource", "Tyre",
-    "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
+    "StateSpec", "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_peak", "polynomial",
     "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]

@@ -93,6 +93,11 @@ class SolveFailed(AerokitError):
         self.result = result
 
 
+class InfeasibleProblem(SolveFailed):
+    """No lap can satisfy the problem's bounds (e.g. an energy budget below what any lap uses),
+    found before the solve: nothing is solved and nothing is written. Exit code 3, as a failed solve."""
+
+
 class Interrupted(BaseException):
     """A signal stopped the work: Ctrl-C (SIGINT) or SIGTERM, in ``signum``. Like KeyboardInterrupt
     not an Exception, so code that records an Exception and carries on (a sweep point, a study

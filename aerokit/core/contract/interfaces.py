@@ -20,7 +20,7 @@ import attrs
 import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
-from .variables import Constraint, Output, ParamSpec, VarSpec
+from .variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..config.vehicle import VehicleConfig
@@ -89,6 +89,11 @@ class Component(abc.ABC):
         """Design parameters this component adds, fixed or optimised."""
         return ()
 
+    def states(self) -> Sequence[StateSpec]:
+        """States this component adds (local names; the core prefixes device states), each with its
+        closure over the lap. Their time derivatives come from ``state_rates``. Default: none."""
+        return ()
+
 
 class Device(Component):
     """An aerodynamic device: it changes the force coefficients of Eq. (26)."""
@@ -127,6 +132,10 @@ class Device(Component):
     def outputs(self, values: Mapping[str, Any], point: PointState) -> Sequence[Output]:
         """Extra named quantities to record. Default: none."""
         return ()
+
+    def state_rates(self, values: Mapping[str, Any], point: PointState) -> Mapping[str, Any]:
+        """d(state)/dt of each of :meth:`states` by local name (``values`` holds the states too)."""
+        return {}
 
 
 class Tyre(Component):
@@ -185,6 +194,11 @@ class Powertrain(Component):
 
     def outputs(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Sequence[Output]:
         return ()
+
+    def state_rates(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Mapping[str, Any]:
+        """d(state)/dt (per second) of each of :meth:`states` by name; ``values`` holds the states
+        too, ``wheel_speeds`` in rad/s. The core converts them to distance with S_f."""
+        return {}
 
     @abc.abstractmethod
     def max_drive_torque(self, wheel_speed: np.ndarray, params: Mapping[str, float]) -> np.ndarray:

@@ -103,9 +103,72 @@ class Constraint:
 
 @attrs.frozen(kw_only=True)
 class Output:
-    """A named quantity a component reports at every collocation point (written to results)."""
+    """A named quantity a component reports at every collocation point (written to results).
+
+    ``integrate``: the result also records its integral over the lap's time (the collocation
+    quadrature of ``expr * S_f`` over distance), and of its positive and negative parts, in
+    ``unit`` times seconds (e.g. a power in W gives energies in J).
+    """
 
     name: str
     expr: Any
     unit: str
     description: str = ""
+    integrate: bool = False
+
+
+#: how a component state closes over the lap
+CLOSURES = ("periodic", "free")
+
+
+@attrs.frozen(kw_only=True)
+class StateSpec:
+    """A state a component adds to the vehicle's (e.g. a battery's energy, a temperature).
+
+    Its dynamics are given in time, d(state)/dt, by the component (``Powertrain.state_rates``,
+    ``Device.state_rates``); the core multiplies them by S_f = dt/ds, as for the chassis states.
+    ``lower``/``upper`` bound it at every point of the lap (e.g. the energy a battery holds at
+    the start: a mid-lap floor). ``closure = "periodic"``: the lap ends where it starts, like the
+    vehicle states. ``closure = "free"``: it starts at ``start`` and ends anywhere in
+    [``end_lower``, ``end_upper``] (e.g. an energy budget per lap). ``least_rise_per_metre``: a
+    bound that any lap satisfies, end - start >= it times the lap length (0: none known); a free
+    state whose end bound no lap can meet is refused before the solve, naming ``bound_key``
+    (the configuration key that sets the end bound). ``display_scale``/``display_unit``: how
+    reports show it (e.g. J as kWh: 1/3.6e6, "kWh").
+    """
+
+    name: str = attrs.field(validator=v.matches_re(r"^[A-Za-z_][A-Za-z0-9_.]*$"))
+    unit: str
+    lower: float = attrs.field(default=-math.inf, converter=float, validator=_finite_or_inf)
+    upper: float = attrs.field(default=math.inf, converter=float, validator=_finite_or_inf)
+    scale: float = attrs.field(default=1.0, converter=float, validator=v.gt(0.0))
+    closure: str = attrs.field(default="periodic", validator=v.in_(CLOSURES))
+    start: float = attrs.field(default=0.0, converter=float)
+    end_lower: float = attrs.field(default=-math.inf, converter=float, validator=_finite_or_inf)
+    end_upper: float = attrs.field(default=math.inf, converter=float, validator=_finite_or_inf)
+    least_rise_per_metre: float = attrs.field(default=0.0, converter=float)
+    bound_key: str = ""
+    display_scale: float = attrs.field(default=1.0, converter=float)
+    display_unit: str = ""
+    description: str = ""
+
+    def __attrs_post_init__(self):
+        if not self.lower <= self.upper:
+            raise ValueError(f"bounds of {self.name} are inverted: lower {self.lower} > upper {self.upper}")
+        if not self.end_lower <= self.end_upper:
+            raise ValueError(f"end bounds of {self.name} are inverted: {self.end_lower} > {self.end_upper}")
+        if self.closure == "free" and not self.lower <= self.start <= self.upper:
+            raise ValueError(f"start value {self.start} of {self.name} lies outside its bounds "
+                             f"[{self.lower}, {self.upper}]")
+
+    @property
+    def periodic(self) -> bool:
+        return self.closure == "periodic"
+
+    def var_spec(self) -> VarSpec:
+        """The state as a variable of the problem (its guess: the start value)."""
+        return VarSpec(name=self.name, unit=self.unit, lower=self.lower, upper=self.upper, scale=self.scale,
+                       initial=self.start, description=self.description)
+
+    def prefixed(self, prefix: str) -> "StateSpec":
+        return attrs.evolve(self, name=f"{prefix}.{self.name}")

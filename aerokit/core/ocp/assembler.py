@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from ..config.schema import GridConfig
+from ..contract.errors import InfeasibleProblem
 from ..contract.interfaces import Track
 from .band import allowed_band
 from .layout import Layout, VariableLayout
@@ -62,6 +63,7 @@ class NLPProblem:
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h_k * B_j: lap time = sum(weights * S_f)
     controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
+    end_rows: dict = attrs.field(factory=dict)  # {state index: row} of the free states' end values
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
@@ -70,6 +72,15 @@ class NLPProblem:
             tau = self.collocation.tau[None, None, :]
             return (1 - tau) * u[:, :, None] + tau * np.roll(u, -1, axis=1)[:, :, None]
         return np.repeat(u[:, :, None], d, axis=2)
+
+    def next_mesh_states(self, parts: Mapping[str, np.ndarray]) -> np.ndarray:
+        """(nx, N) the state each interval ends at by continuity: the next mesh state, and at the lap's
+        end the first one, except for a free state, whose end is the last interval's polynomial."""
+        nxt = np.roll(parts["x"], -1, axis=1)
+        D = self.collocation.D
+        for i in self.end_rows:
+            nxt[i, -1] = D[0] * parts["x"][i, -1] + D[1:] @ parts["xc"][:, i, -1]
+        return nxt
 
     @property
     def s_mesh(self) -> np.ndarray:
@@ -219,6 +230,32 @@ def constraint_bounds(n_g: int, point: PointFunction, routing: _PathRouting, p_r
     return lbg, ubg, rate_rows
 
 
+def close_free_states(lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray, ubg: np.ndarray, lay: Layout,
+                      model: VehicleModel, end_rows: Mapping[int, int], scale: np.ndarray) -> None:
+    """Bound, in place, each free component state: its start value at the first mesh point, its end
+    value (the row -X_end / scale of :meth:`DirectCollocation.end_rows`) within its end bounds."""
+    free = {model.variables.index("x", x.name): x for x in model.component_states if not x.periodic}
+    for i, spec in free.items():
+        j = lay.x(0, i)
+        lbx[j] = ubx[j] = spec.start
+        row = end_rows[i]
+        lbg[row], ubg[row] = -spec.end_upper / scale[lay.x(0, i)], -spec.end_lower / scale[lay.x(0, i)]
+
+
+def check_end_bounds(model: VehicleModel, length: float) -> None:
+    """Refuse a free state whose end bound no lap can meet (its least rise over the lap), before any solve."""
+    for x in model.component_states:
+        least = x.start + x.least_rise_per_metre * length
+        if not x.periodic and least > x.end_upper:
+            show = (lambda v: f"{v * x.display_scale:.4g} {x.display_unit}") if x.display_unit else \
+                (lambda v: f"{v:.4g} {x.unit}")
+            raise InfeasibleProblem(
+                f"no lap can meet the end bound of {x.name} ({x.description or 'a component state'}): it ends at "
+                f"most at {show(x.end_upper)}" + (f" ({x.bound_key})" if x.bound_key else "")
+                + f", but any lap of this {length:.0f} m track needs at least {show(least - x.start)} "
+                "(nothing was solved)")
+
+
 def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, s_colloc: np.ndarray,
                 kappa_colloc: np.ndarray, linear: bool, first: Mapping[str, int], p_rows: np.ndarray) -> StageBlock:
     """The model at every collocation point: its derivative feeds the collocation rows, S_f the lap
@@ -340,7 +377,11 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     col = Collocation.create(grid.degree, grid.scheme)
     mesh = Mesh.uniform_step(track.length, grid.step)
     lay = Layout(N=mesh.N, d=col.degree, variables=model.variables)
-    transcription = DirectCollocation(col, mesh, lay)
+    check_end_bounds(model, track.length)
+    periodic = np.ones(lay.nx, bool)
+    for x in model.component_states:
+        periodic[lay.variables.index("x", x.name)] = x.periodic
+    transcription = DirectCollocation(col, mesh, lay, periodic)
     point = model.point_function()
     linear = grid.controls == "linear"
     N = lay.N
@@ -363,6 +404,8 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
     m_rows = mesh_rows(routing, first["mesh_path"], N)
     lbg, ubg, rate_rows = constraint_bounds(rows.count, point, routing, p_rows, m_rows, lay.variables.controls,
                                             rated, first["rate_limits"], N)
+    end_rows = transcription.end_rows(first)
+    close_free_states(lbx, ubx, lbg, ubg, lay, model, end_rows, scale)
 
     stage_blocks = [point_block(point, lay, transcription, s_col, kap_col, linear, first, p_rows)]
     if routing.mesh.size:
@@ -377,4 +420,4 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig) -> NLPProblem:
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
         g_blocks=tuple(rows.blocks), mesh=mesh, s_colloc=s_col, kappa_colloc=kap_col, model=model, point=point,
         collocation=col, rate_rows=rate_rows, laptime_weights=transcription.quadrature_weights(),
-        controls=grid.controls)
+        controls=grid.controls, end_rows=end_rows)

@@ -86,7 +86,7 @@ def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, traject
     lay, model = prob.layout, prob.model
     parts = lay.unpack(w_phys)
     ends, failed = reintegrate(prob, w_phys)
-    nxt = np.roll(parts["x"], -1, axis=1)
+    nxt = prob.next_mesh_states(parts)
     scales = np.array([v.scale for v in model.states])
     rel = np.abs(ends - nxt) / scales[:, None]
     if failed.all():  # nothing was integrated: the defect is unknown, not zero

@@ -17,7 +17,7 @@ import casadi as ca
 
 from ..contract.aero import AeroCoefficients
 from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
-from ..contract.variables import Constraint, Output, ParamSpec, VarSpec
+from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 from ..config.vehicle import VehicleConfig
 from .layout import VariableLayout
 
@@ -85,6 +85,12 @@ class VehicleModel:
             self._device_params.append(p)
             self.controls += [x.prefixed(dev.name) for x in c]
             self.parameters += [x.prefixed(dev.name) for x in p]
+        # component states (a battery's energy, later temperatures): after the chassis's, each with its closure
+        self._pt_states = list(powertrain.states())
+        self._device_states = [list(dev.states()) for dev in self.devices]
+        self.component_states: list[StateSpec] = self._pt_states + [
+            x.prefixed(dev.name) for dev, xs in zip(self.devices, self._device_states) for x in xs]
+        self.states += [x.var_spec() for x in self.component_states]
         self.variables = VariableLayout(states=tuple(self.states), controls=tuple(self.controls),
                                         algebraics=tuple(self.algebraics), parameters=tuple(self.parameters))
 
@@ -141,10 +147,13 @@ class VehicleModel:
         delta = U["delta"]
         gamma_x, gamma_y = Z["Gamma_x"], Z["Gamma_y"]
         pt_values = {**{c.name: U[c.name] for c in self.powertrain.controls()},
-                     **{q.name: P[q.name] for q in self.powertrain.parameters()}}
+                     **{q.name: P[q.name] for q in self.powertrain.parameters()},
+                     **{x.name: X[x.name] for x in self._pt_states}}
         dev_values: list[dict[str, Any]] = [
-            {**{c.name: U[f"{dev.name}.{c.name}"] for c in c_specs}, **{q.name: P[f"{dev.name}.{q.name}"] for q in p_specs}}
-            for dev, c_specs, p_specs in zip(self.devices, self._device_controls, self._device_params)]
+            {**{c.name: U[f"{dev.name}.{c.name}"] for c in c_specs}, **{q.name: P[f"{dev.name}.{q.name}"] for q in p_specs},
+             **{x.name: X[f"{dev.name}.{x.name}"] for x in x_specs}}
+            for dev, c_specs, p_specs, x_specs in zip(self.devices, self._device_controls, self._device_params,
+                                                      self._device_states)]
 
         # --- aerodynamics: Eqs. (26)-(29) ------------------------------------------------------
         deltas = [dev.aero(vals) for dev, vals in zip(self.devices, dev_values)]
@@ -211,6 +220,21 @@ class VehicleModel:
             **{f"omega_{w}": (t - f * v.wheel_radius) * s_f / v.wheel_inertia
                for w, t, f in zip(WHEELS, torques, fx)},  # Eq. (9)
         }
+        ax = (sum_x - f_drag - f_roll) / m
+        ay = (sum_y + f_side) / m
+        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay)
+        # component states: their time derivatives times S_f = dt/ds, like the chassis's
+        owners = [("", self._pt_states, lambda: self.powertrain.state_rates(pt_values, omega))]
+        owners += [(f"{dev.name}.", xs, lambda dev=dev, vals=vals: dev.state_rates(vals, point))
+                   for dev, xs, vals in zip(self.devices, self._device_states, dev_values) if xs]
+        for prefix, specs, rates_of in owners:
+            if not specs:
+                continue
+            rates = dict(rates_of())
+            for spec in specs:
+                if spec.name not in rates:
+                    raise ValueError(f"state {prefix}{spec.name}: state_rates() gives no rate for it")
+                derivative[prefix + spec.name] = rates[spec.name] * s_f
         dxds = ca.vertcat(*[derivative[name] for name in var.names("x")])  # d(state)/ds, in the states' order
 
         # --- load transfer as algebraic equalities: Eqs. (20)-(21) / (41)-(42) -------------------
@@ -239,9 +263,6 @@ class VehicleModel:
             cons.append(Constraint(name=f"min_load_{w}", expr=load, lower=v.min_wheel_load, upper=math.inf,
                                    scale=self.tyre.nominal_load()))
         cons += list(self.powertrain.constraints(pt_values, omega))  # Eqs. (37)-(39)
-        ax = (sum_x - f_drag - f_roll) / m
-        ay = (sum_y + f_side) / m
-        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay)
         for dev, vals in zip(self.devices, dev_values):
             cons += [attrs.evolve(c, name=f"{dev.name}.{c.name}") for c in dev.constraints(vals, point)]
 

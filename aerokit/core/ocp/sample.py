@@ -46,8 +46,9 @@ def sample_solution(prob: NLPProblem, w_phys: np.ndarray):
         groups["outputs"].append(o.name)
     laptime = float(t_start[-1])
     mesh = {"s": prob.s_mesh.copy()}
+    ends = prob.next_mesh_states(parts)[:, -1]  # the lap's end: the start again, or a free state's end
     for i, sp in enumerate(model.states):
-        mesh[sp.name] = np.concatenate([parts["x"][i], parts["x"][i][:1]])
+        mesh[sp.name] = np.concatenate([parts["x"][i], ends[i:i + 1]])
     return s, t, laptime, traj, {k: tuple(v) for k, v in groups.items()}, mesh, parts["p"]
 
 
@@ -60,3 +61,23 @@ def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, se
     marks = np.interp(np.array(sectors), ss, tt)
     edges = np.concatenate([[0.0], marks, [laptime]])
     return tuple(float(x) for x in np.diff(edges))
+
+
+def _integral_unit(unit: str) -> str:
+    return {"W": "J", "N": "N s", "-": "s"}.get(unit, f"{unit} s")
+
+
+def lap_integrals(prob: NLPProblem, trajectory) -> dict[str, dict]:
+    """The time integral over the lap of each output declared ``integrate``: the collocation quadrature
+    of value * S_f over distance (exact for the collocation polynomials, as the lap time), and of its
+    positive and negative parts. {name: {"net", "positive", "negative", "unit"}}."""
+    weights = prob.laptime_weights.T.reshape(-1) * trajectory["time_per_metre"].values  # dt at each point
+    out = {}
+    for o in prob.point.outputs:
+        if not o.integrate:
+            continue
+        y = trajectory[o.name].values
+        out[o.name] = {"net": float(weights @ y), "positive": float(weights @ np.maximum(y, 0.0)),
+                       "negative": float(weights @ np.minimum(y, 0.0)), "unit": _integral_unit(o.unit),
+                       "description": o.description}
+    return out

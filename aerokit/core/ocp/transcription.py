@@ -64,7 +64,10 @@ class DirectCollocation:
         h_k x'(Xc_j) - sum_r C[r, j] X_r = 0        (collocation: d * nx rows per interval)
         X_k+1 - sum_r D[r] X_r = 0                  (continuity, periodic: nx rows per interval)
 
-    where X_0 = X_k (the mesh state) and X_r = Xc_r. The first is part nonlinear (the model's
+    where X_0 = X_k (the mesh state) and X_r = Xc_r. A state that is not periodic (a component
+    state closed ``"free"``) has no continuity row at the lap's end: the last interval's row is
+    its end value alone, - sum_r D[r] X_r, which the assembler bounds (:meth:`end_rows`).
+    The first is part nonlinear (the model's
     derivative, evaluated by the assembler's point block, enters with :meth:`dynamics_coefficients`),
     part linear; the second is linear. All rows are on the scaled variables, the derivative
     divided by the state's scale. Lap time is the quadrature sum of S_f (:meth:`quadrature_weights`).
@@ -72,10 +75,18 @@ class DirectCollocation:
 
     rows = ("collocation", "continuity")
 
-    def __init__(self, collocation: Collocation, mesh, layout):
+    def __init__(self, collocation: Collocation, mesh, layout, periodic: np.ndarray | None = None):
         self.collocation = collocation
         self.mesh = mesh
         self.layout = layout
+        #: (nx,) which states close periodically (the rest: free at the end)
+        self.periodic = np.ones(layout.nx, bool) if periodic is None else np.asarray(periodic, bool)
+
+    def end_rows(self, first: dict[str, int]) -> dict[int, int]:
+        """{state index: row} of the end-value rows of the states that are not periodic."""
+        lay = self.layout
+        base = first["continuity"] + (lay.N - 1) * lay.nx
+        return {int(i): base + int(i) for i in np.nonzero(~self.periodic)[0]}
 
     def row_counts(self) -> dict[str, int]:
         lay = self.layout
@@ -114,7 +125,8 @@ class DirectCollocation:
                     rows.append(base); cols.append(lay.xc(r, kidx, ii)); vals.append(np.full(nx, -col.C[r + 1, j]))
         for kidx in range(N):
             base = first["continuity"] + kidx * nx + ii
-            rows.append(base); cols.append(lay.x((kidx + 1) % N, ii)); vals.append(np.ones(nx))
+            wrap = ii if kidx < N - 1 else ii[self.periodic]  # a free state does not wrap to its start
+            rows.append(base[wrap]); cols.append(lay.x((kidx + 1) % N, wrap)); vals.append(np.ones(wrap.size))
             rows.append(base); cols.append(lay.x(kidx, ii)); vals.append(np.full(nx, -col.D[0]))
             for r in range(d):
                 rows.append(base); cols.append(lay.xc(r, kidx, ii)); vals.append(np.full(nx, -col.D[r + 1]))

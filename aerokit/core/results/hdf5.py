@@ -207,6 +207,23 @@ def _write(f: h5py.File, r: Result) -> None:
     cg = f.create_group("checks", track_order=True)
     for k, v in r.checks.items():
         cg.attrs[k] = v
+    if r.integrals:
+        ig = f.create_group("integrals", track_order=True)
+        ig.attrs["long_name"] = "time integrals over the lap of the outputs declared integrate (net)"
+        for name, v in r.integrals.items():
+            d = _ds(ig, name, v["net"], v["unit"], f"integral over the lap of {name}: {v.get('description', '')}")
+            d.attrs.update({"positive": v["positive"], "negative": v["negative"]})
+    energy = r.energy()
+    if energy is not None:
+        eg = f.create_group("energy", track_order=True)
+        eg.attrs["long_name"] = "the lap's battery energy (derived from /integrals)"
+        for key, text in (("drawn_kWh", "energy drawn from the battery (discharging)"),
+                          ("recovered_kWh", "energy returned to the battery (regeneration)"),
+                          ("net_kWh", "net energy taken from the battery, drawn - recovered"),
+                          ("losses_kWh", "motor, inverter and battery losses"),
+                          ("motor_work_kWh", "net mechanical work of the motor"),
+                          ("friction_brake_kWh", "energy dissipated by the friction brakes")):
+            _ds(eg, key[:-4], energy[key], "kWh", text)
     wg = f.create_group("warm_start", track_order=True)
     for k, v in r.warm_start.items():
         if v is not None:
@@ -316,7 +333,17 @@ def _read(f: h5py.File) -> Result:
                   warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
                   checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
                   value_sensitivities=_value_sensitivities(f),
-                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""))
+                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""),
+                  integrals=_integrals(f))
+
+
+def _integrals(f: h5py.File) -> dict:
+    if "integrals" not in f:  # files written before 0.2.0
+        return {}
+    return {k: {"net": float(d[()]), "positive": float(_attr(d, "positive")), "negative": float(_attr(d, "negative")),
+                "unit": _attr(d, "units", "-"),
+                "description": str(_attr(d, "long_name", "")).split(": ", 1)[-1]}
+            for k, d in f["integrals"].items()}
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:

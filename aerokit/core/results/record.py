@@ -136,6 +136,25 @@ class Result:
     #: physically valid (aerokit.core.ocp.checks: friction, wheel loads, grip usage, re-integration)
     valid: bool = True
     invalid_reason: str = ""  # why not, "; "-separated
+    #: time integrals over the lap of the outputs declared ``integrate`` (aerokit.core.ocp.sample.lap_integrals):
+    #: {name: {"net", "positive", "negative", "unit", "description"}}
+    integrals: dict = attrs.field(factory=dict)
+
+    def energy(self) -> dict[str, float] | None:
+        """The lap's battery energy in kWh (None without a powertrain that reports ``battery_power``):
+        drawn (discharging), recovered (charging), net (drawn - recovered), losses (motor, inverter
+        and battery), motor work (mechanical, net), friction brakes (dissipated)."""
+        b = self.integrals.get("battery_power")
+        if b is None:
+            return None
+        kwh = 1 / 3.6e6
+
+        def net(name):
+            return self.integrals[name]["net"] * kwh if name in self.integrals else float("nan")
+
+        return {"drawn_kWh": b["positive"] * kwh, "recovered_kWh": -b["negative"] * kwh, "net_kWh": b["net"] * kwh,
+                "losses_kWh": net("powertrain_loss"), "motor_work_kWh": net("motor_power"),
+                "friction_brake_kWh": net("friction_brake_power")}
 
     @property
     def success(self) -> bool:
@@ -244,6 +263,7 @@ class Result:
                                     "sensitivity_s_per_unit": p.sensitivity}
                            for p in self.parameters},
             "checks": dict(self.checks),
+            "energy": self.energy(),
             "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
                                             "step": v.step, "error": v.error} for v in self.value_sensitivities},
         }

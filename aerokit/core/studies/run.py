@@ -19,7 +19,7 @@ from ..ocp.build import build_problem
 from ..ocp.checks import solution_checks
 from ..ocp.guess import initial_guess
 from ..ocp.structured import FunctionCache
-from ..ocp.sample import sample_solution, sector_times
+from ..ocp.sample import lap_integrals, sample_solution, sector_times
 from ..ocp.warmstart import warm_start_vector
 from ..results.record import Parameter, Result, SolverStats, TrackData
 from ..solve.ipopt import Progress, Solver
@@ -106,14 +106,33 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
         parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
         warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks,
-        valid=not invalid, invalid_reason="; ".join(invalid))
+        valid=not invalid, invalid_reason="; ".join(invalid), integrals=lap_integrals(prob, traj))
     if not success:
         raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
-                          f"(stage {final.name}); largest constraint violation {inf:.3g}", result=result)
+                          f"(stage {final.name}); largest constraint violation {inf:.3g}"
+                          + "".join(f"; {m}" for m in end_bound_violations(prob, mesh)), result=result)
     if invalid:
         raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
                           "is not physically valid: " + "; ".join(invalid), result=result)
     return result
+
+
+def end_bound_violations(prob: NLPProblem, mesh: dict) -> list[str]:
+    """For a failed solve: each free component state that ends outside its end bounds, in words."""
+    out = []
+    for x in prob.model.component_states:
+        if x.periodic:
+            continue
+        end = float(mesh[x.name][-1])
+        tol = 1e-3 * x.scale
+        if end > x.end_upper + tol or end < x.end_lower - tol:
+            show = (lambda v: f"{v * x.display_scale:.4g} {x.display_unit}") if x.display_unit else \
+                (lambda v: f"{v:.4g} {x.unit}")
+            bound = x.end_upper if end > x.end_upper else x.end_lower
+            out.append(f"{x.name} ({x.description}) ends at {show(end)}, beyond its end bound "
+                       f"{show(bound)}" + (f" ({x.bound_key})" if x.bound_key else "")
+                       + ": the bound may be out of reach of any lap")
+    return out
 
 
 def _track_data(prob: NLPProblem) -> TrackData:

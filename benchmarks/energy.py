@@ -1,0 +1,260 @@
+"""Energy-limited laps: what the C1 and C4 laps use, and what active aero is worth under a budget.
+
+    python benchmarks/energy.py laps                 # C1 and C4: regeneration off/on, budgets 100-70 %
+    python benchmarks/energy.py tracks [--tracks A,B] [--fraction 0.85]   # C1 at 85 % on every track
+    python benchmarks/energy.py report               # only rewrite the section from the saved rows
+
+Every solve runs `aerokit run` in a fresh process (cold start, aerokit's own initial guess).
+`laps`: C1 and C4 on Catalunya without a budget, regeneration off (configs/paper/c1.toml,
+c4.toml) and on (c1-energy.toml, c4-energy.toml without their budget); then both with a budget
+of 100, 90, 80 and 70 % of the unconstrained C1 lap's net energy with regeneration. `tracks`:
+on each track, C1 with regeneration and no budget, then at `--fraction` of that lap's net
+energy. Rows are kept in benchmarks/data/energy.json (a partial run keeps what finished), result
+files in results/energy/, the figure of the tightest C1 budget in docs/energy-c1.png; the
+"energy" section of BENCHMARKS.md is rewritten from the rows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _md import write_section  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "benchmarks" / "data" / "energy.json"
+OUT = ROOT / "results" / "energy"
+PAPER = ROOT / "configs" / "paper"
+FRACTIONS = (1.0, 0.9, 0.8, 0.7)
+
+
+def _rows() -> dict:
+    return json.loads(DATA.read_text()) if DATA.exists() else {"laps": {}, "tracks": {}}
+
+
+def _save(rows: dict) -> None:
+    DATA.parent.mkdir(parents=True, exist_ok=True)
+    DATA.write_text(json.dumps(rows, indent=1, sort_keys=True))
+
+
+def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float) -> dict:
+    """Solve ``base`` (a file of configs/paper) with the TOML ``extra`` on top; a row of figures."""
+    from aerokit import read_result
+
+    cfg = tmp / f"{name}.toml"
+    cfg.write_text(f'extends = ["{(PAPER / base).as_posix()}"]\n{extra}\n')
+    OUT.mkdir(parents=True, exist_ok=True)
+    out = OUT / f"{name}.h5"
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q",
+                           "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
+    row = {"name": name, "exit_code": proc.returncode, "wall_s": time.perf_counter() - t0}
+    if not out.exists() or proc.returncode not in (0, 3):
+        row.update(status="no result", error=(proc.stderr.strip().splitlines() or [""])[-1][:200])
+        return row
+    r = read_result(out)
+    row.update(status=r.solver.return_status, success=r.success, iterations=r.solver.iterations,
+               solve_s=r.solver.solve_time, laptime_s=r.laptime, n_variables=r.solver.n_variables,
+               **(r.energy() or {}), **lap_figures(r))
+    return row
+
+
+def lap_figures(r) -> dict:
+    """Where a lap spends energy (kWh): aero drag, and the distance spent coasting (no motor torque
+    and no friction braking) before braking zones."""
+    t, v = r.t, r["vx"]
+    drag = float(np.trapz(r["F_drag"] * v, t)) / 3.6e6
+    roll = float(np.trapz(r["F_roll"] * v, t)) / 3.6e6
+    coast, before_brake = coasting(r)
+    return {"drag_kWh": drag, "rolling_kWh": roll, "coast_m": coast, "coast_before_braking_m": before_brake,
+            "top_speed_kmh": float(v.max() * 3.6)}
+
+
+def coasting(r, te_tol: float = 5.0, tb_tol: float = 50.0) -> tuple[float, float]:
+    """Distance (m) with |Te| < te_tol and Tb > -tb_tol, and the part of it that runs into friction braking
+    or regeneration (lift-and-coast before a braking zone)."""
+    s, te, tb = r.s, r["Te"], r["Tb"]
+    ds = np.gradient(s)
+    free = (np.abs(te) < te_tol) & (tb > -tb_tol)
+    braking = (tb <= -tb_tol) | (te <= -te_tol)
+    total = float(ds[free].sum())
+    before = 0.0
+    n = s.size
+    i = 0
+    while i < n:
+        if free[i]:
+            j = i
+            while j < n and free[j]:
+                j += 1
+            if braking[j % n]:
+                before += float(ds[i:j].sum())
+            i = j
+        else:
+            i += 1
+    return total, before
+
+
+def run_laps(args, rows: dict) -> None:
+    laps = rows["laps"]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        plan = [("c1-regen-off", "c1.toml", ""), ("c1-regen-on", "c1.toml", "[powertrain]\nregeneration = true"),
+                ("c4-regen-off", "c4.toml", ""), ("c4-regen-on", "c4.toml", "[powertrain]\nregeneration = true")]
+        for name, base, extra in plan:
+            if name not in laps or args.again:
+                laps[name] = solve(name, base, extra, tmp, args.max_wall_time)
+                _save(rows)
+                print(json.dumps(laps[name]))
+        e1 = laps["c1-regen-on"].get("net_kWh")
+        if e1 is None:
+            raise SystemExit("the unconstrained C1 lap with regeneration has no result: no budgets to solve")
+        for f in FRACTIONS:
+            for c in ("c1", "c4"):
+                name = f"{c}-budget-{round(100 * f)}"
+                if name not in laps or args.again:
+                    extra = f"[powertrain]\nregeneration = true\nenergy_budget = {f * e1:.6f}"
+                    laps[name] = {**solve(name, f"{c}.toml", extra, tmp, args.max_wall_time), "budget_kWh": f * e1,
+                                  "fraction": f}
+                    _save(rows)
+                    print(json.dumps(laps[name]))
+    figure()
+
+
+def figure() -> None:
+    from aerokit import read_result
+    from aerokit.plots import energy_traces, save_figure
+
+    tight, free = OUT / "c1-budget-70.h5", OUT / "c1-regen-on.h5"
+    if tight.exists():
+        base = read_result(free) if free.exists() else None
+        save_figure(energy_traces(read_result(tight), baseline=base), ROOT / "docs" / "energy-c1.png")
+
+
+def run_tracks(args, rows: dict) -> None:
+    out = subprocess.run([sys.executable, "-m", "aerokit", "tracks", "--json"], capture_output=True, text=True,
+                         check=True, cwd=ROOT).stdout
+    names = sorted(t["name"] for t in json.loads(out)["tracks"] if t["source"] == "csv_track")
+    if args.tracks:
+        names = args.tracks.split(",")
+    tr = rows["tracks"]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for track in names:
+            key = f"{track}-{round(100 * args.fraction)}"
+            if key in tr and not args.again:
+                continue
+            head = f'[track]\nname = "{track}"\nsectors = []\n'
+            free = solve(f"track-{track}-free", "c1.toml", head + "[powertrain]\nregeneration = true", tmp,
+                         args.max_wall_time)
+            row = {"track": track, "free": free}
+            if free.get("net_kWh") is not None:
+                budget = args.fraction * free["net_kWh"]
+                row["budget"] = solve(f"track-{track}-{round(100 * args.fraction)}", "c1.toml",
+                                      head + f"[powertrain]\nregeneration = true\nenergy_budget = {budget:.6f}",
+                                      tmp, args.max_wall_time)
+                row["budget"]["budget_kWh"] = budget
+            tr[key] = row
+            _save(rows)
+            print(json.dumps(row))
+
+
+def _f(x, fmt=".3f"):
+    return "-" if x is None else format(x, fmt)
+
+
+def report(rows: dict) -> None:
+    laps, lines = rows["laps"], []
+    cmd = "python benchmarks/energy.py laps; python benchmarks/energy.py tracks"
+    lines += ["## Energy-limited laps", "", f"`{cmd}` (one cold solve per row, in a fresh process; laps are",
+              "deterministic, solve times are single runs, not medians). Catalunya, 10 m, efficiency 0.93",
+              "(motor and inverter, both directions), no internal resistance. Energies in kWh at the battery.", ""]
+    lines += ["### Unconstrained laps", "",
+              "| lap | regeneration | lap time (s) | net | drawn | recovered | losses | friction brakes | drag | "
+              "iterations | IPOPT (s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name in ("c1-regen-off", "c1-regen-on", "c4-regen-off", "c4-regen-on"):
+        r = laps.get(name)
+        if not r:
+            continue
+        lines.append(f"| {name[:2].upper()} | {name.split('-')[-1]} | {_f(r.get('laptime_s'))} | "
+                     f"{_f(r.get('net_kWh'))} | {_f(r.get('drawn_kWh'))} | {_f(r.get('recovered_kWh'))} | "
+                     f"{_f(r.get('losses_kWh'))} | {_f(r.get('friction_brake_kWh'))} | {_f(r.get('drag_kWh'))} | "
+                     f"{r.get('iterations', '-')} | {_f(r.get('solve_s'), '.1f')} |")
+    base = {c: laps.get(f"{c}-regen-on", {}) for c in ("c1", "c4")}
+    lines += ["", "### Lap time against the energy budget (regeneration on)", "",
+              "Budget as a share of the unconstrained C1 lap's net energy. Gain = C1 lap - C4 lap. Coasting: "
+              "distance with no motor torque and no friction braking; before braking: the part of it that runs "
+              "into a braking zone (lift and coast). Solve time against the unconstrained solve of the same "
+              "configuration.", "",
+              "| budget | kWh | C1 lap (s) | C4 lap (s) | C4 gain (s) | C1 / C4 drag | C1 / C4 recovered | "
+              "C1 / C4 friction brakes | C1 / C4 coasting before braking (m) | C1 / C4 iterations | "
+              "C1 / C4 solve time ratio |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for f in FRACTIONS:
+        a, b = laps.get(f"c1-budget-{round(100 * f)}", {}), laps.get(f"c4-budget-{round(100 * f)}", {})
+        if not a and not b:
+            continue
+        gain = (a["laptime_s"] - b["laptime_s"]) if a.get("success") and b.get("success") else None
+
+        def ratio(r, c):
+            return _f(r["solve_s"] / base[c]["solve_s"], ".2f") if r.get("solve_s") and base[c].get("solve_s") else "-"
+
+        def ok(r, key, fmt=".3f"):
+            val = _f(r.get(key), fmt)
+            return val if r.get("success", False) else f"{val} ({r.get('status', 'no result')})"
+
+        lines.append(f"| {round(100 * f)} % | {_f(a.get('budget_kWh') or b.get('budget_kWh'))} | {ok(a, 'laptime_s')} | "
+                     f"{ok(b, 'laptime_s')} | {_f(gain)} | {_f(a.get('drag_kWh'))} / {_f(b.get('drag_kWh'))} | "
+                     f"{_f(a.get('recovered_kWh'))} / {_f(b.get('recovered_kWh'))} | "
+                     f"{_f(a.get('friction_brake_kWh'))} / {_f(b.get('friction_brake_kWh'))} | "
+                     f"{_f(a.get('coast_before_braking_m'), '.0f')} / {_f(b.get('coast_before_braking_m'), '.0f')} | "
+                     f"{a.get('iterations', '-')} / {b.get('iterations', '-')} | {ratio(a, 'c1')} / {ratio(b, 'c4')} |")
+    if base["c1"] and base["c4"]:
+        g = base["c1"]["laptime_s"] - base["c4"]["laptime_s"]
+        lines += ["", f"Unconstrained with regeneration, the C4 gain is {g:.3f} s."]
+    tr = rows.get("tracks", {})
+    if tr:
+        lines += ["", "### C1 at a budget on every track", "",
+                  "| track | unconstrained lap (s) | net (kWh) | iterations | budget (kWh) | lap (s) | status | "
+                  "iterations | solve time ratio |", "|---|---|---|---|---|---|---|---|---|"]
+        done = 0
+        for key in sorted(tr):
+            row = tr[key]
+            fr, bu = row["free"], row.get("budget", {})
+            done += bool(bu.get("success"))
+            ratio = _f(bu["solve_s"] / fr["solve_s"], ".2f") if bu.get("solve_s") and fr.get("solve_s") else "-"
+            lines.append(f"| {row['track']} | {_f(fr.get('laptime_s'))} | {_f(fr.get('net_kWh'))} | "
+                         f"{fr.get('iterations', '-')} | {_f(bu.get('budget_kWh'))} | {_f(bu.get('laptime_s'))} | "
+                         f"{bu.get('status', fr.get('status', '-'))} | {bu.get('iterations', '-')} | {ratio} |")
+        lines += ["", f"{done} of {len(tr)} tracks solved at the budget (tracks not listed did not run)."]
+    write_section("energy", lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=("laps", "tracks", "report", "figure"))
+    ap.add_argument("--tracks", default="")
+    ap.add_argument("--fraction", type=float, default=0.85)
+    ap.add_argument("--max-wall-time", type=float, default=900.0)
+    ap.add_argument("--again", action="store_true", help="solve rows that are already saved again")
+    args = ap.parse_args()
+    os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
+    rows = _rows()
+    if args.what == "laps":
+        run_laps(args, rows)
+    elif args.what == "tracks":
+        run_tracks(args, rows)
+    elif args.what == "figure":
+        figure()
+    report(_rows())
+
+
+if __name__ == "__main__":
+    main()
