@@ -126,6 +126,20 @@ def _corner_table(cc: dict) -> str:
     return html
 
 
+def _energy_section(results: Sequence[tuple[str, Result]]) -> str:
+    """The lap's battery energy of each run that reports it (kWh), or nothing."""
+    rows = [(name, r.energy()) for name, r in results]
+    rows = [(name, e) for name, e in rows if e is not None]
+    if not rows:
+        return ""
+    keys = (("net_kWh", "net (kWh)"), ("drawn_kWh", "drawn (kWh)"), ("recovered_kWh", "recovered (kWh)"),
+            ("losses_kWh", "losses (kWh)"), ("motor_work_kWh", "motor work (kWh)"),
+            ("friction_brake_kWh", "friction brakes (kWh)"))
+    return ("<h2>Energy</h2><p class=\"note\">At the battery, over the lap: drawn while discharging, recovered "
+            "by regeneration, net = drawn − recovered; losses of motor, inverter and battery.</p>"
+            + _table(["run", *[h for _, h in keys]], [[name, *[f"{e[k]:.3f}" for k, _ in keys]] for name, e in rows]))
+
+
 def _solver_table(results: Sequence[tuple[str, Result]]) -> str:
     rows = []
     for name, r in results:
@@ -283,6 +297,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
         _parameter_table(runs),
         "<h2>Sensitivities to config values</h2>", _value_sensitivity_table(runs),
         "<h2>Physics checks</h2>", _checks_section(runs),
+        _energy_section(runs),
         "<h2>GG envelope</h2>",
         "<p class=\"note\">Polar-binned outer envelope (72 sectors of 5°; a sector without points is not "
         "measured and not in the area); limits are envelope radii: pure within ±10° of an axis, combined over "

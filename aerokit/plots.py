@@ -329,6 +329,44 @@ def aero_combined(result: Result, levels: int = 14) -> Figure | None:
     return fig
 
 
+def energy_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure | None:
+    """Battery energy and power over distance, with the speed, and the stretches where the car
+    coasts (shaded; darker when braking follows: lift and coast). None without battery power."""
+    from aerokit.analysis.energy import battery_energy_used, coasting, has_energy
+
+    if not has_energy(result):
+        return None
+    has_base = baseline is not None and has_energy(baseline)
+    fig = _figure(11.0, 7.5)
+    axes = _distance_axes(fig, 3)
+    lap = result.track.length
+    runs = [(result, {"color": RESULT_COLOUR, "lw": 1.2}, label(result))]
+    if has_base:
+        runs.append((baseline, BASE_STYLE, f"{label(baseline)} (baseline)"))
+    for r, style, name in runs:
+        axes[0].plot(r.s, an.speed(r) * 3.6, label=name, **style)
+        axes[1].plot(r.s, r["battery_power"] / 1e3, **style)
+        axes[2].plot(r.s, battery_energy_used(r), **style)
+    axes[0].set_ylabel("speed (km/h)")
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[1].axhline(0.0, color="k", lw=0.6)
+    axes[1].set_ylabel("battery power (kW)\n(< 0: regenerating)")
+    axes[2].set_ylabel("battery energy used (kWh)")
+    coast = coasting(result)
+    for ax in axes:
+        for c in coast:
+            ax.axvspan(c.start, c.end, color="C2", alpha=0.35 if c.before_braking else 0.12, lw=0, zorder=0)
+        ax.grid(alpha=0.3)
+    lifted = sum(c.length for c in coast if c.before_braking)
+    axes[0].set_title(f"shaded: coasting, darker where braking follows (lift and coast, {lifted:.0f} m)",
+                      fontsize=9)
+    axes[-1].set_xlim(0.0, lap)
+    e = result.energy() or {}
+    fig.suptitle(f"battery energy and power: {subject(result, baseline if has_base else None)}"
+                 + (f"; net {e['net_kWh']:.3f} kWh, recovered {e['recovered_kWh']:.3f} kWh" if e else ""))
+    return fig
+
+
 #: figure name -> (function, takes a baseline)
 FIGURES = {
     "track_map": (track_map, True),
@@ -337,6 +375,7 @@ FIGURES = {
     "aero_controls": (aero_controls, True),
     "aero_elements": (aero_elements, False),
     "aero_combined": (aero_combined, False),
+    "energy": (energy_traces, True),
 }
 
 

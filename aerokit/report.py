@@ -39,6 +39,11 @@ def summary(result: Result, title: str | None = None) -> Group:
     head.add_row("NLP size", f"{st.n_variables} variables, {st.n_constraints} constraints")
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
+    energy = result.energy()
+    if energy is not None:
+        head.add_row("energy", f"net {energy['net_kWh']:.3f} kWh (drawn {energy['drawn_kWh']:.3f}, recovered "
+                     f"{energy['recovered_kWh']:.3f}), losses {energy['losses_kWh']:.3f} kWh, friction brakes "
+                     f"{energy['friction_brake_kWh']:.3f} kWh")
     head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
                  f"{result.grid.get('step', 0):.2f} m"
                  + (f", {escape(result.grid['controls'])} controls" if result.grid.get('controls') else ""))

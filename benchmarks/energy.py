@@ -35,6 +35,7 @@ DATA = ROOT / "benchmarks" / "data" / "energy.json"
 OUT = ROOT / "results" / "energy"
 PAPER = ROOT / "configs" / "paper"
 FRACTIONS = (1.0, 0.9, 0.8, 0.7)
+REUSE: dict = {}
 
 
 def _rows() -> dict:
@@ -55,11 +56,15 @@ def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float) -> dict:
     OUT.mkdir(parents=True, exist_ok=True)
     out = OUT / f"{name}.h5"
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-q",
-                           "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
-    row = {"name": name, "exit_code": proc.returncode, "wall_s": time.perf_counter() - t0}
-    if not out.exists() or proc.returncode not in (0, 3):
-        row.update(status="no result", error=(proc.stderr.strip().splitlines() or [""])[-1][:200])
+    if out.exists() and not REUSE.get("again"):  # a result file of this script's earlier run: read it
+        code = 0 if read_result(out).success else 3
+        row = {"name": name, "exit_code": code, "wall_s": float("nan"), "reused": True}
+    else:
+        proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite",
+                               "-q", "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
+        row = {"name": name, "exit_code": proc.returncode, "wall_s": time.perf_counter() - t0}
+    if not out.exists() or row["exit_code"] not in (0, 3):
+        row.update(status="no result", error=(proc.stderr.strip().splitlines() or [""])[-1][:200])  # noqa: F821
         return row
     r = read_result(out)
     row.update(status=r.solver.return_status, success=r.success, iterations=r.solver.iterations,
@@ -72,35 +77,19 @@ def lap_figures(r) -> dict:
     """Where a lap spends energy (kWh): aero drag, and the distance spent coasting (no motor torque
     and no friction braking) before braking zones."""
     t, v = r.t, r["vx"]
-    drag = float(np.trapz(r["F_drag"] * v, t)) / 3.6e6
-    roll = float(np.trapz(r["F_roll"] * v, t)) / 3.6e6
+    drag = float(np.trapezoid(r["F_drag"] * v, t)) / 3.6e6
+    roll = float(np.trapezoid(r["F_roll"] * v, t)) / 3.6e6
     coast, before_brake = coasting(r)
     return {"drag_kWh": drag, "rolling_kWh": roll, "coast_m": coast, "coast_before_braking_m": before_brake,
             "top_speed_kmh": float(v.max() * 3.6)}
 
 
-def coasting(r, te_tol: float = 5.0, tb_tol: float = 50.0) -> tuple[float, float]:
-    """Distance (m) with |Te| < te_tol and Tb > -tb_tol, and the part of it that runs into friction braking
-    or regeneration (lift-and-coast before a braking zone)."""
-    s, te, tb = r.s, r["Te"], r["Tb"]
-    ds = np.gradient(s)
-    free = (np.abs(te) < te_tol) & (tb > -tb_tol)
-    braking = (tb <= -tb_tol) | (te <= -te_tol)
-    total = float(ds[free].sum())
-    before = 0.0
-    n = s.size
-    i = 0
-    while i < n:
-        if free[i]:
-            j = i
-            while j < n and free[j]:
-                j += 1
-            if braking[j % n]:
-                before += float(ds[i:j].sum())
-            i = j
-        else:
-            i += 1
-    return total, before
+def coasting(r) -> tuple[float, float]:
+    """Distance (m) coasting, and the part of it that runs into a braking zone (lift and coast)."""
+    from aerokit.analysis.energy import coasting as stretches
+
+    parts = stretches(r)
+    return sum(c.length for c in parts), sum(c.length for c in parts if c.before_braking)
 
 
 def run_laps(args, rows: dict) -> None:
@@ -247,6 +236,7 @@ def main():
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     rows = _rows()
+    REUSE["again"] = args.again
     if args.what == "laps":
         run_laps(args, rows)
     elif args.what == "tracks":

@@ -36,7 +36,7 @@ from ..contract.aero import COMPONENTS, AeroCoefficients
 from ..contract.errors import PluginError
 from ..contract.fields import Param
 from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Track, TrackInfo, TrackSource, Tyre
-from ..contract.variables import Constraint, Output, ParamSpec, VarSpec
+from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 
 #: values of the point state at which device constraints and outputs are evaluated
 POINT_SAMPLE = {"s": 100.0, "kappa": 0.0, "vx": 40.0, "vy": 0.0, "yaw_rate": 0.0, "ax": 0.0, "ay": 5.0}
@@ -343,6 +343,37 @@ def _inputs(obj) -> tuple[list[str], list[str], list | None, dict[str, Any] | No
     return problems, [s.name for s in specs], specs, {s.name: ca.SX.sym(s.name) for s in specs}
 
 
+def _state_problems(obj, values: dict, *extra) -> list[str]:
+    """What ``states()`` and ``state_rates(values, ...)`` return, checked: StateSpec records, and a
+    scalar rate for each state (``values`` gets a symbol per state)."""
+    problems: list[str] = []
+    states = _sequence(problems, "states()", _call(problems, "states()", obj.states, near=type(obj)), StateSpec,
+                       "a sequence of aerokit.StateSpec")
+    if not states:
+        return problems
+    names = [s.name for s in states]
+    if not _unique(problems, "states()", names) or set(names) & set(values):
+        if set(names) & set(values):
+            problems.append(f"states(): {', '.join(sorted(set(names) & set(values)))} also named by a control or "
+                            "parameter")
+        return problems
+    syms = {**values, **{n: ca.SX.sym(n) for n in names}}
+    rates = _call(problems, "state_rates(values, ...)", obj.state_rates, syms, *extra, near=type(obj))
+    if rates is _FAILED:
+        return problems
+    if not isinstance(rates, Mapping):
+        problems.append(f"state_rates(values, ...): returned {_what(rates)}; expected a dict of a rate "
+                        f"(d/dt, per second) for each state ({', '.join(names)})")
+        return problems
+    for n in names:
+        if n not in rates:
+            problems.append(f"state_rates(values, ...): has no rate for state {n!r}")
+        elif not_scalar(rates[n]):
+            problems.append(f"state_rates(values, ...): the rate of {n!r} is {not_scalar(rates[n])}; expected a "
+                            "scalar expression")
+    return problems
+
+
 # --- the components ----------------------------------------------------------------------------------
 
 def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[str]:
@@ -487,6 +518,7 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
         if recs:
             exprs = [r.expr for r in recs]
             _finite(problems, what, exprs, names + w_names, inputs, all_pts)
+    problems += _state_problems(pt, dict(syms), list(w))
     pvals = {s.name: s.value for s in specs if isinstance(s, ParamSpec)}
     speeds = np.array([10.0, 100.0, 200.0])
     tmax = _call(problems, "max_drive_torque(wheel_speed, params)", pt.max_drive_torque, speeds, dict(pvals),

@@ -1,0 +1,178 @@
+"""Energy-limited laps: component states, regeneration, the battery's energy and the budget.
+
+The solves run on the quick-start circuit at a coarse 20 m step with regeneration on:
+- energy balance: the battery state's change over the lap equals the time integral of the
+  battery power, and the motor's mechanical work through the efficiency (P / eta driving,
+  P eta regenerating) gives the same energy, both to 0.1 %;
+- a budget above what the lap uses leaves the lap time of the run without a budget;
+- a binding budget ends the lap exactly at the budget;
+- a budget below what any lap can use (the rolling resistance of the car's weight over the lap,
+  through the best efficiency) is refused before the solve with exit code 3 and a message.
+The long-straight test (slow) checks the power-limited top speed and the energy per metre there
+by hand.
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from aerokit.cli import cli
+from aerokit.core.contract.errors import InfeasibleProblem
+from aerokit.core.ocp.build import build_model, build_problem
+from aerokit.core.ocp.guess import initial_guess
+from aerokit.core.studies.run import run
+from tests.conftest import CONFIGS, quickstart_config, wings, write_config
+
+ETA = 0.93
+REGEN = "[powertrain]\nregeneration = true\nefficiency = 0.93\n"
+
+
+@pytest.fixture(scope="module")
+def laps(tmp_path_factory, session_plugins):
+    """Regeneration on: no budget; a budget of 10 kWh (unbinding); a budget of 85 % of the first's net."""
+    tmp = tmp_path_factory.mktemp("energy")
+    free = run(quickstart_config(tmp, session_plugins, "free", REGEN), session_plugins)
+    loose = run(quickstart_config(tmp, session_plugins, "loose", REGEN + "energy_budget = 10.0\n"), session_plugins)
+    budget = 0.85 * free.energy()["net_kWh"]
+    tight = run(quickstart_config(tmp, session_plugins, "tight", REGEN + f"energy_budget = {budget}\n"),
+                session_plugins)
+    return {"free": free, "loose": loose, "tight": tight, "budget": budget}
+
+
+def test_battery_state_change_equals_the_integral_of_battery_power(laps):
+    for name in ("loose", "tight"):
+        r = laps[name]
+        change = r.mesh["battery_energy_used"][-1] - r.mesh["battery_energy_used"][0]
+        assert r.mesh["battery_energy_used"][0] == 0.0
+        assert change == pytest.approx(r.integrals["battery_power"]["net"], rel=1e-3)
+        # the battery power is the terminal power (no internal resistance here)
+        assert r.integrals["battery_terminal_power"]["net"] == pytest.approx(change, rel=1e-9)
+
+
+def test_motor_work_through_the_efficiency_gives_the_battery_energy(laps):
+    for name in ("free", "tight"):
+        r = laps[name]
+        motor = r.integrals["motor_power"]
+        through = motor["positive"] / ETA + motor["negative"] * ETA
+        assert r.integrals["battery_power"]["net"] == pytest.approx(through, rel=1e-3)
+        # losses are what the battery gave beyond the motor's work
+        e = r.energy()
+        assert e["losses_kWh"] == pytest.approx(e["net_kWh"] - e["motor_work_kWh"], rel=1e-9)
+        assert e["net_kWh"] == pytest.approx(e["drawn_kWh"] - e["recovered_kWh"], rel=1e-12)
+    assert laps["free"].energy()["recovered_kWh"] > 0.1  # it does regenerate
+
+
+def test_an_unbinding_budget_leaves_the_lap_unchanged(laps):
+    assert laps["loose"].success and laps["free"].success
+    # the same optimum, to IPOPT's tolerance (tol 1e-6): 0.1 ms of the lap, 1e-4 of its energy
+    assert laps["loose"].laptime == pytest.approx(laps["free"].laptime, abs=1e-4)
+    assert laps["loose"].energy()["net_kWh"] == pytest.approx(laps["free"].energy()["net_kWh"], rel=1e-4)
+    assert laps["loose"].mesh["battery_energy_used"][-1] < 10.0 * 3.6e6 * 0.5  # far from its bound
+
+
+def test_a_binding_budget_ends_the_lap_at_the_budget_and_costs_time(laps):
+    r = laps["tight"]
+    assert r.success
+    assert r.mesh["battery_energy_used"][-1] / 3.6e6 == pytest.approx(laps["budget"], rel=1e-4)
+    assert r.energy()["net_kWh"] == pytest.approx(laps["budget"], rel=1e-3)
+    assert r.laptime > laps["free"].laptime + 0.01
+
+
+def test_regeneration_off_adds_nothing_to_the_problem(tmp_path, session_plugins):
+    cfg = quickstart_config(tmp_path, session_plugins, "plain")
+    model = build_model(cfg)
+    assert [s.name for s in model.states] == ["vx", "vy", "r", "n", "eps", "omega_fl", "omega_fr", "omega_rl",
+                                              "omega_rr"]
+    te = model.controls[model.variables.index("u", "Te")]
+    assert te.lower == 0.0
+    names = [c.name for c in model.point_function().constraints]
+    assert "charge_power" not in names
+    with_budget = build_model(quickstart_config(tmp_path, session_plugins, "b", REGEN + "energy_budget = 1.0\n"))
+    assert with_budget.states[-1].name == "battery_energy_used"
+    assert with_budget.controls[with_budget.variables.index("u", "Te")].lower == -602.0
+
+
+def test_terminal_power_is_power_over_eta_driving_and_times_eta_regenerating(tmp_path, session_plugins):
+    cfg = quickstart_config(tmp_path, session_plugins, "p", REGEN + "internal_resistance = 0.05\n"
+                            "battery_voltage = 800.0\n")
+    pt = build_model(cfg).powertrain
+    te, w = ca.SX.sym("te"), ca.SX.sym("w")
+    values = {"Te": te, "Tb": 0.0, "torque_split": 0.7, "brake_balance": 0.65}
+    p_t, loss = pt.battery_power(values, [w, w, w, w])
+    f = ca.Function("f", [te, w], [p_t, loss])
+    w_e = 100.0  # rad/s at the wheels, motor speed gamma_g times that
+    for torque in (400.0, -400.0):
+        p_m = torque * w_e * 7.252
+        pt_val, loss_val = (float(x) for x in f(torque, w_e))
+        expected = p_m / ETA if p_m > 0 else p_m * ETA
+        assert pt_val == pytest.approx(expected, rel=1e-9)
+        assert loss_val == pytest.approx(0.05 * (expected / 800.0) ** 2, rel=1e-9)
+
+
+def test_the_initial_guess_integrates_the_guessed_battery_power(tmp_path, session_plugins):
+    cfg = quickstart_config(tmp_path, session_plugins, "g", REGEN + "energy_budget = 5.0\n")
+    prob = build_problem(cfg, session_plugins)
+    w = initial_guess(prob) * prob.scale
+    parts = prob.layout.unpack(w)
+    i = prob.layout.variables.index("x", "battery_energy_used")
+    energy = prob.next_mesh_states(parts)[i]  # end of every interval
+    assert parts["x"][i, 0] == 0.0
+    # the collocation equations of the guessed state hold: the guess is consistent
+    from aerokit.core.ocp.sample import sample_solution
+
+    traj = sample_solution(prob, w)[3]
+    dt = prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values
+    assert energy[-1] == pytest.approx(float(dt @ traj["battery_power"].values), rel=1e-9)
+    # the guess brakes with the friction brakes only: the energy used never falls
+    assert np.all(np.diff(parts["x"][i]) >= 0) and energy[-1] > 1e6
+
+
+def test_a_budget_no_lap_can_meet_is_refused_before_the_solve(tmp_path, session_plugins):
+    cfg = quickstart_config(tmp_path, session_plugins, "none", REGEN + "energy_budget = 0.01\n")
+    with pytest.raises(InfeasibleProblem, match="powertrain.energy_budget") as info:
+        build_problem(cfg, session_plugins)
+    # the rolling resistance of the car's weight over the 1.2 km lap, through the efficiency
+    m, g, cf, length = 1565.0, 9.81, 0.012, 1212.0
+    assert f"needs at least {cf * m * g * length / ETA / 3.6e6:.4g} kWh" in str(info.value)
+    path = tmp_path / "none-cli.toml"
+    path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n{REGEN}energy_budget = 0.01\n')
+    out = tmp_path / "none.h5"
+    res = CliRunner().invoke(cli, ["run", str(path), "-o", str(out)])
+    assert res.exit_code == 3, res.output
+    assert "no lap can meet the end bound of battery_energy_used" in res.output
+    assert "0.01 kWh (powertrain.energy_budget)" in res.output
+    assert "Traceback" not in res.output
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_top_speed_and_energy_per_metre_on_a_long_straight(tmp_path, session_plugins):
+    # a draggy car (4x frontal area) with no motor-speed limit reaches its power-limited top speed;
+    # there the battery gives (F_D + F_R) / eta per metre
+    path = write_config(tmp_path, '[track]\nname = "oval-2000-100"\n[grid]\nstep = 20.0\n'
+                        "[vehicle]\nfrontal_area = 8.64\nroll_stiffness_split = 0.46\n"
+                        "[powertrain]\nmax_speed_rpm = 60000.0\ntorque_split = 0.73\nbrake_balance = 0.68\n"
+                        "regeneration = true\nefficiency = 0.93\nenergy_budget = 50.0\n" + wings("0.0", "0.0"))
+    from aerokit.core.config.load import load_config
+
+    res = run(load_config(path, session_plugins.registry), session_plugins)
+    m, g, rho, area, cf, pmax = 1565.0, 9.81, 1.204, 8.64, 0.012, 456e3
+    cd, cl = 0.346, -0.291
+
+    def resist(speed):
+        q = 0.5 * rho * area * speed ** 2
+        return q * cd + cf * (m * g - q * cl)
+
+    lo, hi = 10.0, 200.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if pmax - resist(mid) * mid > 0 else (lo, mid)
+    k = int(np.argmax(res["vx"]))
+    assert res["vx"][k] == pytest.approx(lo, rel=0.01)
+    per_metre = res["battery_power"][k] * res["time_per_metre"][k]  # J/m at the top speed
+    assert per_metre == pytest.approx(resist(lo) / ETA, rel=0.01)
+    assert per_metre == pytest.approx(pmax / ETA / lo, rel=0.01)
+    assert math.isfinite(res.energy()["net_kWh"])
