@@ -27,9 +27,9 @@ KWH = 3.6e6
 
 
 def _axis(_inst, attr, value):
-    if value is not None and (len(value) < 2 or any(b <= a for a, b in zip(value, value[1:]))
-                              or any(x < 0 for x in value)):
-        raise ValueError(f"must be at least two increasing numbers >= 0 (got {list(value)})")
+    if value is not None and (len(value) < 4 or any(b <= a for a, b in zip(value, value[1:]))
+                              or any(x < 0 for x in value)):  # a cubic B-spline needs four points per axis
+        raise ValueError(f"must be at least four increasing numbers >= 0 (got {list(value)})")
 
 
 def _table(_inst, attr, value):

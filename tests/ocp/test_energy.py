@@ -176,3 +176,29 @@ def test_top_speed_and_energy_per_metre_on_a_long_straight(tmp_path, session_plu
     assert per_metre == pytest.approx(resist(lo) / ETA, rel=0.01)
     assert per_metre == pytest.approx(pmax / ETA / lo, rel=0.01)
     assert math.isfinite(res.energy()["net_kWh"])
+
+
+def test_an_efficiency_map_and_a_charge_limit(tmp_path, session_plugins):
+    # a map that is 0.90 everywhere gives P / 0.90 and P * 0.90; the charge limit is a path constraint
+    body = (REGEN + "max_charge_power = 200e3\nefficiency_speeds_rpm = [0.0, 6000.0, 12000.0, 18000.0]\n"
+            "efficiency_torques = [0.0, 200.0, 400.0, 700.0]\n"
+            "efficiency_map = [" + ", ".join(["[0.9, 0.9, 0.9, 0.9]"] * 4) + "]\n")
+    model = build_model(quickstart_config(tmp_path, session_plugins, "map", body))
+    assert "charge_power" in [c.name for c in model.point_function().constraints]
+    pt = model.powertrain
+    te = ca.SX.sym("te")
+    values = {"Te": te, "Tb": 0.0, "torque_split": 0.7, "brake_balance": 0.65}
+    f = ca.Function("f", [te], [pt.terminal_power(values, [100.0] * 4)])
+    for torque in (300.0, -300.0):
+        p_m = torque * 100.0 * 7.252
+        assert float(f(torque)) == pytest.approx(p_m / 0.9 if p_m > 0 else p_m * 0.9, rel=1e-6)
+
+
+def test_an_efficiency_map_must_cover_the_motor(tmp_path, session_plugins):
+    from aerokit.core.contract.errors import ConfigError
+
+    body = (REGEN + "efficiency_speeds_rpm = [0.0, 3000.0, 6000.0, 9000.0]\n"
+            "efficiency_torques = [0.0, 200.0, 400.0, 700.0]\n"
+            "efficiency_map = [" + ", ".join(["[0.9, 0.9, 0.9, 0.9]"] * 4) + "]\n")
+    with pytest.raises(ConfigError, match="efficiency map must cover"):
+        quickstart_config(tmp_path, session_plugins, "short", body)
