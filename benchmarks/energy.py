@@ -35,6 +35,7 @@ DATA = ROOT / "benchmarks" / "data" / "energy.json"
 OUT = ROOT / "results" / "energy"
 PAPER = ROOT / "configs" / "paper"
 FRACTIONS = (1.0, 0.9, 0.8, 0.7)
+SOLVE_ORDER = (1.0, 0.7, 0.8, 0.9)  # the ends of the range first: a run cut short keeps them
 REUSE: dict = {}
 
 
@@ -106,15 +107,15 @@ def run_laps(args, rows: dict) -> None:
         e1 = laps["c1-regen-on"].get("net_kWh")
         if e1 is None:
             raise SystemExit("the unconstrained C1 lap with regeneration has no result: no budgets to solve")
-        for f in FRACTIONS:
-            for c in ("c1", "c4"):
-                name = f"{c}-budget-{round(100 * f)}"
-                if name not in laps or args.again:
-                    extra = f"[powertrain]\nregeneration = true\nenergy_budget = {f * e1:.6f}"
-                    laps[name] = {**solve(name, f"{c}.toml", extra, tmp, args.max_wall_time), "budget_kWh": f * e1,
-                                  "fraction": f}
-                    _save(rows)
-                    print(json.dumps(laps[name]))
+        budgets = [(f"{c}-budget-{round(100 * f)}", f"{c}.toml", True, f) for f in SOLVE_ORDER for c in ("c1", "c4")]
+        # without regeneration a budget can only be met by driving less: lift and coast
+        budgets.insert(4, ("c1-noregen-budget-80", "c1.toml", False, 0.8))
+        for name, base, regen, f in budgets:
+            if name not in laps or args.again:
+                extra = "[powertrain]\n" + ("regeneration = true\n" if regen else "") + f"energy_budget = {f * e1:.6f}"
+                laps[name] = {**solve(name, base, extra, tmp, args.max_wall_time), "budget_kWh": f * e1, "fraction": f}
+                _save(rows)
+                print(json.dumps(laps[name]))
     figure()
 
 
@@ -122,10 +123,11 @@ def figure() -> None:
     from aerokit import read_result
     from aerokit.plots import energy_traces, save_figure
 
-    tight, free = OUT / "c1-budget-70.h5", OUT / "c1-regen-on.h5"
-    if tight.exists():
-        base = read_result(free) if free.exists() else None
-        save_figure(energy_traces(read_result(tight), baseline=base), ROOT / "docs" / "energy-c1.png")
+    for tight, free, png in (("c1-budget-70", "c1-regen-on", "energy-c1.png"),
+                             ("c1-noregen-budget-80", "c1-regen-off", "energy-c1-noregen.png")):
+        if (OUT / f"{tight}.h5").exists():
+            base = read_result(OUT / f"{free}.h5") if (OUT / f"{free}.h5").exists() else None
+            save_figure(energy_traces(read_result(OUT / f"{tight}.h5"), baseline=base), ROOT / "docs" / png)
 
 
 def run_tracks(args, rows: dict) -> None:
@@ -208,6 +210,13 @@ def report(rows: dict) -> None:
     if base["c1"] and base["c4"]:
         g = base["c1"]["laptime_s"] - base["c4"]["laptime_s"]
         lines += ["", f"Unconstrained with regeneration, the C4 gain is {g:.3f} s."]
+    nr = laps.get("c1-noregen-budget-80")
+    if nr:
+        lines += ["", f"Without regeneration, C1 at a budget of {_f(nr.get('budget_kWh'))} kWh (80 % of the C1 lap "
+                  f"with regeneration): lap {_f(nr.get('laptime_s'))} s ({nr.get('status')}, {nr.get('iterations')} "
+                  f"iterations), coasting {_f(nr.get('coast_m'), '.0f')} m of which "
+                  f"{_f(nr.get('coast_before_braking_m'), '.0f')} m before braking (docs/energy-c1-noregen.png); "
+                  "with regeneration, docs/energy-c1.png (C1 at 70 %)."]
     tr = rows.get("tracks", {})
     if tr:
         lines += ["", "### C1 at a budget on every track", "",
