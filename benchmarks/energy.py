@@ -48,8 +48,9 @@ def _save(rows: dict) -> None:
     DATA.write_text(json.dumps(rows, indent=1, sort_keys=True))
 
 
-def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float) -> dict:
-    """Solve ``base`` (a file of configs/paper) with the TOML ``extra`` on top; a row of figures."""
+def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float, init: str = "") -> dict:
+    """Solve ``base`` (a file of configs/paper) with the TOML ``extra`` on top (warm-started from the
+    result ``init`` of this script, if given); a row of figures."""
     from aerokit import read_result
 
     cfg = tmp / f"{name}.toml"
@@ -61,9 +62,11 @@ def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float) -> dict:
         code = 0 if read_result(out).success else 3
         row = {"name": name, "exit_code": code, "wall_s": float("nan"), "reused": True}
     else:
+        warm = ["--init", str(OUT / f"{init}.h5")] if init else []
         proc = subprocess.run([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite",
-                               "-q", "--max-wall-time", str(max_wall)], capture_output=True, text=True, cwd=ROOT)
-        row = {"name": name, "exit_code": proc.returncode, "wall_s": time.perf_counter() - t0}
+                               "-q", "--max-wall-time", str(max_wall), *warm], capture_output=True, text=True,
+                              cwd=ROOT)
+        row = {"name": name, "exit_code": proc.returncode, "wall_s": time.perf_counter() - t0, "init": init}
     if not out.exists() or row["exit_code"] not in (0, 3):
         row.update(status="no result", error=(proc.stderr.strip().splitlines() or [""])[-1][:200])  # noqa: F821
         return row
@@ -94,14 +97,21 @@ def coasting(r) -> tuple[float, float]:
 
 
 def run_laps(args, rows: dict) -> None:
-    laps = rows["laps"]
+    key = "laps" if not args.track else f"laps-{args.track}"
+    laps = rows.setdefault(key, {})
+    head = f'[track]\nname = "{args.track}"\nsectors = []\n' if args.track else ""
+    tag = f"{args.track}-" if args.track else ""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        plan = [("c1-regen-off", "c1.toml", ""), ("c1-regen-on", "c1.toml", "[powertrain]\nregeneration = true"),
-                ("c4-regen-off", "c4.toml", ""), ("c4-regen-on", "c4.toml", "[powertrain]\nregeneration = true")]
-        for name, base, extra in plan:
+        plan = [("c1-regen-off", "c1.toml", "", ""),
+                ("c1-regen-on", "c1.toml", "[powertrain]\nregeneration = true", ""),
+                ("c4-regen-off", "c4.toml", "", ""),
+                ("c4-regen-on-cold", "c4.toml", "[powertrain]\nregeneration = true", ""),
+                # same problem structure as without regeneration (only bounds change): primal and dual warm start
+                ("c4-regen-on", "c4.toml", "[powertrain]\nregeneration = true", "c4-regen-off")]
+        for name, base, extra, init in plan:
             if name not in laps or args.again:
-                laps[name] = solve(name, base, extra, tmp, args.max_wall_time)
+                laps[name] = solve(tag + name, base, head + extra, tmp, args.max_wall_time, init and tag + init)
                 _save(rows)
                 print(json.dumps(laps[name]))
         e1 = laps["c1-regen-on"].get("net_kWh")
@@ -113,18 +123,22 @@ def run_laps(args, rows: dict) -> None:
         for name, base, regen, f in budgets:
             if name not in laps or args.again:
                 extra = "[powertrain]\n" + ("regeneration = true\n" if regen else "") + f"energy_budget = {f * e1:.6f}"
-                laps[name] = {**solve(name, base, extra, tmp, args.max_wall_time), "budget_kWh": f * e1, "fraction": f}
+                # warm (primal) from the same configuration's lap without a budget (its battery state integrated)
+                start = f"{base[:2]}-regen-on" if regen else f"{base[:2]}-regen-off"
+                laps[name] = {**solve(tag + name, base, head + extra, tmp, args.max_wall_time, tag + start),
+                              "budget_kWh": f * e1, "fraction": f}
                 _save(rows)
                 print(json.dumps(laps[name]))
-    figure()
+    figure(tag)
 
 
-def figure() -> None:
+def figure(tag: str = "") -> None:
     from aerokit import read_result
     from aerokit.plots import energy_traces, save_figure
 
     for tight, free, png in (("c1-budget-70", "c1-regen-on", "energy-c1.png"),
                              ("c1-noregen-budget-80", "c1-regen-off", "energy-c1-noregen.png")):
+        tight, free, png = tag + tight, tag + free, tag + png
         if (OUT / f"{tight}.h5").exists():
             base = read_result(OUT / f"{free}.h5") if (OUT / f"{free}.h5").exists() else None
             save_figure(energy_traces(read_result(OUT / f"{tight}.h5"), baseline=base), ROOT / "docs" / png)
@@ -159,35 +173,48 @@ def run_tracks(args, rows: dict) -> None:
 
 
 def _f(x, fmt=".3f"):
-    return "-" if x is None else format(x, fmt)
+    return "-" if x is None else format(x + 0.0, fmt).replace("-0.000", "0.000")
 
 
 def report(rows: dict) -> None:
-    laps, lines = rows["laps"], []
-    cmd = "python benchmarks/energy.py laps; python benchmarks/energy.py tracks"
-    lines += ["## Energy-limited laps", "", f"`{cmd}` (one cold solve per row, in a fresh process; laps are",
-              "deterministic, solve times are single runs, not medians). Catalunya, 10 m, efficiency 0.93",
-              "(motor and inverter, both directions), no internal resistance. Energies in kWh at the battery.", ""]
+    lines = []
+    for key in sorted(k for k in rows if k.startswith("laps")):
+        lines += report_laps(rows[key], key[5:] or "Catalunya")
+    lines += report_tracks(rows)
+    write_section("energy", lines)
+
+
+def report_laps(laps: dict, track: str) -> list[str]:
+    lines = []
+    cmd = "python benchmarks/energy.py laps" + ("" if track == "Catalunya" else f" --track {track}")
+    lines += [f"## Energy-limited laps: {track}", "", f"`{cmd}` (one solve per row, each in a fresh process; laps are",
+              f"deterministic, solve times are single runs on a shared, loaded machine, not medians). {track},",
+              "10 m, efficiency 0.93 (motor and inverter, both directions), no internal resistance. Energies in",
+              "kWh at the battery. Start: cold (aerokit's initial guess) or warm from the named row's result",
+              "(`aerokit run --init`: primal and dual when the problem structure is the same, else primal",
+              "only, the battery state integrated along the lap).", ""]
     lines += ["### Unconstrained laps", "",
-              "| lap | regeneration | lap time (s) | net | drawn | recovered | losses | friction brakes | drag | "
-              "iterations | IPOPT (s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name in ("c1-regen-off", "c1-regen-on", "c4-regen-off", "c4-regen-on"):
+              "| lap | regeneration | start | lap time (s) | net | drawn | recovered | losses | friction brakes | "
+              "drag | iterations | IPOPT (s) | status |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name in ("c1-regen-off", "c1-regen-on", "c4-regen-off", "c4-regen-on-cold", "c4-regen-on"):
         r = laps.get(name)
         if not r:
             continue
-        lines.append(f"| {name[:2].upper()} | {name.split('-')[-1]} | {_f(r.get('laptime_s'))} | "
+        regen = "on" if "regen-on" in name else "off"
+        lines.append(f"| {name[:2].upper()} | {regen} | {r.get('init') or 'cold'} | {_f(r.get('laptime_s'))} | "
                      f"{_f(r.get('net_kWh'))} | {_f(r.get('drawn_kWh'))} | {_f(r.get('recovered_kWh'))} | "
                      f"{_f(r.get('losses_kWh'))} | {_f(r.get('friction_brake_kWh'))} | {_f(r.get('drag_kWh'))} | "
-                     f"{r.get('iterations', '-')} | {_f(r.get('solve_s'), '.1f')} |")
+                     f"{r.get('iterations', '-')} | {_f(r.get('solve_s'), '.1f')} | {r.get('status', '-')} |")
     base = {c: laps.get(f"{c}-regen-on", {}) for c in ("c1", "c4")}
     lines += ["", "### Lap time against the energy budget (regeneration on)", "",
               "Budget as a share of the unconstrained C1 lap's net energy. Gain = C1 lap - C4 lap. Coasting: "
               "distance with no motor torque and no friction braking; before braking: the part of it that runs "
-              "into a braking zone (lift and coast). Solve time against the unconstrained solve of the same "
-              "configuration.", "",
+              "into a braking zone (lift and coast). Each budget solve is warm-started (primal) from the same "
+              "configuration's lap without a budget; its IPOPT time is given as a ratio to that lap's own solve "
+              "(C1: cold; C4: warm from the lap without regeneration).", "",
               "| budget | kWh | C1 lap (s) | C4 lap (s) | C4 gain (s) | C1 / C4 drag | C1 / C4 recovered | "
               "C1 / C4 friction brakes | C1 / C4 coasting before braking (m) | C1 / C4 iterations | "
-              "C1 / C4 solve time ratio |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "C1 / C4 IPOPT time against the unconstrained solve |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for f in FRACTIONS:
         a, b = laps.get(f"c1-budget-{round(100 * f)}", {}), laps.get(f"c4-budget-{round(100 * f)}", {})
         if not a and not b:
@@ -217,6 +244,11 @@ def report(rows: dict) -> None:
                   f"iterations), coasting {_f(nr.get('coast_m'), '.0f')} m of which "
                   f"{_f(nr.get('coast_before_braking_m'), '.0f')} m before braking (docs/energy-c1-noregen.png); "
                   "with regeneration, docs/energy-c1.png (C1 at 70 %)."]
+    return lines
+
+
+def report_tracks(rows: dict) -> list[str]:
+    lines = []
     tr = rows.get("tracks", {})
     if tr:
         lines += ["", "### C1 at a budget on every track", "",
@@ -232,15 +264,16 @@ def report(rows: dict) -> None:
                          f"{fr.get('iterations', '-')} | {_f(bu.get('budget_kWh'))} | {_f(bu.get('laptime_s'))} | "
                          f"{bu.get('status', fr.get('status', '-'))} | {bu.get('iterations', '-')} | {ratio} |")
         lines += ["", f"{done} of {len(tr)} tracks solved at the budget (tracks not listed did not run)."]
-    write_section("energy", lines)
+    return lines
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("what", choices=("laps", "tracks", "report", "figure"))
     ap.add_argument("--tracks", default="")
+    ap.add_argument("--track", default="", help="laps: this track instead of Catalunya (e.g. quickstart)")
     ap.add_argument("--fraction", type=float, default=0.85)
-    ap.add_argument("--max-wall-time", type=float, default=900.0)
+    ap.add_argument("--max-wall-time", type=float, default=600.0)
     ap.add_argument("--again", action="store_true", help="solve rows that are already saved again")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
@@ -251,7 +284,7 @@ def main():
     elif args.what == "tracks":
         run_tracks(args, rows)
     elif args.what == "figure":
-        figure()
+        figure(f"{args.track}-" if args.track else "")
     report(_rows())
 
 

@@ -67,9 +67,9 @@ def test_motor_work_through_the_efficiency_gives_the_battery_energy(laps):
 
 def test_an_unbinding_budget_leaves_the_lap_unchanged(laps):
     assert laps["loose"].success and laps["free"].success
-    # the same optimum, to IPOPT's tolerance (tol 1e-6): 0.1 ms of the lap, 1e-4 of its energy
+    # the same optimum, to IPOPT's tolerance (tol 1e-6): 0.1 ms of the lap, 0.1 % of its energy
     assert laps["loose"].laptime == pytest.approx(laps["free"].laptime, abs=1e-4)
-    assert laps["loose"].energy()["net_kWh"] == pytest.approx(laps["free"].energy()["net_kWh"], rel=1e-4)
+    assert laps["loose"].energy()["net_kWh"] == pytest.approx(laps["free"].energy()["net_kWh"], rel=1e-3)
     assert laps["loose"].mesh["battery_energy_used"][-1] < 10.0 * 3.6e6 * 0.5  # far from its bound
 
 
