@@ -79,8 +79,12 @@ class DirectCollocation:
         self.collocation = collocation
         self.mesh = mesh
         self.layout = layout
-        #: (nx,) which states close periodically (the rest: free at the end)
-        self.periodic = np.ones(layout.nx, bool) if periodic is None else np.asarray(periodic, bool)
+        self._periodic = None if periodic is None else np.asarray(periodic, bool)
+
+    @property
+    def periodic(self) -> np.ndarray:
+        """(nx,) which states close periodically (the rest: free at the end); default all."""
+        return np.ones(self.layout.nx, bool) if self._periodic is None else self._periodic
 
     def end_rows(self, first: dict[str, int]) -> dict[int, int]:
         """{state index: row} of the end-value rows of the states that are not periodic."""
