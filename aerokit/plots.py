@@ -363,7 +363,7 @@ def energy_traces(result: Result, baseline: Result | None = None, *, corners=Non
     axes[-1].set_xlim(0.0, lap)
     e = result.energy() or {}
     fig.suptitle(f"battery energy and power: {subject(result, baseline if has_base else None)}"
-                 + (f"; net {e['net_kWh']:.3f} kWh, recovered {e['recovered_kWh']:.3f} kWh" if e else ""))
+                 + (f"\nnet {e['net_kWh']:.3f} kWh, recovered {e['recovered_kWh']:.3f} kWh" if e else ""))
     return fig
 
 

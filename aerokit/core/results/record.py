@@ -152,7 +152,7 @@ class Result:
         def net(name):
             return self.integrals[name]["net"] * kwh if name in self.integrals else float("nan")
 
-        return {"drawn_kWh": b["positive"] * kwh, "recovered_kWh": -b["negative"] * kwh, "net_kWh": b["net"] * kwh,
+        return {"drawn_kWh": b["positive"] * kwh, "recovered_kWh": (0.0 - b["negative"]) * kwh, "net_kWh": b["net"] * kwh,
                 "losses_kWh": net("powertrain_loss"), "motor_work_kWh": net("motor_power"),
                 "friction_brake_kWh": net("friction_brake_power")}
 
