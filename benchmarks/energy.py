@@ -252,6 +252,8 @@ def report_tracks(rows: dict) -> list[str]:
     tr = rows.get("tracks", {})
     if tr:
         lines += ["", "### C1 at a budget on every track", "",
+                  "Regeneration on; the budget is 85 % of the net energy of the same track's unconstrained C1 lap "
+                  "(both solves cold, `python benchmarks/energy.py tracks`).", "",
                   "| track | unconstrained lap (s) | net (kWh) | iterations | budget (kWh) | lap (s) | status | "
                   "iterations | solve time ratio |", "|---|---|---|---|---|---|---|---|---|"]
         done = 0
@@ -263,7 +265,8 @@ def report_tracks(rows: dict) -> list[str]:
             lines.append(f"| {row['track']} | {_f(fr.get('laptime_s'))} | {_f(fr.get('net_kWh'))} | "
                          f"{fr.get('iterations', '-')} | {_f(bu.get('budget_kWh'))} | {_f(bu.get('laptime_s'))} | "
                          f"{bu.get('status', fr.get('status', '-'))} | {bu.get('iterations', '-')} | {ratio} |")
-        lines += ["", f"{done} of {len(tr)} tracks solved at the budget (tracks not listed did not run)."]
+        lines += ["", f"{done} of {len(tr)} tracks solved at the budget, cold; the other shared tracks did not run "
+                  "(the run was stopped at its time limit)."]
     return lines
 
 
