@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from ..config.schema import GridConfig
+from ..contract.errors import InfeasibleProblem
 from ..contract.interfaces import Track
 from .band import allowed_band
 from .layout import Layout, VariableLayout
@@ -65,6 +66,7 @@ class NLPProblem:
     controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
     #: (4, d, N) the road at the collocation points (model.ROAD_INPUTS); None on a flat track
     road_colloc: np.ndarray | None = None
+    end_rows: dict = attrs.field(factory=dict)  # {state index: row} of the free states' end values
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
@@ -73,6 +75,15 @@ class NLPProblem:
             tau = self.collocation.tau[None, None, :]
             return (1 - tau) * u[:, :, None] + tau * np.roll(u, -1, axis=1)[:, :, None]
         return np.repeat(u[:, :, None], d, axis=2)
+
+    def next_mesh_states(self, parts: Mapping[str, np.ndarray]) -> np.ndarray:
+        """(nx, N) the state each interval ends at by continuity: the next mesh state, and at the lap's
+        end the first one, except for a free state, whose end is the last interval's polynomial."""
+        nxt = np.roll(parts["x"], -1, axis=1)
+        D = self.collocation.D
+        for i in self.end_rows:
+            nxt[i, -1] = D[0] * parts["x"][i, -1] + D[1:] @ parts["xc"][:, i, -1]
+        return nxt
 
     @property
     def s_mesh(self) -> np.ndarray:
@@ -222,6 +233,32 @@ def constraint_bounds(n_g: int, point: PointFunction, routing: _PathRouting, p_r
         rate_rows[c.name] = sl
         lbg[sl], ubg[sl] = -c.rate_limit / c.scale, c.rate_limit / c.scale
     return lbg, ubg, rate_rows
+
+
+def close_free_states(lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray, ubg: np.ndarray, lay: Layout,
+                      model: VehicleModel, end_rows: Mapping[int, int], scale: np.ndarray) -> None:
+    """Bound, in place, each free component state: its start value at the first mesh point, its end
+    value (the row -X_end / scale of :meth:`DirectCollocation.end_rows`) within its end bounds."""
+    free = {model.variables.index("x", x.name): x for x in model.component_states if not x.periodic}
+    for i, spec in free.items():
+        j = lay.x(0, i)
+        lbx[j] = ubx[j] = spec.start
+        row = end_rows[i]
+        lbg[row], ubg[row] = -spec.end_upper / scale[lay.x(0, i)], -spec.end_lower / scale[lay.x(0, i)]
+
+
+def check_end_bounds(model: VehicleModel, length: float) -> None:
+    """Refuse a free state whose end bound no lap can meet (its least rise over the lap), before any solve."""
+    for x in model.component_states:
+        least = x.start + x.least_rise_per_metre * length
+        if not x.periodic and least > x.end_upper:
+            show = (lambda v: f"{v * x.display_scale:.4g} {x.display_unit}") if x.display_unit else \
+                (lambda v: f"{v:.4g} {x.unit}")
+            raise InfeasibleProblem(
+                f"no lap can meet the end bound of {x.name} ({x.description or 'a component state'}): it ends at "
+                f"most at {show(x.end_upper)}" + (f" ({x.bound_key})" if x.bound_key else "")
+                + f", but any lap of this {length:.0f} m track needs at least {show(least - x.start)} "
+                "(nothing was solved)")
 
 
 def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, s_colloc: np.ndarray,
@@ -406,7 +443,11 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
     elif abs(mesh.length - track.length) > 1e-6 * track.length:
         raise ValueError(f"the mesh ends at {mesh.length:.3f} m, the track {track.name} at {track.length:.3f} m")
     lay = Layout(N=mesh.N, d=col.degree, variables=model.variables)
-    transcription = DirectCollocation(col, mesh, lay)
+    check_end_bounds(model, track.length)
+    periodic = np.ones(lay.nx, bool)
+    for x in model.component_states:
+        periodic[lay.variables.index("x", x.name)] = x.periodic
+    transcription = DirectCollocation(col, mesh, lay, periodic)
     linear = grid.controls == "linear"
     N = lay.N
     s_col = mesh.points(col.tau)  # (d, N)
@@ -430,6 +471,8 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
     m_rows = mesh_rows(routing, first["mesh_path"], N)
     lbg, ubg, rate_rows = constraint_bounds(rows.count, point, routing, p_rows, m_rows, lay.variables.controls,
                                             rated, first["rate_limits"], N)
+    end_rows = transcription.end_rows(first)
+    close_free_states(lbx, ubx, lbg, ubg, lay, model, end_rows, scale)
 
     stage_blocks = [point_block(point, lay, transcription, s_col, kap_col, linear, first, p_rows, road_col)]
     if routing.mesh.size:
@@ -444,4 +487,4 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
         g_blocks=tuple(rows.blocks), mesh=mesh, s_colloc=s_col, kappa_colloc=kap_col, model=model, point=point,
         collocation=col, rate_rows=rate_rows, laptime_weights=transcription.quadrature_weights(),
-        controls=grid.controls, road_colloc=road_col)
+        controls=grid.controls, road_colloc=road_col, end_rows=end_rows)

@@ -104,7 +104,7 @@ def checks_and_error(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajec
     lay, model = prob.layout, prob.model
     parts = lay.unpack(w_phys)
     ends, failed = reintegrate(prob, w_phys)
-    nxt = np.roll(parts["x"], -1, axis=1)
+    nxt = prob.next_mesh_states(parts)
     scales = np.array([v.scale for v in model.states])
     rel = np.abs(ends - nxt) / scales[:, None]
     interval_error = np.where(failed, np.nan, np.max(np.where(np.isfinite(rel), rel, np.nan), axis=0))
