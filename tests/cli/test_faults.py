@@ -14,11 +14,18 @@ from aerokit.core.results.hdf5 import write_result
 from tests.conftest import wings, write_config
 
 
+def _default_sigint():
+    """Run the child with SIGINT at its default action, as a terminal's foreground process has it: a
+    test runner started in the background of a non-interactive shell (`cmd &`) passes SIGINT on
+    ignored, and a process that inherits an ignored SIGINT rightly keeps ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(cfg, out):
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     # -v: IPOPT prints its iteration table, which tells the test that the solve has started
     return subprocess.Popen([sys.executable, "-m", "aerokit", "run", str(cfg), "-o", str(out), "--overwrite", "-v"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, preexec_fn=_default_sigint)
 
 
 def _wait_for_solve(proc, seconds=180.0):
@@ -82,7 +89,7 @@ def test_a_signal_during_the_write_leaves_the_previous_result_and_no_temporary(t
     cfg = write_config(tmp_path, '[track]\nname = "quickstart"\n[grid]\nstep = 20.0\n' + wings())
     proc = subprocess.run([sys.executable, "-c", _KILL_IN_WRITE.format(sig=sig), "run", str(cfg), "-o", str(out),
                            "--overwrite", "-q"], capture_output=True, text=True, timeout=300,
-                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+                          env={**os.environ, "OMP_NUM_THREADS": "1"}, preexec_fn=_default_sigint)
     assert proc.returncode == code, proc.stderr[-500:]
     assert says in proc.stderr and "no result was written" in proc.stderr
     assert out.read_bytes() == before
