@@ -76,6 +76,30 @@ def _mixed_mesh(length: float) -> Mesh:
     return Mesh.from_points(np.concatenate([a, b]))
 
 
+def test_the_guess_tables_are_the_same_in_chunks_and_sized_by_the_typical_interval(tmp_path, session_plugins,
+                                                                                   monkeypatch):
+    from aerokit.core.ocp import guess
+
+    prob = build_problem(quickstart_config(tmp_path, session_plugins, "g", step=20.0), session_plugins)
+    var = prob.model.variables
+    car = guess._Car(prob, var.values("p", "value"), var.values("u", "initial"), False)
+    rng = np.random.default_rng(3)
+    vx, ax, ay = rng.uniform(5, 80, 50), rng.uniform(-10, 5, 50), rng.uniform(0, 20, 50)
+    whole = car.limits(vx, ax, ay)[:4]
+    for a, b in zip(whole, guess._limits_table(car, vx, ax, ay, chunk=7)):
+        assert np.array_equal(a, b)
+    # one very short interval does not make the guess's speed profile finer: its grid follows
+    # the median interval (half of it, at most 5 m: here 5 m), not the shortest (0.5 m)
+    pts = np.concatenate([[0.0, 0.5], prob.mesh.s[1:]])
+    fine = build_problem(quickstart_config(tmp_path, session_plugins, "g", step=20.0), session_plugins,
+                         mesh=Mesh.from_points(pts))
+    seen = []
+    real = guess._profile
+    monkeypatch.setattr(guess, "_profile", lambda car, s, *a, **k: (seen.append(s.size), real(car, s, *a, **k))[1])
+    guess.initial_guess(fine, compile_code=False)
+    assert seen == [int(prob.mesh.length / 5.0)]
+
+
 def test_regulariser_is_the_same_integral_on_a_non_uniform_mesh(tmp_path, session_plugins):
     cfg = quickstart_config(tmp_path, session_plugins, "u", step=10.0)
     uniform = build_problem(cfg, session_plugins)

@@ -122,6 +122,13 @@ class _Car:
         return usage, brake, np.minimum(drive_grip, drive_pt), resist, fz, fy
 
 
+def _limits_table(car: _Car, vx: np.ndarray, ax: np.ndarray, ay: np.ndarray, chunk: int = 16384):
+    """:meth:`_Car.limits` (usage, brake, drive, resistance) point by point, evaluated in chunks so
+    that a long table does not hold every intermediate output of the model at once."""
+    parts = [car.limits(vx[k:k + chunk], ax[k:k + chunk], ay[k:k + chunk])[:4] for k in range(0, vx.size, chunk)]
+    return tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+
+
 def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterations: int = 2,
              grade: np.ndarray | float = 0.0):
     """Quasi-steady periodic speed and longitudinal acceleration on a uniform periodic grid ``s``;
@@ -142,7 +149,7 @@ def _profile(car: _Car, s: np.ndarray, kappa: np.ndarray, length: float, iterati
         # tables over speed for every point, at the current acceleration estimate
         V = np.repeat(speeds[None, :], n, axis=0)
         AX = np.repeat(ax[:, None], speeds.size, axis=1)
-        usage, brake, drive, resist, _, _ = car.limits(V.ravel(), AX.ravel(), (V ** 2 * ak[:, None]).ravel())
+        usage, brake, drive, resist = _limits_table(car, V.ravel(), AX.ravel(), (V ** 2 * ak[:, None]).ravel())
         usage, brake, drive, resist = (a.reshape(n, -1) for a in (usage, brake, drive, resist))
         # cornering limit: the largest table speed with lateral usage <= 1, refined by interpolation
         over = usage > 1.0
@@ -211,8 +218,10 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     u_init = var.values("u", "initial")
     car = _Car(prob, params, u_init, compile_code)
 
-    # speed profile on a fine periodic grid
-    s_f = np.linspace(0.0, L, max(int(L / min(float(prob.mesh.h.min()) / 2, 5.0)), 64), endpoint=False)
+    # speed profile on a fine periodic grid: half the typical (median) interval, at most 5 m; on a
+    # non-uniform mesh the shortest interval would make the speed tables many times larger for no
+    # better a start (the profile is interpolated onto every point anyway)
+    s_f = np.linspace(0.0, L, max(int(L / min(float(np.median(prob.mesh.h)) / 2, 5.0)), 64), endpoint=False)
     s_all = np.concatenate([prob.s_colloc.T.reshape(-1)])
     k_all = prob.kappa_colloc.T.reshape(-1)
     kap_f = np.interp(s_f, s_all, k_all, period=L)
