@@ -35,7 +35,6 @@ DATA = ROOT / "benchmarks" / "data" / "energy.json"
 OUT = ROOT / "results" / "energy"
 PAPER = ROOT / "configs" / "paper"
 FRACTIONS = (1.0, 0.9, 0.8, 0.7)
-SOLVE_ORDER = (1.0, 0.7, 0.8, 0.9)  # the ends of the range first: a run cut short keeps them
 REUSE: dict = {}
 
 
@@ -117,14 +116,19 @@ def run_laps(args, rows: dict) -> None:
         e1 = laps["c1-regen-on"].get("net_kWh")
         if e1 is None:
             raise SystemExit("the unconstrained C1 lap with regeneration has no result: no budgets to solve")
-        budgets = [(f"{c}-budget-{round(100 * f)}", f"{c}.toml", True, f) for f in SOLVE_ORDER for c in ("c1", "c4")]
+        # a continuation in the budget: 100 % starts (primal) from the same configuration's lap without a
+        # budget, each tighter budget (primal and dual: the same structure) from the next looser one
+        budgets = []
+        for c in ("c1", "c4"):
+            start = f"{c}-regen-on"
+            for f in FRACTIONS:
+                budgets.append((f"{c}-budget-{round(100 * f)}", f"{c}.toml", True, f, start))
+                start = budgets[-1][0]
         # without regeneration a budget can only be met by driving less: lift and coast
-        budgets.insert(4, ("c1-noregen-budget-80", "c1.toml", False, 0.8))
-        for name, base, regen, f in budgets:
+        budgets.append(("c1-noregen-budget-80", "c1.toml", False, 0.8, "c1-regen-off"))
+        for name, base, regen, f, start in budgets:
             if name not in laps or args.again:
                 extra = "[powertrain]\n" + ("regeneration = true\n" if regen else "") + f"energy_budget = {f * e1:.6f}"
-                # warm (primal) from the same configuration's lap without a budget (its battery state integrated)
-                start = f"{base[:2]}-regen-on" if regen else f"{base[:2]}-regen-off"
                 laps[name] = {**solve(tag + name, base, head + extra, tmp, args.max_wall_time, tag + start),
                               "budget_kWh": f * e1, "fraction": f}
                 _save(rows)
@@ -209,9 +213,10 @@ def report_laps(laps: dict, track: str) -> list[str]:
     lines += ["", "### Lap time against the energy budget (regeneration on)", "",
               "Budget as a share of the unconstrained C1 lap's net energy. Gain = C1 lap - C4 lap. Coasting: "
               "distance with no motor torque and no friction braking; before braking: the part of it that runs "
-              "into a braking zone (lift and coast). Each budget solve is warm-started (primal) from the same "
-              "configuration's lap without a budget; its IPOPT time is given as a ratio to that lap's own solve "
-              "(C1: cold; C4: warm from the lap without regeneration).", "",
+              "into a braking zone (lift and coast). The budgets are a continuation: 100 % is warm-started (primal) "
+              "from the same configuration's lap without a budget, each tighter budget (primal and dual) from the "
+              "next looser one. IPOPT time is given as a ratio to the unconstrained lap's own solve (C1: cold; "
+              "C4: warm from the lap without regeneration).", "",
               "| budget | kWh | C1 lap (s) | C4 lap (s) | C4 gain (s) | C1 / C4 drag | C1 / C4 recovered | "
               "C1 / C4 friction brakes | C1 / C4 coasting before braking (m) | C1 / C4 iterations | "
               "C1 / C4 IPOPT time against the unconstrained solve |", "|---|---|---|---|---|---|---|---|---|---|---|"]
