@@ -2,15 +2,18 @@
 
     python benchmarks/energy.py laps                 # C1 and C4: regeneration off/on, budgets 100-70 %
     python benchmarks/energy.py tracks [--tracks A,B] [--fraction 0.85]   # C1 at 85 % on every track
+    python benchmarks/energy.py figure [--track T]   # the figures and the phase split from the saved results
     python benchmarks/energy.py report               # only rewrite the section from the saved rows
 
-Every solve runs `aerokit run` in a fresh process (cold start, aerokit's own initial guess).
-`laps`: C1 and C4 on Catalunya without a budget, regeneration off (configs/paper/c1.toml,
-c4.toml) and on (c1-energy.toml, c4-energy.toml without their budget); then both with a budget
-of 100, 90, 80 and 70 % of the unconstrained C1 lap's net energy with regeneration. `tracks`:
+Every solve runs `aerokit run` in a fresh process, from aerokit's own initial guess or warm from
+an earlier row's result (`--init`). `laps`: C1 and C4 on Catalunya without a budget, regeneration
+off (configs/paper/c1.toml, c4.toml) and on; then both with a budget of 100, 90, 80 and 70 % of
+the unconstrained C1 lap's net energy with regeneration, each budget warm from the next looser
+one (a continuation), and the split of C4's gain into braking, corners and straights. `tracks`:
 on each track, C1 with regeneration and no budget, then at `--fraction` of that lap's net
 energy. Rows are kept in benchmarks/data/energy.json (a partial run keeps what finished), result
-files in results/energy/, the figure of the tightest C1 budget in docs/energy-c1.png; the
+files in results/energy/, the figures of the tightest budget in docs/energy-c1.png (C1 against
+its lap without a budget), docs/energy-c4-vs-c1.png (C4 against C1) and docs/energy-c1-noregen.png; the
 "energy" section of BENCHMARKS.md is rewritten from the rows.
 """
 
@@ -95,6 +98,37 @@ def coasting(r) -> tuple[float, float]:
     return sum(c.length for c in parts), sum(c.length for c in parts if c.before_braking)
 
 
+def gain_by_phase(c1, c4) -> dict:
+    """Where C4's lap-time gain over C1 is made (s, C1 - C4), the lap split by C1's own lap: braking
+    (decelerating harder than 2 m/s^2), in corners (aerokit.analysis's corners, not braking) and on
+    straights (the rest); and the battery energy each phase uses (kWh, C4 - C1)."""
+    from aerokit.analysis import detect_corners
+
+    lap = c1.track.length
+    s = np.asarray(c1.s, float)
+    t1 = np.asarray(c1.t, float)
+    t4 = np.interp(s, np.asarray(c4.s, float), np.asarray(c4.t, float))
+    mid = 0.5 * (s[1:] + s[:-1])
+    dt1, dt4 = np.diff(t1), np.diff(t4)
+    v1 = np.asarray(c1["vx"], float)
+    accel = np.diff(v1) / np.maximum(dt1, 1e-9)
+    corner = np.zeros(mid.size, bool)
+    for c in detect_corners(c1):
+        corner |= c.contains(mid, lap)
+    braking = accel < -2.0
+    phases = {"braking": braking, "corners": corner & ~braking, "straights": ~corner & ~braking}
+    p1 = np.asarray(c1["battery_power"], float)
+    p4 = np.interp(s, np.asarray(c4.s, float), np.asarray(c4["battery_power"], float))
+    e1 = 0.5 * (p1[1:] + p1[:-1]) * dt1 / 3.6e6
+    e4 = 0.5 * (p4[1:] + p4[:-1]) * dt4 / 3.6e6
+    out = {}
+    for name, m in phases.items():
+        out[f"gain_{name}_s"] = float((dt1[m] - dt4[m]).sum())
+        out[f"energy_{name}_kWh"] = float((e4[m] - e1[m]).sum())
+        out[f"length_{name}_m"] = float(np.diff(s)[m].sum())
+    return out
+
+
 def run_laps(args, rows: dict) -> None:
     key = "laps" if not args.track else f"laps-{args.track}"
     laps = rows.setdefault(key, {})
@@ -133,7 +167,21 @@ def run_laps(args, rows: dict) -> None:
                               "budget_kWh": f * e1, "fraction": f}
                 _save(rows)
                 print(json.dumps(laps[name]))
+    phases(laps, tag)
+    _save(rows)
     figure(tag)
+
+
+def phases(laps: dict, tag: str = "") -> None:
+    """Where C4's gain is made, for each pair of C1 and C4 laps that both converged (rows gain-*)."""
+    from aerokit import read_result
+
+    pairs = [("free", "c1-regen-on", "c4-regen-on")] + [
+        (str(round(100 * f)), f"c1-budget-{round(100 * f)}", f"c4-budget-{round(100 * f)}") for f in FRACTIONS]
+    for key, a, b in pairs:
+        files = OUT / f"{tag}{a}.h5", OUT / f"{tag}{b}.h5"
+        if laps.get(a, {}).get("success") and laps.get(b, {}).get("success") and all(f.exists() for f in files):
+            laps[f"gain-{key}"] = gain_by_phase(*(read_result(f) for f in files))
 
 
 def figure(tag: str = "") -> None:
@@ -141,7 +189,8 @@ def figure(tag: str = "") -> None:
     from aerokit.plots import energy_traces, save_figure
 
     for tight, free, png in (("c1-budget-70", "c1-regen-on", "energy-c1.png"),
-                             ("c1-noregen-budget-80", "c1-regen-off", "energy-c1-noregen.png")):
+                             ("c1-noregen-budget-80", "c1-regen-off", "energy-c1-noregen.png"),
+                             ("c4-budget-70", "c1-budget-70", "energy-c4-vs-c1.png")):
         tight, free, png = tag + tight, tag + free, tag + png
         if (OUT / f"{tight}.h5").exists():
             base = read_result(OUT / f"{free}.h5") if (OUT / f"{free}.h5").exists() else None
@@ -197,7 +246,8 @@ def report_laps(laps: dict, track: str) -> list[str]:
               "kWh at the battery. Start: cold (aerokit's initial guess) or warm from the named row's result",
               "(`aerokit run --init`: primal and dual when the problem structure is the same, else primal",
               "only, the battery state integrated along the lap).", ""]
-    lines += ["### Unconstrained laps", "",
+    note = laps.get("note")
+    lines += ([note, ""] if note else []) + ["### Unconstrained laps", "",
               "| lap | regeneration | start | lap time (s) | net | drawn | recovered | losses | friction brakes | "
               "drag | iterations | IPOPT (s) | status |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in ("c1-regen-off", "c1-regen-on", "c4-regen-off", "c4-regen-on-cold", "c4-regen-on"):
@@ -242,14 +292,31 @@ def report_laps(laps: dict, track: str) -> list[str]:
     if base["c1"] and base["c4"]:
         g = base["c1"]["laptime_s"] - base["c4"]["laptime_s"]
         lines += ["", f"Unconstrained with regeneration, the C4 gain is {g:.3f} s."]
+    gains = [(k[5:], laps[k]) for k in ["gain-free"] + [f"gain-{round(100 * f)}" for f in FRACTIONS] if k in laps]
+    if gains:
+        first = gains[0][1]
+        lines += ["", "### Where C4's gain is made", "",
+                  "The lap split by the C1 lap of the same budget: braking (decelerating harder than 2 m/s^2, "
+                  f"{first['length_braking_m']:.0f} m), corners (aerokit's detected corners, not braking, "
+                  f"{first['length_corners_m']:.0f} m) and straights (the rest, {first['length_straights_m']:.0f} m). "
+                  "Time: C1 - C4 in each phase (they sum to the gain); energy: C4 - C1 at the battery in each phase "
+                  "(negative: C4 uses less, or recovers more).", "",
+                  "| budget | gain braking / corners / straights (s) | battery energy C4 - C1: braking / corners / "
+                  "straights (kWh) |", "|---|---|---|"]
+        for key, g in gains:
+            name = "none" if key == "free" else f"{key} %"
+            lines.append(f"| {name} | {g['gain_braking_s']:.3f} / {g['gain_corners_s']:.3f} / "
+                         f"{g['gain_straights_s']:.3f} | {g['energy_braking_kWh']:+.3f} / "
+                         f"{g['energy_corners_kWh']:+.3f} / {g['energy_straights_kWh']:+.3f} |")
     nr = laps.get("c1-noregen-budget-80")
     if nr:
         lines += ["", f"Without regeneration, C1 at a budget of {_f(nr.get('budget_kWh'))} kWh (80 % of the C1 lap "
                   f"with regeneration): lap {_f(nr.get('laptime_s'))} s ({nr.get('status')}, {nr.get('iterations')} "
                   f"iterations), coasting {_f(nr.get('coast_m'), '.0f')} m of which "
                   f"{_f(nr.get('coast_before_braking_m'), '.0f')} m before braking (docs/energy-c1-noregen.png); "
-                  "with regeneration, docs/energy-c1.png (C1 at 70 %)."]
-    return lines
+                  "with regeneration, docs/energy-c1.png (C1 at 70 %); C4 against C1 at 70 %, "
+                  "docs/energy-c4-vs-c1.png."]
+    return lines + [""]
 
 
 def report_tracks(rows: dict) -> list[str]:
@@ -270,8 +337,16 @@ def report_tracks(rows: dict) -> list[str]:
             lines.append(f"| {row['track']} | {_f(fr.get('laptime_s'))} | {_f(fr.get('net_kWh'))} | "
                          f"{fr.get('iterations', '-')} | {_f(bu.get('budget_kWh'))} | {_f(bu.get('laptime_s'))} | "
                          f"{bu.get('status', fr.get('status', '-'))} | {bu.get('iterations', '-')} | {ratio} |")
-        lines += ["", f"{done} of {len(tr)} tracks solved at the budget, cold; the other shared tracks did not run "
-                  "(the run was stopped at its time limit)."]
+        frees = sorted(r["free"]["solve_s"] for r in tr.values() if r["free"].get("solve_s"))
+        ratios = sorted(r["budget"]["solve_s"] / r["free"]["solve_s"] for r in tr.values()
+                        if r.get("budget", {}).get("success") and r["free"].get("solve_s"))
+        its = sorted(r["budget"]["iterations"] / r["free"]["iterations"] for r in tr.values()
+                     if r.get("budget", {}).get("success") and r["free"].get("iterations"))
+        lines += ["", f"{done} of {len(tr)} tracks solved at the budget, cold."
+                  + (f" IPOPT time at the budget against the unconstrained solve: median {np.median(ratios):.2f}x, "
+                     f"from {ratios[0]:.2f}x to {ratios[-1]:.2f}x; iterations: median {np.median(its):.2f}x, from "
+                     f"{its[0]:.2f}x to {its[-1]:.2f}x (unconstrained IPOPT time median {np.median(frees):.0f} s)."
+                     if ratios else "")]
     return lines
 
 
@@ -283,16 +358,25 @@ def main():
     ap.add_argument("--fraction", type=float, default=0.85)
     ap.add_argument("--max-wall-time", type=float, default=600.0)
     ap.add_argument("--again", action="store_true", help="solve rows that are already saved again")
+    ap.add_argument("--note", default=None,
+                    help="laps/report: a sentence shown under the section's heading (e.g. the commit measured)")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     rows = _rows()
     REUSE["again"] = args.again
+    if args.note is not None and args.what in ("laps", "report", "figure"):
+        rows.setdefault("laps" if not args.track else f"laps-{args.track}", {})["note"] = args.note
+        _save(rows)
     if args.what == "laps":
         run_laps(args, rows)
     elif args.what == "tracks":
         run_tracks(args, rows)
     elif args.what == "figure":
-        figure(f"{args.track}-" if args.track else "")
+        tag = f"{args.track}-" if args.track else ""
+        key = "laps" if not args.track else f"laps-{args.track}"
+        phases(rows.setdefault(key, {}), tag)
+        _save(rows)
+        figure(tag)
     report(_rows())
 
 
