@@ -1,7 +1,7 @@
 """Lap-time error against wall time, uniform steps against the adaptive mesh (after the paper's
 Figure 6), written to BENCHMARKS.md and drawn as a figure.
 
-    python benchmarks/mesh_accuracy.py [CONFIG] [--uniform 20,10,5,2.5] [--adaptive TOL/STEP/ROUNDS,...]
+    python benchmarks/mesh_accuracy.py [CONFIG] [--uniform 20,10,5,2.5] [--adaptive TOL/STEP/ROUNDS[/MAX_STEP],...]
         [--reference-step 1.25 | --reference-lap SECONDS --reference-note TEXT] [--repeat 3] [--reuse]
 
 Every solve is a fresh `aerokit run` process from a cold start (benchmarks/_child.py: peak memory
@@ -38,7 +38,7 @@ def _grid_table(variant: dict) -> str:
     if variant["kind"] == "uniform":
         return f"[grid]\nstep = {variant['step']}\n"
     return (f'[grid]\nmesh = "adaptive"\ntolerance = {variant["tolerance"]}\nstep = {variant["step"]}\n'
-            f'max_rounds = {variant["rounds"]}\n')
+            f'max_rounds = {variant["rounds"]}\n' + (f'max_step = {variant["max_step"]}\n' if "max_step" in variant else ""))
 
 
 def solve(config: Path, variant: dict, tmp: Path, tag: str, init: Path | None = None) -> dict:
@@ -65,9 +65,13 @@ def _variants(args) -> list[dict]:
     out = [{"kind": "uniform", "step": float(s), "name": f"uniform {float(s):g} m"}
            for s in args.uniform.split(",") if s]
     for spec in [a for a in args.adaptive.split(",") if a]:
-        tol, step, rounds = spec.split("/")
-        out.append({"kind": "adaptive", "tolerance": float(tol), "step": float(step), "rounds": int(rounds),
-                    "name": f"adaptive tol {float(tol):g}, step {float(step):g} m, <= {int(rounds)} rounds"})
+        tol, step, rounds, *longest = spec.split("/")
+        v = {"kind": "adaptive", "tolerance": float(tol), "step": float(step), "rounds": int(rounds),
+             "name": f"adaptive tol {float(tol):g}, step {float(step):g} m, <= {int(rounds)} rounds"}
+        if longest:
+            v["max_step"] = float(longest[0])
+            v["name"] += f", max_step {float(longest[0]):g} m"
+        out.append(v)
     return out
 
 
@@ -88,7 +92,8 @@ def figure(variants: list[dict], ref: float, title: str, path: Path) -> None:
         y = [max(abs(100 * (_median(v["runs"], "laptime_s") - ref) / ref), 1e-4) for v in group]
         ax.plot(x, y, label=name, **style)
         for v, xi, yi in zip(group, x, y):
-            text = f"{v['step']:g} m" if v["kind"] == "uniform" else f"tol {v['tolerance']:g}/{v['step']:g} m/{v['rounds']}"
+            text = f"{v['step']:g} m" if v["kind"] == "uniform" else \
+                f"tol {v['tolerance']:g}/{v['step']:g} m/{v['rounds']}" + (f"/max {v['max_step']:g}" if "max_step" in v else "")
             ax.annotate(text, (xi, yi), textcoords="offset points", xytext=(5, 4), fontsize=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -126,7 +131,8 @@ def main():
             for v in variants:
                 v["runs"] = []
                 for i in range(args.repeat):
-                    row = solve(config, v, tmp, f"{v['kind']}-{v['step']:g}-{v.get('tolerance', 0):g}-{i}")
+                    tag = f"{v['kind']}-{v['step']:g}-{v.get('tolerance', 0):g}-{v.get('max_step', 0):g}-{i}"
+                    row = solve(config, v, tmp, tag)
                     v["runs"].append(row)
                     print(v["name"], i, row["laptime_s"], f"{row['wall_time_s']:.1f} s", flush=True)
             if args.reference_lap is not None:
@@ -161,7 +167,7 @@ def main():
              + (f"solved {data['repeat']} times; the table gives medians" if data["repeat"] > 1 else "solved once")
              + " (wall time of the whole run, all refinement rounds of an adaptive mesh included). Adaptive variants are written tolerance / initial step "
              "(`grid.step`, the initial step in a 100 m radius corner and at 5 m/s^2) / most rounds, with `min_step` 1 m and `max_step` "
-             f"20 m (the defaults). Reference: {data['reference']['laptime_s']:.4f} s "
+             f"20 m (the defaults) unless the name gives another max_step. Reference: {data['reference']['laptime_s']:.4f} s "
              f"({data['reference'].get('note', '')}). " + args.note,
              "", f"![lap-time error against wall time]({fig_path.relative_to(ROOT).as_posix()})", "",
              "| mesh | intervals | steps (m) | rounds | variables | iterations | wall (s) | vs uniform 10 m | "
