@@ -325,7 +325,8 @@ def report_tracks(rows: dict) -> list[str]:
     if tr:
         lines += ["", "### C1 at a budget on every track", "",
                   "Regeneration on; the budget is 85 % of the net energy of the same track's unconstrained C1 lap "
-                  "(both solves cold, `python benchmarks/energy.py tracks`).", "",
+                  "(both solves cold, `python benchmarks/energy.py tracks`)." + (
+                      f" {rows['tracks_note']}" if rows.get("tracks_note") else ""), "",
                   "| track | unconstrained lap (s) | net (kWh) | iterations | budget (kWh) | lap (s) | status | "
                   "iterations | solve time ratio |", "|---|---|---|---|---|---|---|---|---|"]
         done = 0
@@ -359,12 +360,16 @@ def main():
     ap.add_argument("--max-wall-time", type=float, default=600.0)
     ap.add_argument("--again", action="store_true", help="solve rows that are already saved again")
     ap.add_argument("--note", default=None,
-                    help="laps/report: a sentence shown under the section's heading (e.g. the commit measured)")
+                    help="a sentence shown in the section (e.g. the commit measured): under the laps' heading, or "
+                         "with `tracks` under the tracks' table heading")
     args = ap.parse_args()
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     rows = _rows()
     REUSE["again"] = args.again
-    if args.note is not None and args.what in ("laps", "report", "figure"):
+    if args.note is not None and args.what == "tracks":
+        rows["tracks_note"] = args.note
+        _save(rows)
+    elif args.note is not None:
         rows.setdefault("laps" if not args.track else f"laps-{args.track}", {})["note"] = args.note
         _save(rows)
     if args.what == "laps":
