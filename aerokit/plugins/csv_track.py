@@ -326,38 +326,40 @@ def _crosses(pa, pb, qa, qb):
     return (_orient(pa, pb, qa) * _orient(pa, pb, qb) < 0) & (_orient(qa, qb, pa) * _orient(qa, qb, pb) < 0)
 
 
-def _candidates(ref: str, search_path: Sequence[Path]) -> list[Path]:
-    out = []
-    for folder in search_path:
-        if not folder.is_dir():
-            continue
-        for f in sorted(folder.iterdir()):
-            if f.suffix.lower() == ".csv" and f.stem.lower() == ref.lower():
-                out.append(f)
-    return out
+def track_files(search_path: Sequence[Path], suffix: str) -> list[Path]:
+    """Every ``*<suffix>`` file in the folders of ``search_path``, folder by folder, sorted by name."""
+    return [f for folder in search_path if folder.is_dir() for f in sorted(folder.iterdir())
+            if f.suffix.lower() == suffix]
+
+
+def track_file(ref: str, search_path: Sequence[Path], suffix: str, *, any_existing: bool = False) -> Path | None:
+    """The file a track reference names: ``ref`` itself when it ends in ``suffix`` (or, with
+    ``any_existing``, is any existing file), else the first ``<ref><suffix>`` (case-insensitive) on
+    ``search_path``; None when there is none."""
+    path = Path(ref).expanduser()
+    if path.suffix.lower() == suffix or (any_existing and path.is_file()):
+        return path if path.is_file() else None
+    return next((f for f in track_files(search_path, suffix) if f.stem.lower() == ref.lower()), None)
+
+
+def searched_for(ref: str, search_path: Sequence[Path], suffix: str) -> list[str]:
+    """Where :func:`track_file` looked for ``ref``, in words, for a missing-track message."""
+    path = Path(ref).expanduser()
+    if path.suffix.lower() == suffix:
+        return [f"{path.resolve()} (no such file)"]
+    return [f"{p}{'' if p.is_dir() else ' (folder does not exist)'}: no {ref}{suffix}" for p in search_path]
 
 
 class CSVTrackSource(TrackSource):
     summary = "closed centre lines from CSV files (x, y, right width, left width) on the track search path"
 
     def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
-        found = []
-        for folder in search_path:
-            if folder.is_dir():
-                for f in sorted(folder.glob("*.csv")):
-                    found.append(TrackInfo(name=f.stem, source="csv_track", location=str(f)))
-        return found
+        return [TrackInfo(name=f.stem, source="csv_track", location=str(f)) for f in track_files(search_path, ".csv")]
 
     def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float, repair: bool = False) -> Track | None:
-        path = Path(ref).expanduser()
-        if path.suffix.lower() == ".csv" or path.is_file():
-            if not path.is_file():
-                return None
-        else:
-            cands = _candidates(ref, search_path)
-            if not cands:
-                return None
-            path = cands[0]
+        path = track_file(ref, search_path, ".csv", any_existing=True)
+        if path is None:
+            return None
         xy, wr, wl, notes = read_centreline(path, repair=repair)
         sectors = _read_sectors(path)
         track = CentrelineTrack(name=path.stem, xy=xy, width_right=wr, width_left=wl, smoothing=smoothing,
@@ -366,10 +368,7 @@ class CSVTrackSource(TrackSource):
         return track
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
-        path = Path(ref).expanduser()
-        if path.suffix.lower() == ".csv":
-            return [f"{path.resolve()} (no such file)"]
-        return [f"{p}{'' if p.is_dir() else ' (folder does not exist)'}: no {ref}.csv" for p in search_path]
+        return searched_for(ref, search_path, ".csv")
 
 
 def _read_sectors(path: Path) -> tuple[float, ...]:

@@ -24,7 +24,7 @@ import numpy as np
 
 from aerokit import RibbonTrack, Track, TrackError, TrackInfo, TrackSource, hookimpl
 
-from .csv_track import MAX_SPACING, check_crossings
+from .csv_track import MAX_SPACING, check_crossings, searched_for, track_file, track_files
 
 MAX_BYTES = 64_000_000  # bytes; larger files are not track files
 MAX_ANGLE = 0.5  # rad (29 deg): steeper slope or banking is not a road
@@ -139,36 +139,21 @@ def read_ribbon(path: Path) -> dict[str, np.ndarray | float | int]:
             "slope": a["pitch"], "banking": a["roll"], "width_left": a["nl"], "width_right": a["nr"]}
 
 
-def _candidates(ref: str, search_path: Sequence[Path]) -> list[Path]:
-    return [f for folder in search_path if folder.is_dir() for f in sorted(folder.iterdir())
-            if f.suffix.lower() == ".xml" and f.stem.lower() == ref.lower()]
-
-
 class RibbonXMLSource(TrackSource):
     summary = "3-D circuits (elevation, slope, banking) from ribbon XML files on the track search path"
 
     def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
-        return [TrackInfo(name=f.stem, source="ribbon_xml", location=str(f))
-                for folder in search_path if folder.is_dir() for f in sorted(folder.glob("*.xml"))]
+        return [TrackInfo(name=f.stem, source="ribbon_xml", location=str(f)) for f in track_files(search_path, ".xml")]
 
     def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
-        path = Path(ref).expanduser()
-        if path.suffix.lower() == ".xml":
-            if not path.is_file():
-                return None
-        else:
-            cands = _candidates(ref, search_path)
-            if not cands:
-                return None
-            path = cands[0]
+        path = track_file(ref, search_path, ".xml")
+        if path is None:
+            return None
         d = read_ribbon(path)
         return RibbonTrack(name=path.stem, smoothing=smoothing, origin=str(path.resolve()), **d)
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
-        path = Path(ref).expanduser()
-        if path.suffix.lower() == ".xml":
-            return [f"{path.resolve()} (no such file)"]
-        return [f"{p}{'' if p.is_dir() else ' (folder does not exist)'}: no {ref}.xml" for p in search_path]
+        return searched_for(ref, search_path, ".xml")
 
 
 @hookimpl

@@ -233,6 +233,21 @@ def test_banked_circle_steady_speed_matches_the_banked_turn_formula(tmp_path, pl
     assert any(ax.get_ylabel() == "elevation (m)" for ax in fig.axes)
 
 
+def _power_limited_speed(theta: float, area: float, pmax: float = 456e3, cf: float = 0.012) -> float:
+    """The speed (m/s) up a slope ``theta`` at which the motors' power ``pmax`` meets drag, rolling
+    resistance (coefficient ``cf`` on the normal load with downforce) and the grade, by bisection."""
+
+    def residual(speed):
+        q = 0.5 * RHO * area * speed ** 2
+        return pmax - (q * CD0 + cf * (M * G * math.cos(theta) - q * CL0) + M * G * math.sin(theta)) * speed
+
+    lo, hi = 10.0, 200.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if residual(mid) > 0 else (lo, mid)
+    return lo
+
+
 def test_constant_slope_top_speed_matches_the_power_balance(tmp_path, plugins):
     # no motor-speed limit: the top speed is where the power meets drag, rolling and grade
     path = write_config(tmp_path, '[track]\nname = "quickstart"\n' + CONSTANT_MU.replace(
@@ -241,17 +256,7 @@ def test_constant_slope_top_speed_matches_the_power_balance(tmp_path, plugins):
     model = build_model(cfg)
     theta = math.radians(5.0)
     v = _steady_speed(model, 0.0, (theta, 0.0, 0.0, 0.0))
-    pmax, cf = 456e3, 0.012
-
-    def residual(speed):
-        q = 0.5 * RHO * AREA * speed ** 2
-        return pmax - (q * CD0 + cf * (M * G * math.cos(theta) - q * CL0) + M * G * math.sin(theta)) * speed
-
-    lo, hi = 10.0, 200.0
-    for _ in range(100):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if residual(mid) > 0 else (lo, mid)
-    assert v == pytest.approx(lo, rel=0.01)
+    assert v == pytest.approx(_power_limited_speed(theta, AREA), rel=0.01)
     assert v < 0.95 * _steady_speed(model, 0.0, (0.0, 0.0, 0.0, 0.0))  # the grade costs top speed
 
 
@@ -294,14 +299,4 @@ def test_top_speed_up_a_constant_slope_in_the_lap_matches_the_power_balance(tmp_
                         + wings("0.0", "0.0"))
     res = run(load_config(path, plugins.registry), plugins)
     v = res["vx"].max()
-    area, pmax, cf = 8.64, 456e3, 0.012
-
-    def residual(speed):
-        q = 0.5 * RHO * area * speed ** 2
-        return pmax - (q * CD0 + cf * (M * G * math.cos(theta) - q * CL0) + M * G * math.sin(theta)) * speed
-
-    lo, hi = 10.0, 200.0
-    for _ in range(100):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if residual(mid) > 0 else (lo, mid)
-    assert v == pytest.approx(lo, rel=0.01)
+    assert v == pytest.approx(_power_limited_speed(theta, 8.64), rel=0.01)
