@@ -28,7 +28,7 @@ def _eval(model, point, *, vx=40.0, vy=0.5, r=0.2, omega=None, delta=0.03, te=20
     x = np.array([vx, vy, r, 0.5, 0.02] + list(omega if omega is not None else [vx / 0.314 * 1.01] * 4))
     u = np.array([delta, te, tb])
     p = np.array(params if params is not None else [0.46, 0.73, 0.68, 10.0, 8.0])
-    res = point.function(x, u, np.array([gx, gy]), p, 100.0, kappa)
+    res = point.function(x, u, np.array([gx, gy]), p, [100.0, kappa, 0.0, 0.0, 0.0, 0.0])
     names = [o.name for o in point.outputs]
     return dict(zip(names, np.array(res[4]).ravel())), res
 

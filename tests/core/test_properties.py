@@ -34,7 +34,7 @@ def c4(tmp_path_factory):
     w = ca.SX.sym("w", nx + nu + nz + npar)
     kap = ca.SX.sym("k")
     x, u, z, p = w[:nx], w[nx:nx + nu], w[nx + nu:nx + nu + nz], w[nx + nu + nz:]
-    dxds, sf, alg, g, out = pf.function(x, u, z, p, 0.0, kap)
+    dxds, sf, alg, g, out = pf.function(x, u, z, p, ca.vertcat(0.0, kap, 0.0, 0.0, 0.0, 0.0))
     allout = ca.vertcat(dxds, sf, alg, g, out)
     f = ca.Function("f", [w, kap], [allout, ca.jacobian(allout, w)])
     names = [o.name for o in pf.outputs]

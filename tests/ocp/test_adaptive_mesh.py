@@ -30,7 +30,7 @@ def test_initial_spacing_follows_the_heading_and_the_braking():
     mesh = Mesh.from_spacing(2000.0, s, h, 1.0, 20.0)
     inside = mesh.h[(mesh.s[:-1] > 510) & (mesh.s[1:] < 590)]
     assert mesh.length == 2000.0 and np.all(np.abs(inside - 10.0) < 0.5)
-    assert mesh.h.max() <= 20.0 + 1e-9 and not mesh.uniform
+    assert mesh.h.max() <= 20.0 + 1e-9 and np.ptp(mesh.h) > 0
 
 
 def test_refinement_splits_the_intervals_that_carry_the_estimate():
@@ -104,7 +104,7 @@ def test_regulariser_is_the_same_integral_on_a_non_uniform_mesh(tmp_path, sessio
     cfg = quickstart_config(tmp_path, session_plugins, "u", step=10.0)
     uniform = build_problem(cfg, session_plugins)
     mixed = build_problem(cfg, session_plugins, mesh=_mixed_mesh(uniform.mesh.length))
-    assert not mixed.mesh.uniform and mixed.layout.N != uniform.layout.N
+    assert np.ptp(mixed.mesh.h) > 0 and mixed.layout.N != uniform.layout.N
     # Eq. (43) per metre: the same smooth profiles give the same value on either mesh, to the
     # O(h^2) of the finite differences (0.5 % between 10 m and 5 m in the uniform test)
     assert _regulariser(mixed) == pytest.approx(_regulariser(uniform), rel=0.02)

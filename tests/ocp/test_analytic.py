@@ -32,7 +32,7 @@ def steady_state_speed(model, radius: float) -> float:
     nx, nu, nz = len(model.states), len(model.controls), len(model.algebraics)
     x, u, z = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("z", nz)
     p = ca.DM([q.value for q in model.parameters])
-    dxds, _, alg, g, _ = pf.function(x, u, z, p, 0.0, 1.0 / radius)
+    dxds, _, alg, g, _ = pf.function(x, u, z, p, [0.0, 1.0 / radius, 0.0, 0.0, 0.0, 0.0])
     w = ca.vertcat(x, u, z)
     cons = ca.vertcat(dxds[[0, 1, 2, 3, 4, 5, 6, 7, 8]], alg, g)
     lo = [0.0] * (nx + nz) + [c.lower / c.scale for c in pf.constraints]

@@ -11,7 +11,7 @@ from tests.conftest import quickstart_config
 
 def test_uniform_mesh_points_are_k_times_h():
     mesh = Mesh.uniform_step(1212.0, 10.0)
-    assert mesh.N == 121 and mesh.uniform
+    assert mesh.N == 121 and np.all(mesh.h == mesh.h[0])
     assert mesh.step == pytest.approx(1212.0 / 121)
     assert np.array_equal(mesh.s, np.arange(122) * (1212.0 / 121))  # exactly the fixed-step points
     assert mesh.length == pytest.approx(1212.0)

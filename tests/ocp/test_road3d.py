@@ -19,7 +19,6 @@ from aerokit import RibbonTrack, TrackSource
 from aerokit.core.config.load import load_config
 from aerokit.core.contract.road import FlattenedTrack, road_frame
 from aerokit.core.ocp.build import build_model
-from aerokit.core.ocp.model import ROAD_INPUTS
 from aerokit.core.studies.run import run
 from tests.conftest import CONFIGS, wings, write_config
 
@@ -28,7 +27,7 @@ CD0, CL0 = 0.346, -0.291  # the car's coefficients with both wings at 0 deg (Tab
 
 
 class _ZeroRibbon(FlattenedTrack):
-    """A flat track that says it is not flat: the model then carries every 3-D term, all zero."""
+    """A flat track that says it is not flat: its result carries the road's channels, all zero."""
 
     def __init__(self, base):
         super().__init__(base)
@@ -90,14 +89,15 @@ def test_road_frame_rates_eq_3d_1():
 def model3d(session_plugins):
     cfg = load_config(CONFIGS / "paper" / "c1.toml", session_plugins.registry)
     model = build_model(cfg)
-    return model, model.point_function(road=True), model.point_function()
+    pf = model.point_function()
+    return model, pf, pf
 
 
 def _point(model, pf, *, vx, kappa=0.0, road=(0.0, 0.0, 0.0, 0.0)):
     x = np.array([vx, 0.0, vx * kappa, 0.0, 0.0] + [vx / 0.314] * 4)
     u = np.array([0.0, 0.0, 0.0])
     p = np.array([0.46, 0.73, 0.68, 10.0, 8.0])
-    res = pf(x, u, np.zeros(2), p, 0.0, kappa, ca.DM(road) if pf.road else None)
+    res = pf(x, u, np.zeros(2), p, ca.DM([0.0, kappa, *road]))
     return dict(zip([o.name for o in pf.outputs], np.array(res[4]).ravel())), np.array(res[0]).ravel()
 
 
@@ -117,14 +117,19 @@ def test_a_crest_unloads_the_car_by_m_v2_kappa_v(model3d):
     assert d_front == pytest.approx(M * vx ** 2 * kappa_v * front / (front + rear), rel=1e-9)
 
 
-def test_flat_road_through_the_3d_terms_is_the_planar_model(model3d):
-    model, pf3, pf = model3d
-    for vx, kappa in ((30.0, 0.02), (70.0, -0.004)):
-        a, da = _point(model, pf, vx=vx, kappa=kappa)
-        b, db = _point(model, pf3, vx=vx, kappa=kappa)
-        assert np.array_equal(da, db)
-        assert all(a[k] == b[k] for k in a)
-    assert len(ROAD_INPUTS) == 4 and not pf.road
+def test_a_flat_road_leaves_no_3d_term_in_the_nlp(model3d, plugins):
+    from aerokit.core.ocp.build import build_problem
+    from aerokit.core.ocp.pointdata import POINT_DATA
+
+    model, pf, _ = model3d
+    out, _ = _point(model, pf, vx=50.0, kappa=0.01)
+    assert out["normal_load_factor"] == 1.0 and out["F_grade"] == 0.0 and out["F_bank"] == 0.0
+    assert POINT_DATA == ("s", "kappa", "slope", "banking", "omega_x", "omega_y")
+    # the road's rows are zero on a flat track: the stage function takes s, kappa and tau only, so
+    # its expressions are the planar model's (the NLP fingerprint is the one before the road existed)
+    cfg = load_config(CONFIGS / "quickstart.toml", plugins.registry).with_values({"grid.step": 40.0})
+    block = build_problem(cfg, plugins).structured.blocks[0]
+    assert block.name == "point" and block.fn.size1_in(1) == 3 and block.data.shape[0] == 3
 
 
 def test_slope_and_banking_put_gravity_in_the_road_frame_eq_3d_2(model3d):
@@ -145,11 +150,11 @@ def test_slope_and_banking_put_gravity_in_the_road_frame_eq_3d_2(model3d):
 
 def _steady_speed(model, kappa, road, fix_n=0.0):
     """The largest steady speed on a road of constant curvature and ``road`` (all derivatives zero)."""
-    pf = model.point_function(road=True)
+    pf = model.point_function()
     nx, nu, nz = len(model.states), len(model.controls), len(model.algebraics)
     x, u, z = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("z", nz)
     p = ca.DM([q.value for q in model.parameters])
-    dxds, _, alg, g, _ = pf(x, u, z, p, 0.0, kappa, ca.DM(road))
+    dxds, _, alg, g, _ = pf(x, u, z, p, ca.DM([0.0, kappa, *road]))
     cons = ca.vertcat(dxds, alg, g)
     lo = [0.0] * (nx + nz) + [c.lower / c.scale for c in pf.constraints]
     hi = [0.0] * (nx + nz) + [c.upper / c.scale for c in pf.constraints]
@@ -270,8 +275,7 @@ def test_a_flat_ribbon_gives_the_planar_quick_start_lap(tmp_path, plugins):
     path = tmp_path / "zero.toml"
     path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n[track]\nname = "zero-ribbon"\n')
     ribbon = run(load_config(path, plugins.registry), plugins)
-    assert "normal_load_factor" in ribbon.trajectory and "normal_load_factor" not in planar.trajectory
-    assert np.all(ribbon["normal_load_factor"] == 1.0)
+    assert np.all(ribbon["normal_load_factor"] == 1.0) and np.all(planar["normal_load_factor"] == 1.0)
     assert ribbon.laptime == pytest.approx(planar.laptime, abs=1e-6)
 
 

@@ -36,8 +36,8 @@ from ..contract.interfaces import Track
 from .band import allowed_band
 from .layout import Layout, VariableLayout
 from .mesh import Mesh
-from ..contract.road import road_frame
-from .model import ROAD_INPUTS, PointFunction, VehicleModel
+from .model import PointFunction, VehicleModel, time_per_metre
+from .pointdata import POINT_DATA, point_data
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation, DirectCollocation
 
@@ -56,16 +56,14 @@ class NLPProblem:
     ubg: np.ndarray
     g_blocks: tuple[tuple[str, int, int], ...]  # (name, first row, row count)
     mesh: Mesh  # the intervals (s_mesh, their lengths h_k)
-    s_colloc: np.ndarray  # (d, N) collocation distances
-    kappa_colloc: np.ndarray
+    #: (len(POINT_DATA), d, N) the point function's data at the collocation points (zero road rows on a flat road)
+    data_colloc: np.ndarray
     model: VehicleModel
     point: PointFunction
     collocation: Collocation
     rate_rows: dict[str, slice]  # constraint rows of each control's rate limit
     laptime_weights: np.ndarray  # (d, N) h_k * B_j: lap time = sum(weights * S_f)
     controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
-    #: (4, d, N) the road at the collocation points (model.ROAD_INPUTS); None on a flat track
-    road_colloc: np.ndarray | None = None
     end_rows: dict = attrs.field(factory=dict)  # {state index: row} of the free states' end values
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
@@ -84,6 +82,20 @@ class NLPProblem:
         for i in self.end_rows:
             nxt[i, -1] = D[0] * parts["x"][i, -1] + D[1:] @ parts["xc"][:, i, -1]
         return nxt
+
+    @property
+    def s_colloc(self) -> np.ndarray:
+        """(d, N) the collocation distances."""
+        return self.data_colloc[POINT_DATA.index("s")]
+
+    @property
+    def kappa_colloc(self) -> np.ndarray:
+        """(d, N) the curvature at the collocation points."""
+        return self.data_colloc[POINT_DATA.index("kappa")]
+
+    def colloc_data(self) -> np.ndarray:
+        """(len(POINT_DATA), N d) the point data at the collocation points, interval-major (k, j)."""
+        return self.data_colloc.transpose(0, 2, 1).reshape(len(POINT_DATA), -1)
 
     @property
     def s_mesh(self) -> np.ndarray:
@@ -138,7 +150,7 @@ class _PathRouting:
 
     at: np.ndarray
     mesh: np.ndarray
-    g: ca.SX  # the constraints, symbolic in (x, u, z, p, s, kappa[, road]) below
+    g: ca.SX  # the constraints, symbolic in (x, u, z, p, data) below
     u: ca.SX
     p: ca.SX
 
@@ -174,10 +186,9 @@ def route_path_constraints(point: PointFunction, lay: Layout, linear: bool) -> _
     none (a ``"mesh"`` constraint on the controls' mesh values U_k, in its own block)."""
     nx, nu, nz, n_par, d = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d
     ng = len(point.constraints)
-    n_road = len(ROAD_INPUTS) if point.road else 0
     x_s, u_s, z_s, p_s, d_s = (ca.SX.sym(n, k) for n, k in (("x", nx), ("u", nu), ("z", nz), ("p", n_par),
-                                                              ("d", 2 + n_road)))
-    g_s = point(x_s, u_s, z_s, p_s, d_s[0], d_s[1], d_s[2:] if n_road else None)[3]
+                                                              ("d", len(POINT_DATA))))
+    g_s = point(x_s, u_s, z_s, p_s, d_s)[3]
     varying = np.array([linear or ca.depends_on(g_s[i], ca.vertcat(x_s, z_s, d_s)) for i in range(ng)], bool)
     at = np.zeros((d, ng), bool)
     for c, con in enumerate(point.constraints):
@@ -261,11 +272,14 @@ def check_end_bounds(model: VehicleModel, length: float) -> None:
                 "(nothing was solved)")
 
 
-def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, s_colloc: np.ndarray,
-                kappa_colloc: np.ndarray, linear: bool, first: Mapping[str, int], p_rows: np.ndarray,
-                road_colloc: np.ndarray | None = None) -> StageBlock:
+def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, data_colloc: np.ndarray,
+                linear: bool, first: Mapping[str, int], p_rows: np.ndarray) -> StageBlock:
     """The model at every collocation point: its derivative feeds the collocation rows, S_f the lap
-    time, the load-transfer residuals and the routed path constraints their rows."""
+    time, the load-transfer residuals and the routed path constraints their rows.
+
+    A data row that is zero at every point (the road's on a flat track) enters the stage function
+    as the constant 0, so that its terms vanish from the expressions: on a flat road the NLP is the
+    planar one, term for term."""
     col = transcription.collocation
     nx, nu, nz, n_par, d, N = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d, lay.N
     ng = len(point.constraints)
@@ -276,21 +290,27 @@ def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocat
     jj, kk = np.meshgrid(np.arange(d), np.arange(N), indexing="ij")
     jj, kk = jj.ravel(), kk.ravel()  # instance order: j-major
     u_cols = [lay.u(kk[:, None], np.arange(nu)[None, :])]
-    point_data = [s_colloc.ravel(), kappa_colloc.ravel()]
-    n_data = 2 + (1 if linear else 0)
-    if road_colloc is not None:  # the road at each point: rows after s, kappa (and tau)
-        point_data += [road_colloc[i].ravel() for i in range(road_colloc.shape[0])]
-    dat = ca.SX.sym("data", n_data + (0 if road_colloc is None else road_colloc.shape[0]))
+    rows = data_colloc.reshape(len(POINT_DATA), d * N)
+    varying = [i for i in range(len(POINT_DATA)) if np.any(rows[i] != 0.0)]
+    # the stage's data: the varying rows, with tau (linear controls) after distance and curvature
+    point_data_rows = [rows[i] for i in varying]
+    n_lead = sum(1 for i in varying if i < 2)
+    tau_rows = [col.tau[jj]] if linear else []
+    stage_rows = point_data_rows[:n_lead] + tau_rows + point_data_rows[n_lead:]
+    dat = ca.SX.sym("data", len(stage_rows))
+    at_rows = [i if i < n_lead else i + len(tau_rows) for i in range(len(varying))]
+    data_in = [ca.SX(0)] * len(POINT_DATA)
+    for i, row in zip(varying, at_rows):
+        data_in[i] = dat[row]
     if linear:  # u = (1 - tau_j) U_k + tau_j U_k+1 at collocation point j
         u_next = ca.SX.sym("u_next", nu)
-        u_at = (1 - dat[2]) * u_sym + dat[2] * u_next
+        tau = dat[n_lead]
+        u_at = (1 - tau) * u_sym + tau * u_next
         u_in = ca.vertcat(u_sym, u_next)
         u_cols.append(lay.u(((kk + 1) % N)[:, None], np.arange(nu)[None, :]))
-        point_data.insert(2, col.tau[jj])
     else:
         u_at, u_in = u_sym, u_sym
-    dxds, sf, alg, gpath, _ = point(x_sym, u_at, z_sym, p_sym, dat[0], dat[1],
-                                    dat[n_data:] if road_colloc is not None else None)
+    dxds, sf, alg, gpath, _ = point(x_sym, u_at, z_sym, p_sym, ca.vertcat(*data_in))
     pfn = ca.Function("point", [ca.vertcat(x_sym, u_in, z_sym, p_sym), dat], [ca.vertcat(dxds, sf, alg, gpath)])
     n_o = nx + 1 + nz + ng
     idx = np.concatenate([
@@ -307,7 +327,7 @@ def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocat
                              np.zeros((d * N, 1)), np.ones((d * N, nz + ng))], axis=1)
     f_coef = np.zeros((d * N, n_o))
     f_coef[:, nx] = transcription.quadrature_weights().ravel()
-    return StageBlock(name="point", fn=pfn, index=idx, data=np.vstack(point_data), g_rows=g_rows, g_coef=g_coef,
+    return StageBlock(name="point", fn=pfn, index=idx, data=np.vstack(stage_rows), g_rows=g_rows, g_coef=g_coef,
                       f_coef=f_coef)
 
 
@@ -332,7 +352,7 @@ def _rate_function(variables: VariableLayout, rated: list[int]) -> ca.Function:
     v = ca.SX.sym("v", 4 + 2 * nr)  # vx, vy, eps, n at the mesh point; u_k; u_{k+1}
     data = ca.SX.sym("d", 2)  # kappa at the mesh point, h
     vx, vy, eps, n = v[0], v[1], v[2], v[3]
-    dt = data[1] * (1 - n * data[0]) / (vx * ca.cos(eps) - vy * ca.sin(eps))  # h * S_f, Eq. (1)
+    dt = time_per_metre(vx, vy, eps, n, data[0], length=data[1])  # h * S_f, Eq. (1)
     scales = [variables.controls[i].scale for i in rated]
     rates = [(v[4 + nr + m] - v[4 + m]) / dt / scales[m] for m in range(nr)]
     return ca.Function("rate", [v, data], [ca.vertcat(*rates)])
@@ -353,40 +373,8 @@ def rate_block(lay: Layout, mesh: Mesh, kappa_mesh: np.ndarray, rated: list[int]
                            lay.u(knext[:, None], np.array(rated)[None, :])], axis=1)
     rrows = first + np.arange(nr)[None, :] * N + k_all[:, None]
     return StageBlock(name="rate", fn=_rate_function(lay.variables, rated), index=ridx,
-                      data=np.vstack([np.roll(kappa_mesh, -1), _sample_distances(mesh, linear)]), g_rows=rrows,
+                      data=np.vstack([np.roll(kappa_mesh, -1), mesh.sample_distances(linear)]), g_rows=rrows,
                       g_coef=np.ones((N, nr)), f_coef=np.zeros((N, nr)))
-
-
-def _sample_distances(mesh: Mesh, at_points: bool) -> np.ndarray:
-    """(N,) distance from sample k to sample k+1 (periodic): h_k for samples at the mesh points,
-    (h_k + h_k+1) / 2 for samples that stand for their interval (its middle)."""
-    if at_points or mesh.uniform:
-        return mesh.h
-    return 0.5 * (mesh.h + np.roll(mesh.h, -1))
-
-
-def _difference_rows(mesh: Mesh, at_points: bool, m: int, reference_step: float) -> list[tuple[int, np.ndarray]]:
-    """The m-th derivative per metre of a periodic series sampled once per interval on a
-    non-uniform mesh, as (shift, coefficients) pairs, each term weighted by sqrt(length it stands
-    for / reference step) so that the sum of squares is the per-metre integral (on a uniform mesh
-    these are the stencils (1), (1, -1), (1, -2, 1) over h^m, weighted sqrt(h / reference)). With
-    the distances between the samples (d_k from sample k to k+1): the first difference
-    (y_k+1 - y_k) / d_k over d_k, the second 2 / (d_k-1 + d_k) ((y_k+1 - y_k) / d_k - (y_k - y_k-1) / d_k-1)
-    over (d_k-1 + d_k) / 2, the value over its cell."""
-    h = mesh.h
-
-    def weight(length):
-        return np.sqrt(length / reference_step) if reference_step > 0 else np.ones_like(length)
-    d = _sample_distances(mesh, at_points)
-    d_prev = np.roll(d, 1)
-    cell = 0.5 * (d + d_prev) if at_points else h
-    if m == 0:
-        return [(0, weight(cell))]
-    if m == 1:
-        return [(1, weight(d) / d), (0, -weight(d) / d)]
-    mid = 0.5 * (d + d_prev)
-    wgt = weight(mid) / mid
-    return [(1, wgt / d), (0, -wgt * (1 / d + 1 / d_prev)), (-1, wgt / d_prev)]
 
 
 def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, reference_step: float,
@@ -394,7 +382,7 @@ def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, re
     """Q of the quadratic regulariser |Q w|^2 (Eq. 43): sum_k (r_m d^m y / ds^m)^2 over the controls
     and algebraics, periodic finite differences per metre; each term weighted by h_k / reference
     step, so the printed sum holds at the reference step and the same integral on any grid
-    (:func:`_difference_rows` on a non-uniform one). Linear controls are samples at the mesh
+    (:meth:`Mesh.difference_rows`). Linear controls are samples at the mesh
     points; constant controls and the algebraics' interval means stand for their intervals."""
     N, d = lay.N, lay.d
     k_all = np.arange(N)
@@ -407,14 +395,7 @@ def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, re
         for m, wgt in enumerate(spec.regularisation):
             if wgt == 0:
                 continue
-            if mesh.uniform:  # the printed stencils, computed as they always were
-                stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
-                factor = np.array([(math.sqrt(h / reference_step) if reference_step > 0 else 1.0) * wgt / h ** m
-                                   / spec.reg_unit for h in mesh.h.tolist()])
-                rows_m = [(shift, factor * sc) for shift, sc in stencil]
-            else:
-                rows_m = [(shift, wgt / spec.reg_unit * coef)
-                          for shift, coef in _difference_rows(mesh, at_points, m, reference_step)]
+            rows_m = mesh.difference_rows(at_points, m, reference_step, weight=wgt, unit=spec.reg_unit)
             for shift, coef in rows_m:
                 for cols_k, w_k in terms:
                     src = np.roll(cols_k, -shift)
@@ -423,15 +404,6 @@ def regulariser(lay: Layout, mesh: Mesh, col: Collocation, scale: np.ndarray, re
             qn += N
     return (sparse_dm(qn, lay.size, np.concatenate(qrows), np.concatenate(qcols), np.concatenate(qvals))
             if qn else ca.DM(0, lay.size))
-
-
-def road_data(track: Track, s: np.ndarray) -> np.ndarray | None:
-    """The road at distances ``s`` as the model's ROAD_INPUTS (a leading axis of 4), or None if the
-    track is flat: then the point function has no 3-D terms and the NLP is the planar one."""
-    if track.is_flat():
-        return None
-    rf = road_frame(track, s)
-    return np.stack([getattr(rf, name) for name in ROAD_INPUTS])
 
 
 def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | None = None) -> NLPProblem:
@@ -450,10 +422,9 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
     transcription = DirectCollocation(col, mesh, lay, periodic)
     linear = grid.controls == "linear"
     N = lay.N
-    s_col = mesh.points(col.tau)  # (d, N)
-    road_col = road_data(track, s_col)
-    point = model.point_function(road=road_col is not None)
-    kap_col = track.curvature(s_col)
+    data_col = point_data(track, mesh.points(col.tau))  # (rows, d, N)
+    s_col = data_col[POINT_DATA.index("s")]
+    point = model.point_function()
     kap_mesh = track.curvature(mesh.s[:N])
 
     scale, lbx, ubx = variable_bounds(lay)
@@ -474,7 +445,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
     end_rows = transcription.end_rows(first)
     close_free_states(lbx, ubx, lbg, ubg, lay, model, end_rows, scale)
 
-    stage_blocks = [point_block(point, lay, transcription, s_col, kap_col, linear, first, p_rows, road_col)]
+    stage_blocks = [point_block(point, lay, transcription, data_col, linear, first, p_rows)]
     if routing.mesh.size:
         stage_blocks.append(mesh_path_block(routing, lay, m_rows))
     if rated:
@@ -485,6 +456,6 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
     snlp = StructuredNLP(n_w=lay.size, n_g=rows.count, scale=scale, blocks=tuple(stage_blocks), linear=A, quadratic=Q)
     return NLPProblem(
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
-        g_blocks=tuple(rows.blocks), mesh=mesh, s_colloc=s_col, kappa_colloc=kap_col, model=model, point=point,
+        g_blocks=tuple(rows.blocks), mesh=mesh, data_colloc=data_col, model=model, point=point,
         collocation=col, rate_rows=rate_rows, laptime_weights=transcription.quadrature_weights(),
-        controls=grid.controls, road_colloc=road_col, end_rows=end_rows)
+        controls=grid.controls, end_rows=end_rows)

@@ -24,7 +24,8 @@ import math
 import casadi as ca
 import numpy as np
 
-from .assembler import NLPProblem, road_data
+from .assembler import NLPProblem
+from .pointdata import POINT_DATA, point_data
 from ..contract.interfaces import WHEELS
 from ..results.checks import Checks
 from .band import allowed_band
@@ -53,34 +54,27 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
     x = ca.SX.sym("x", nx)
     z = ca.SX.sym("z", nz)
     tau = ca.SX.sym("tau")
-    n_road = 0 if prob.road_colloc is None else prob.road_colloc.shape[0]
-    # U_k, U_k+1, params, kappa at [0, tau_1..d], h, s0, then the road at [0, tau_1..d]
-    pv = ca.SX.sym("p", 2 * nu + npar + d + 1 + 2 + n_road * (d + 1))
+    n_data = len(POINT_DATA)
+    # U_k, U_k+1, params, h, s0, then every data row but s at [0, tau_1..d] (mesh point, collocation points)
+    pv = ca.SX.sym("p", 2 * nu + npar + 2 + (n_data - 1) * (d + 1))
     u0, u1, par = pv[:nu], pv[nu:2 * nu], pv[2 * nu:2 * nu + npar]
     u = (1 - tau) * u0 + tau * u1 if prob.controls == "linear" else u0
-    kap_nodes = pv[2 * nu + npar: 2 * nu + npar + d + 1]
-    h, s0 = pv[2 * nu + npar + d + 1], pv[2 * nu + npar + d + 2]
+    h, s0 = pv[2 * nu + npar], pv[2 * nu + npar + 1]
     nodes = np.concatenate([[0.0], col.tau])
     basis = _lagrange_basis(nodes, tau)
-    kappa = sum(b * kap_nodes[j] for j, b in enumerate(basis))
-    road = None
-    if n_road:
-        r0 = 2 * nu + npar + d + 3
-        road = ca.vertcat(*[sum(b * pv[r0 + i * (d + 1) + j] for j, b in enumerate(basis)) for i in range(n_road)])
-    dxds, _, alg, _, _ = prob.point(x, u, z, par, s0 + tau * h, kappa, road)
+    r0 = 2 * nu + npar + 2
+    rows = [sum(b * pv[r0 + i * (d + 1) + j] for j, b in enumerate(basis)) for i in range(n_data - 1)]
+    dxds, _, alg, _, _ = prob.point(x, u, z, par, ca.vertcat(s0 + tau * h, *rows))
     dae = {"x": x, "z": z, "p": pv, "t": tau, "ode": h * dxds, "alg": alg}
     integ = ca.integrator("aerokit_reintegrate", "idas", dae, 0.0, 1.0,
                           {"abstol": 1e-8, "reltol": 1e-8, "calc_ic": True, "max_num_steps": 20000})
-    kap_mesh = prob.track.curvature(prob.s_mesh[:N])
-    road_mesh = None if not n_road else road_data(prob.track, prob.s_mesh[:N])
+    # each row's values at the nodes of every interval: (rows, d + 1, N)
+    at_nodes = np.concatenate([point_data(prob.track, prob.s_mesh[:N])[:, None, :], prob.data_colloc], axis=1)[1:]
     ends = np.full((nx, N), np.nan)
     failed = np.zeros(N, bool)
     for k in range(N):
-        p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"], [kap_mesh[k]],
-                              prob.kappa_colloc[:, k],
-                              [prob.mesh.h[k], prob.s_mesh[k]],
-                              *[np.concatenate([[road_mesh[i, k]], prob.road_colloc[i, :, k]])
-                                for i in range(n_road)]])
+        p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"],
+                              [prob.mesh.h[k], prob.s_mesh[k]], at_nodes[:, :, k].ravel()])
         try:
             with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
                 res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)

@@ -14,7 +14,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .assembler import NLPProblem, road_data
+from .assembler import NLPProblem
+from .pointdata import POINT_DATA, at_rest, point_data
 from ..contract.interfaces import WHEELS
 
 #: share of the quasi-steady grip limit the guess uses, leaving room for transients
@@ -71,7 +72,9 @@ class _Car:
             u[i] = np.clip(ctrl[c.name], c.lower, c.upper)
         return u
 
-    def evaluate(self, vx, gx, gy, s=None, kappa=None, u=None, x=None, road=None):
+    def evaluate(self, vx, gx, gy, data=None, u=None, x=None):
+        """Outputs and load-transfer residuals at speeds ``vx`` and load transfers ``gx``, ``gy``, at
+        points of ``data`` (POINT_DATA rows; by default at rest on a straight, flat road)."""
         n = vx.size
         if x is None:
             x = np.tile(self.x0[:, None], (1, n))
@@ -79,13 +82,9 @@ class _Car:
             x[self.i_omega] = vx / self.v.wheel_radius
         if u is None:
             u = np.tile(self.controls[:, None], (1, n))
-        s = np.zeros(n) if s is None else s
-        kappa = np.zeros(n) if kappa is None else kappa
         z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
-        args = [x, u, z, np.tile(self.params[:, None], (1, n)), s[None, :], kappa[None, :]]
-        if self.prob.point.road:  # a 3-D road: the points' own, or a flat road for the speed tables
-            args.append(np.zeros((self.prob.road_colloc.shape[0], n)) if road is None else road)
-        res = self.fn.map(n)(*args)
+        data = at_rest(n) if data is None else data
+        res = self.fn.map(n)(x, u, z, np.tile(self.params[:, None], (1, n)), data)
         return np.array(res[4]), np.array(res[2]).reshape(-1, n)
 
     def out(self, outs, name):
@@ -225,25 +224,24 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     s_all = np.concatenate([prob.s_colloc.T.reshape(-1)])
     k_all = prob.kappa_colloc.T.reshape(-1)
     kap_f = np.interp(s_f, s_all, k_all, period=L)
-    on_road = prob.road_colloc is not None
-    grade_f = m * v.gravity * np.sin(prob.track.slope(s_f)) if on_road else 0.0
+    grade_f = m * v.gravity * np.sin(prob.track.slope(s_f))  # Eq. (3D-2); zero on a flat road
     vel_f, ax_f = _profile(car, s_f, kap_f, L, grade=grade_f)
 
     # every point of the grid: mesh points (N) and collocation points (d, N)
     s_pts = np.concatenate([prob.s_mesh[:N], prob.s_colloc.reshape(-1)])
     kap = np.interp(s_pts, s_all, k_all, period=L)
-    road = None if prob.road_colloc is None else road_data(prob.track, s_pts)
+    data = point_data(prob.track, s_pts, kappa=kap)
     vel = np.interp(s_pts, s_f, vel_f, period=L)
     ax = np.interp(s_pts, s_f, ax_f, period=L)
     ay = vel ** 2 * kap
     npts = s_pts.size
     usage, brake, drive, resist, fz, fy_abs = car.limits(vel, ax, ay)
-    grade = m * v.gravity * np.sin(prob.track.slope(s_pts)) if on_road else 0.0
+    grade = m * v.gravity * np.sin(data[POINT_DATA.index("slope")])  # Eq. (3D-2)
     fx_total = np.clip(m * ax + resist + grade, -brake, drive)
     u_pts = car.controls_for(fx_total * v.wheel_radius)
     gx = v.h_cog * m * ax / v.wheelbase
     gy = v.h_cog * m * ay / v.track_width
-    outs, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u_pts, road=road)
+    outs, _ = car.evaluate(vel, gx, gy, data, u=u_pts)
     torques = np.vstack([car.out(outs, f"torque_{w}") for w in WHEELS])
     fz = np.maximum(np.vstack([car.out(outs, f"Fz_{w}") for w in WHEELS]), 1.0)
     fx_w = torques / v.wheel_radius
@@ -279,7 +277,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
         u[i] = np.clip(u[i], c.lower, c.upper)
     # with the interval's torques, each wheel is in balance: F_x = T / R_w (Eq. 9 with dOmega = 0)
     interval = np.concatenate([np.arange(N), np.tile(np.arange(N), d)])
-    outs_u, _ = car.evaluate(vel, gx, gy, s_pts, kap, u=u[:, interval], road=road)
+    outs_u, _ = car.evaluate(vel, gx, gy, data, u=u[:, interval])
     torques = np.vstack([car.out(outs_u, f"torque_{w}") for w in WHEELS])
     fx_w = np.clip(torques / v.wheel_radius, -0.98 * car.mu(fz) * fz, 0.98 * car.mu(fz) * fz)
     slip_ratio = _invert(lambda x: np.array(tmap(x.reshape(1, -1), zeros, flat_fz)[0]).reshape(-1),
@@ -294,7 +292,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     i_gx, i_gy = var.indices("z", ("Gamma_x", "Gamma_y"))
     z = var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((var.size("z"), npts)))
     for _ in range(4):
-        _, alg = car.evaluate(vel, z[i_gx], z[i_gy], s_pts, kap, u=u[:, interval], x=x_all, road=road)
+        _, alg = car.evaluate(vel, z[i_gx], z[i_gy], data, u=u[:, interval], x=x_all)
         z = z - alg * var.values("z", "scale")[:, None]
 
     xm = x_all[:, :N]
@@ -314,16 +312,15 @@ def integrate_free_states(prob: NLPProblem, w_phys: np.ndarray, passes: int = 2)
     if not free:
         return w_phys
     N, d, nx, nz, nu = lay.N, lay.d, lay.nx, lay.nz, lay.nu
-    s = prob.s_colloc.T.reshape(-1)
-    kap = prob.kappa_colloc.T.reshape(-1)
-    fn = prob.point.function.map(N * d)
+    data = prob.colloc_data()
+    fn = prob.point.mapped(N * d)
     h = prob.mesh.h
     for _ in range(passes):
         parts = lay.unpack(w_phys)
         xc = parts["xc"].transpose(1, 2, 0).reshape(nx, N * d)  # interval-major: (k, j)
         zc = parts["z"].transpose(1, 2, 0).reshape(nz, N * d)
         uc = prob.controls_at_colloc(parts["u"]).reshape(nu, N * d)
-        rates = np.array(fn(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :], kap[None, :])[0])
+        rates = np.array(fn(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), data)[0])
         rates = rates.reshape(nx, N, d)
         for i, spec in free:
             f = rates[i]  # (N, d) per metre

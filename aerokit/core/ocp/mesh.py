@@ -3,14 +3,18 @@
 A mesh holds its points s_0 = 0 < s_1 < ... < s_N (the lap length) and the interval lengths
 h_k = s_k+1 - s_k. Everything that integrates over an interval (the collocation equations, the
 lap-time quadrature, the rate limits, the regulariser, the re-integration checks) takes h_k of
-its interval from here. A uniform mesh (:meth:`Mesh.uniform_step`, the paper's fixed step) has
-its points computed as k * h, exactly as a fixed step always was; a non-uniform one
+its interval, and the distances between samples and the difference stencils over them, from
+here; no user of a mesh asks whether it is uniform. A uniform mesh (:meth:`Mesh.uniform_step`,
+the paper's fixed step) is only a constructor: inside the mesh it keeps its points at k * h and
+its stencils over h^m, exactly as a fixed step always computed them; a non-uniform one
 (``grid.mesh = "adaptive"``) is placed from a wanted local step (:meth:`Mesh.from_spacing`,
 :func:`initial_spacing`) and then refined where a per-interval error estimate is large
 (:func:`refine`; the rounds are driven by :mod:`aerokit.core.studies.run`).
 """
 
 from __future__ import annotations
+
+import math
 
 import attrs
 import numpy as np
@@ -20,14 +24,15 @@ import numpy as np
 class Mesh:
     s: np.ndarray  # (N + 1,) mesh points, s[0] = 0 and s[N] = the lap length
     h: np.ndarray  # (N,) interval lengths
-    uniform: bool = False  # every interval of one length (points k * h)
+    #: the one interval length of a mesh made by :meth:`uniform_step` (its arithmetic), else None
+    _step: float | None = attrs.field(default=None, alias="_step")
 
     @classmethod
     def uniform_step(cls, length: float, step: float, min_intervals: int = 4) -> "Mesh":
         """Intervals of one length, as close to ``step`` as divides ``length`` (at least ``min_intervals``)."""
         n = max(int(round(length / step)), min_intervals)
         h = length / n
-        return cls(s=np.arange(n + 1) * h, h=np.full(n, h), uniform=True)
+        return cls(s=np.arange(n + 1) * h, h=np.full(n, h), _step=h)
 
     @classmethod
     def from_points(cls, s: np.ndarray) -> "Mesh":
@@ -36,7 +41,7 @@ class Mesh:
         h = np.diff(s)
         if s.ndim != 1 or s.size < 5 or s[0] != 0.0 or not np.all(h > 0):
             raise ValueError("mesh points must start at 0 and increase, with at least four intervals")
-        return cls(s=s, h=h, uniform=False)
+        return cls(s=s, h=h)
 
     @classmethod
     def from_spacing(cls, length: float, s: np.ndarray, step: np.ndarray, min_step: float,
@@ -70,15 +75,56 @@ class Mesh:
 
     @property
     def step(self) -> float:
-        """The interval length of a uniform mesh (the mean one otherwise), for reports."""
-        return float(self.h[0]) if self.uniform else float(np.mean(self.h))
+        """The mean interval length (the one length of a uniform mesh), for reports."""
+        return float(self._step) if self._step is not None else float(np.mean(self.h))
 
     def points(self, tau: np.ndarray) -> np.ndarray:
         """(len(tau), N): the distances at the fractions ``tau`` of every interval."""
         tau = np.asarray(tau, float)
-        if self.uniform:
-            return (np.arange(self.N)[None, :] + tau[:, None]) * self.h[0]
+        if self._step is not None:
+            return (np.arange(self.N)[None, :] + tau[:, None]) * self._step
         return self.s[None, :-1] + tau[:, None] * self.h[None, :]
+
+    def sample_distances(self, at_points: bool) -> np.ndarray:
+        """(N,) distance from sample k to sample k+1 (periodic): h_k for samples at the mesh points,
+        (h_k + h_k+1) / 2 for samples that stand for their interval (its middle)."""
+        if at_points:
+            return self.h
+        return 0.5 * (self.h + np.roll(self.h, -1))
+
+    def difference_rows(self, at_points: bool, m: int, reference_step: float, weight: float = 1.0,
+                        unit: float = 1.0) -> list[tuple[int, np.ndarray]]:
+        """``weight`` / ``unit`` times the m-th derivative per metre (m = 0, 1, 2) of a periodic
+        series sampled once per interval, as (shift, coefficients) pairs, each term weighted by
+        sqrt(length it stands for / reference step) so that the sum of squares is the per-metre
+        integral.
+
+        On a uniform mesh these are the stencils (1), (1, -1), (1, -2, 1) over h^m, weighted
+        sqrt(h / reference). Otherwise, with the distances between the samples (d_k from sample k
+        to k+1): the first difference (y_k+1 - y_k) / d_k over d_k, the second
+        2 / (d_k-1 + d_k) ((y_k+1 - y_k) / d_k - (y_k - y_k-1) / d_k-1) over (d_k-1 + d_k) / 2, the
+        value over its cell."""
+        if self._step is not None:  # the printed stencils, computed as they always were
+            stencil = {0: [(0, 1.0)], 1: [(1, 1.0), (0, -1.0)], 2: [(1, 1.0), (0, -2.0), (-1, 1.0)]}[m]
+            factor = np.array([(math.sqrt(h / reference_step) if reference_step > 0 else 1.0) * weight / h ** m
+                               / unit for h in self.h.tolist()])
+            return [(shift, factor * sc) for shift, sc in stencil]
+        return [(shift, weight / unit * coef) for shift, coef in self._differences(at_points, m, reference_step)]
+
+    def _differences(self, at_points: bool, m: int, reference_step: float) -> list[tuple[int, np.ndarray]]:
+        """:meth:`difference_rows` of a non-uniform mesh, unweighted."""
+        def weight(length):
+            return np.sqrt(length / reference_step) if reference_step > 0 else np.ones_like(length)
+        d = self.sample_distances(at_points)
+        d_prev = np.roll(d, 1)
+        cell = 0.5 * (d + d_prev) if at_points else self.h
+        if m == 0:
+            return [(0, weight(cell))]
+        if m == 1:
+            return [(1, weight(d) / d), (0, -weight(d) / d)]
+        mid = 0.5 * (d + d_prev)
+        wgt = weight(mid) / mid
+        return [(1, wgt / d), (0, -wgt * (1 / d + 1 / d_prev)), (-1, wgt / d_prev)]
 
 
 def initial_spacing(s: np.ndarray, kappa: np.ndarray, accel: np.ndarray, max_step: float, *,

@@ -21,6 +21,7 @@ from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
 from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 from ..config.vehicle import VehicleConfig
 from .layout import VariableLayout
+from .pointdata import POINT_DATA
 
 
 def _state_specs(v: VehicleConfig) -> list[VarSpec]:
@@ -45,29 +46,22 @@ ALGEBRAIC_SCALE = 4000.0
 class PointFunction:
     """The model at one point and the names, bounds and scales of what it returns."""
 
-    function: ca.Function  # (x, u, z, p, s, kappa[, road]) -> (dxds, Sf, alg, g, out)
+    function: ca.Function  # (x, u, z, p, data) -> (dxds, Sf, alg, g, out); data: the POINT_DATA rows
     constraints: tuple[Constraint, ...]  # exprs replaced by None; bounds and scales only
     outputs: tuple[Output, ...]  # exprs replaced by None
-    #: whether ``function`` takes the road input (slope, banking, Omega_x, Omega_y: ROAD_INPUTS);
-    #: without it the model is the planar one of the paper, term for term
-    road: bool = False
 
-    def __call__(self, x, u, z, p, s, kappa, road=None):
-        """``function`` at (x, u, z, p, s, kappa), with ``road`` (4 rows, ROAD_INPUTS) when it takes one."""
-        if not self.road:
-            return self.function(x, u, z, p, s, kappa)
-        return self.function(x, u, z, p, s, kappa, ca.DM.zeros(len(ROAD_INPUTS)) if road is None else road)
+    def __call__(self, x, u, z, p, data):
+        """``function`` at (x, u, z, p) and the point's ``data`` (the POINT_DATA rows)."""
+        return self.function(x, u, z, p, data)
 
-    def mapped(self, n: int):
-        """``function`` mapped over ``n`` points; call it as this object is called."""
-        fn = self.function.map(n)
-        return lambda x, u, z, p, s, kappa, road=None: (
-            fn(x, u, z, p, s, kappa) if not self.road
-            else fn(x, u, z, p, s, kappa, np.zeros((len(ROAD_INPUTS), n)) if road is None else road))
+    def mapped(self, n: int) -> ca.Function:
+        """``function`` mapped over ``n`` points (one column of x, u, z, p and data each)."""
+        return self.function.map(n)
 
 
-#: the road data a 3-D point function takes, in order (aerokit.core.contract.road.RoadFrame)
-ROAD_INPUTS = ("slope", "banking", "omega_x", "omega_y")
+def time_per_metre(vx, vy, eps, n, kappa, length=1):
+    """S_f = dt/ds, the inverse of Eq. (1), times ``length``: the time to cover ``length`` metres."""
+    return length * (1 - n * kappa) / (vx * ca.cos(eps) - vy * ca.sin(eps))  # Eq. (1)
 
 
 class VehicleModel:
@@ -152,20 +146,18 @@ class VehicleModel:
         return (c.CL_front * c.CL_left / side, c.CL_front * c.CL_right / side,
                 c.CL_rear * c.CL_left / side, c.CL_rear * c.CL_right / side)
 
-    def point_function(self, road: bool = False) -> PointFunction:
-        """The model at one point; with ``road``, on a 3-D road (an extra input, ROAD_INPUTS).
-
-        Without ``road`` no term of the 3-D road is built: the planar model of the paper.
-        """
+    def point_function(self) -> PointFunction:
+        """The model at one point: states, controls, algebraics, parameters and the point's data
+        (POINT_DATA: distance, curvature and the road's slope, banking and rates). On a flat road
+        the road rows are zero and every 3-D term vanishes: the planar model of the paper."""
         v = self.vehicle
         nx, nu, nz, npar = len(self.states), len(self.controls), len(self.algebraics), len(self.parameters)
         x = ca.SX.sym("x", nx)
         u = ca.SX.sym("u", nu)
         z = ca.SX.sym("z", nz)
         p = ca.SX.sym("p", npar)
-        s = ca.SX.sym("s")
-        kappa = ca.SX.sym("kappa")
-        road_in = ca.SX.sym("road", len(ROAD_INPUTS)) if road else None
+        data = ca.SX.sym("data", len(POINT_DATA))
+        s, kappa, theta, phi, om_x, om_y = (data[POINT_DATA.index(name)] for name in POINT_DATA)
         var = self.variables
         X, U, Z, P = var.split("x", x), var.split("u", u), var.split("z", z), var.split("p", p)
         vx, vy, r, n, eps = X["vx"], X["vy"], X["r"], X["n"], X["eps"]
@@ -194,28 +186,23 @@ class VehicleModel:
         dev_drag = [q * d.CD for d in deltas]
         dev_side = [q * (d.CS_front + d.CS_rear) for d in deltas]
 
-        s_f = (1 - n * kappa) / (vx * ca.cos(eps) - vy * ca.sin(eps))  # S_f = dt/ds, inverse of Eq. (1)
+        s_f = time_per_metre(vx, vy, eps, n, kappa)  # S_f = dt/ds, Eq. (1)
 
         # --- the 3-D road: gravity in the road frame and the normal acceleration (3D-2, 3D-3) -----
-        if road:
-            theta, phi, om_x, om_y = (road_in[i] for i in range(len(ROAD_INPUTS)))
-            g0 = v.gravity
-            gx_road, gy_road = -g0 * ca.sin(theta), -g0 * ca.cos(theta) * ca.sin(phi)  # Eq. (3D-2)
-            grav_x = gx_road * ca.cos(eps) + gy_road * ca.sin(eps)  # in the vehicle frame
-            grav_y = -gx_road * ca.sin(eps) + gy_road * ca.cos(eps)
-            vx_road = vx * ca.cos(eps) - vy * ca.sin(eps)
-            vy_road = vx * ca.sin(eps) + vy * ca.cos(eps)
-            a_normal = (om_x * vy_road - om_y * vx_road) / s_f  # Eq. (3D-3): crest (Omega_y > 0) < 0
-            load_factor = (g0 * ca.cos(theta) * ca.cos(phi) + a_normal) / g0  # Eq. (3D-4)
-        else:
-            grav_x = grav_y = 0.0
-            load_factor = 1.0
+        g0 = v.gravity
+        gx_road, gy_road = -g0 * ca.sin(theta), -g0 * ca.cos(theta) * ca.sin(phi)  # Eq. (3D-2)
+        grav_x = gx_road * ca.cos(eps) + gy_road * ca.sin(eps)  # in the vehicle frame
+        grav_y = -gx_road * ca.sin(eps) + gy_road * ca.cos(eps)
+        vx_road = vx * ca.cos(eps) - vy * ca.sin(eps)
+        vy_road = vx * ca.sin(eps) + vy * ca.cos(eps)
+        a_normal = (om_x * vy_road - om_y * vx_road) / s_f  # Eq. (3D-3): crest (Omega_y > 0) < 0
+        load_factor = (g0 * ca.cos(theta) * ca.cos(phi) + a_normal) / g0  # Eq. (3D-4)
 
         # --- vertical loads: Eq. (10) with load transfer split by Eq. (22) -----------------------
         frac_f, frac_r = self.lateral_transfer_fractions(P["roll_stiffness_split"])
         st_f, st_r = self.static_wheel_loads()
-        if road:  # Eq. (3D-4): the static term of Eq. (10) carries g cos(theta) cos(phi) + a_n, not g
-            st_f, st_r = st_f * load_factor, st_r * load_factor
+        # Eq. (3D-4): the static term of Eq. (10) carries g cos(theta) cos(phi) + a_n, not g
+        st_f, st_r = st_f * load_factor, st_r * load_factor
         gy_f, gy_r = frac_f * gamma_y, frac_r * gamma_y
         fz = [st_f - lift[0] - 0.5 * gamma_x - gy_f,  # Eq. (10), fl
               st_f - lift[1] - 0.5 * gamma_x + gy_f,  # fr
@@ -253,13 +240,10 @@ class VehicleModel:
         # --- kinematics and equations of motion: Eqs. (1), (4)-(9) ----------------------------
         m = v.mass
         torques = self.powertrain.wheel_torques(pt_values)
-        if road:  # Eq. (3D-5): Eqs. (6)-(7) with gravity's components in the road plane
-            f_grav_x, f_grav_y = m * grav_x, m * grav_y
+        f_grav_x, f_grav_y = m * grav_x, m * grav_y  # Eq. (3D-5): gravity's components in the road plane
         derivative = {
-            "vx": ((sum_x + m * vy * r - f_drag - f_roll + f_grav_x) if road
-                   else (sum_x + m * vy * r - f_drag - f_roll)) * s_f / m,  # Eq. (6)
-            "vy": ((sum_y - m * vx * r + f_side + f_grav_y) if road
-                   else (sum_y - m * vx * r + f_side)) * s_f / m,  # Eq. (7)
+            "vx": (sum_x + m * vy * r - f_drag - f_roll + f_grav_x) * s_f / m,  # Eq. (6), (3D-5)
+            "vy": (sum_y - m * vx * r + f_side + f_grav_y) * s_f / m,  # Eq. (7), (3D-5)
             "r": ((fy_front + f_side_f) * v.lf - (fy[2] + fy[3] + f_side_r) * v.lr
                   + (fx[3] - fx[2]) * half_t
                   + ((fx[1] - fx[0]) * cd + (fy[0] - fy[1]) * sd) * half_t) * s_f / v.yaw_inertia,  # Eq. (8)
@@ -337,22 +321,19 @@ class VehicleModel:
                      Output(name=f"grip_usage_{w}", unit="-", description=f"tyre utilisation {w}",
                             expr=ca.sqrt(fx[i] ** 2 + fy[i] ** 2 + 1e-9) / (self.tyre.friction(fz[i]) * fz[i])),
                      Output(name=f"F_lift_{w}", expr=lift[i], unit="N", description=f"aero lift at {w}")]
-        if road:
-            outs += [Output(name="normal_load_factor", expr=load_factor, unit="-",
-                            description="(g cos(slope) cos(banking) + normal acceleration) / g (Eq. 3D-4)"),
-                     Output(name="F_grade", expr=f_grav_x, unit="N",
-                            description="gravity along the car's x axis (Eq. 3D-2; uphill < 0)"),
-                     Output(name="F_bank", expr=f_grav_y, unit="N",
-                            description="gravity along the car's y axis (Eq. 3D-2; left +)")]
+        outs += [Output(name="normal_load_factor", expr=load_factor, unit="-",
+                        description="(g cos(slope) cos(banking) + normal acceleration) / g (Eq. 3D-4)"),
+                 Output(name="F_grade", expr=f_grav_x, unit="N",
+                        description="gravity along the car's x axis (Eq. 3D-2; uphill < 0)"),
+                 Output(name="F_bank", expr=f_grav_y, unit="N",
+                        description="gravity along the car's y axis (Eq. 3D-2; left +)")]
         outs += list(self.powertrain.outputs(pt_values, omega))
         for dev, vals in zip(self.devices, dev_values):
             outs += [attrs.evolve(o, name=f"{dev.name}.{o.name}") for o in dev.outputs(vals, point)]
 
         g = ca.vertcat(*[c.expr / c.scale for c in cons]) if cons else ca.SX(0, 1)
         out = ca.vertcat(*[o.expr for o in outs])
-        ins, names = [x, u, z, p, s, kappa], ["x", "u", "z", "p", "s", "kappa"]
-        if road:
-            ins, names = ins + [road_in], names + ["road"]
-        f = ca.Function("vehicle_point", ins, [dxds, s_f, alg, g, out], names, ["dxds", "Sf", "alg", "g", "out"])
+        f = ca.Function("vehicle_point", [x, u, z, p, data], [dxds, s_f, alg, g, out],
+                        ["x", "u", "z", "p", "data"], ["dxds", "Sf", "alg", "g", "out"])
         return PointFunction(function=f, constraints=tuple(attrs.evolve(c, expr=None) for c in cons),
-                             outputs=tuple(attrs.evolve(o, expr=None) for o in outs), road=road)
+                             outputs=tuple(attrs.evolve(o, expr=None) for o in outs))

@@ -19,10 +19,7 @@ def sample_solution(prob: NLPProblem, w_phys: np.ndarray):
     zc = parts["z"].transpose(1, 2, 0).reshape(lay.nz, N * d)
     uc = prob.controls_at_colloc(parts["u"]).reshape(lay.nu, N * d)  # interval-major, like xc
     s = prob.s_colloc.T.reshape(-1)
-    kap = prob.kappa_colloc.T.reshape(-1)
-    road = None if prob.road_colloc is None else prob.road_colloc.transpose(0, 2, 1).reshape(-1, N * d)
-    res = prob.point.mapped(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), s[None, :],
-                                   kap[None, :], road)
+    res = prob.point.mapped(N * d)(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), prob.colloc_data())
     outs = np.array(res[4])
     sf = np.array(res[1]).reshape(N, d)
     # time: exact quadrature of S_f inside each interval (Eq. 32), cumulative over the lap

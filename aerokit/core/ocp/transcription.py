@@ -103,17 +103,11 @@ class DirectCollocation:
 
     def dynamics_coefficients(self, k: np.ndarray, x_scale: np.ndarray) -> np.ndarray:
         """(n, nx): the factor h_k / scale on the model's derivative in the collocation rows of interval k."""
-        h = self.mesh.h
-        if self.mesh.uniform:
-            return np.broadcast_to(h[0] / x_scale, (k.size, x_scale.size))
-        return h[k][:, None] / x_scale[None, :]
+        return self.mesh.h[k][:, None] / x_scale[None, :]
 
     def quadrature_weights(self) -> np.ndarray:
         """(d, N): h_k B_j, the lap time being the sum of these times S_f at the collocation points."""
-        h, B = self.mesh.h, self.collocation.B
-        if self.mesh.uniform:
-            return h[0] * B[:, None] * np.ones((1, h.size))
-        return B[:, None] * h[None, :]
+        return self.collocation.B[:, None] * self.mesh.h[None, :]
 
     def linear_rows(self, first: dict[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Triplets (rows, columns, values) of the linear part of both row blocks."""

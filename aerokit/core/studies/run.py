@@ -120,7 +120,7 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
                          for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
         grid={"step": prob.mesh.step, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
               "controls": prob.controls, "reg_reference_step": cfg.grid.reg_reference_step,
-              "intervals": prob.layout.N, "mesh": "uniform" if prob.mesh.uniform else "adaptive",
+              "intervals": prob.layout.N, "mesh": cfg.grid.mesh,
               "min_step": float(prob.mesh.h.min()), "max_step": float(prob.mesh.h.max()), "rounds": 1},
         interval_error=interval_error,
         laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),

@@ -44,11 +44,12 @@ def value_sensitivities(cfg: RunConfig, plugins, prob, w_phys: np.ndarray, lam_x
     out = []
     for key in cfg.sensitivities:
         try:
+            if key.split(".", 1)[0] == "grid":
+                raise ConfigError(f"{key} is a setting of the grid: it changes the problem, not a model value")
             value, eps, plus, minus = perturbed_configs(cfg, key)
             terms = []
             for c in (plus, minus):
-                # the same mesh: a non-uniform one is not the grid of the configuration
-                p = build_problem(c, plugins, mesh=None if prob.mesh.uniform else prob.mesh)
+                p = build_problem(c, plugins, mesh=prob.mesh)  # the solution's own mesh
                 if (p.n_w, p.n_g) != (prob.n_w, prob.n_g):
                     raise ConfigError(f"{key} changes the problem's size ({prob.n_w} -> {p.n_w} variables): "
                                       "it is not a model value (e.g. the grid step)")
