@@ -23,7 +23,7 @@ from aerokit.core.contract.interfaces import (
     Tyre,
 )
 from aerokit.core.contract.track import CentrelineTrack, RibbonTrack
-from aerokit.core.contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
+from aerokit.core.contract.variables import Constraint, Output, ParamSpec, StateSpec, Summary, VarSpec
 
 
 def read_result(path):
@@ -64,6 +64,6 @@ __all__ = [
     "Constraint", "Device", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource",
     "Tyre",
-    "StateSpec", "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_angle", "magic_formula_peak", "polynomial",
+    "StateSpec", "Summary", "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_angle", "magic_formula_peak", "polynomial",
     "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
 ]

@@ -75,8 +75,19 @@ def solve(name: str, base: str, extra: str, tmp: Path, max_wall: float, init: st
     r = read_result(out)
     row.update(status=r.solver.return_status, success=r.success, iterations=r.solver.iterations,
                solve_s=r.solver.solve_time, laptime_s=r.laptime, n_variables=r.solver.n_variables,
-               **(r.energy() or {}), **lap_figures(r))
+               **energy_figures(r), **lap_figures(r))
     return row
+
+
+#: the rows' energy columns, from the lap summaries electric_4wd declares (kWh)
+ENERGY_COLUMNS = {"drawn_kWh": "energy_drawn", "recovered_kWh": "energy_recovered", "net_kWh": "energy_net",
+                  "losses_kWh": "losses", "motor_work_kWh": "motor_work", "friction_brake_kWh": "friction_brakes"}
+
+
+def energy_figures(r) -> dict:
+    """The lap's battery energy (kWh) as the powertrain declared it, under the rows' column names."""
+    declared = r.summaries_of().get("powertrain", {})
+    return {col: declared[name]["value"] for col, name in ENERGY_COLUMNS.items() if name in declared}
 
 
 def lap_figures(r) -> dict:

@@ -19,7 +19,7 @@ import numpy as np
 
 import casadi as ca
 
-from aerokit import Constraint, Output, ParamSpec, Powertrain, StateSpec, VarSpec, hookimpl
+from aerokit import Constraint, Output, ParamSpec, Powertrain, StateSpec, Summary, VarSpec, hookimpl
 from aerokit.config import Param, between, field, ge, gt, one_of, optional, weights3
 
 #: J per kWh
@@ -251,6 +251,25 @@ class Electric4WD(Powertrain):
                        description="motor, inverter and battery losses"),
                 Output(name="friction_brake_power", expr=p_brake, unit="W", integrate=True,
                        description="power dissipated by the friction brakes"))
+
+    def summaries(self) -> Sequence[Summary]:
+        """The lap's energy at the battery, in kWh: drawn while discharging, recovered by
+        regeneration, net; the losses, the motor's net work and what the friction brakes dissipate."""
+        kwh = 1 / KWH
+        return (Summary(name="energy_drawn", channel="battery_power", take="positive", unit="kWh", scale=kwh,
+                        label="energy drawn", description="energy drawn from the battery (discharging)"),
+                Summary(name="energy_recovered", channel="battery_power", take="negative", unit="kWh", scale=-kwh,
+                        label="energy recovered", description="energy returned to the battery (regeneration)"),
+                Summary(name="energy_net", channel="battery_power", take="net", unit="kWh", scale=kwh,
+                        label="net energy", description="net energy taken from the battery, drawn - recovered"),
+                Summary(name="losses", channel="powertrain_loss", take="net", unit="kWh", scale=kwh,
+                        label="losses", description="motor, inverter and battery losses"),
+                Summary(name="motor_work", channel="motor_power", take="net", unit="kWh", scale=kwh,
+                        label="motor work", description="net mechanical work of the motor"),
+                Summary(name="friction_brakes", channel="friction_brake_power", take="net", unit="kWh", scale=kwh,
+                        label="friction brakes", description="energy dissipated by the friction brakes"),
+                Summary(name="terminal_energy", channel="battery_terminal_power", take="net", unit="kWh",
+                        scale=kwh, label="at the terminals", description="net energy at the battery's terminals"))
 
     def max_drive_torque(self, wheel_speed: np.ndarray, params: Mapping[str, float]) -> np.ndarray:
         c = self.config

@@ -36,7 +36,7 @@ def laps(tmp_path_factory, session_plugins):
     tmp = tmp_path_factory.mktemp("energy")
     free = run(quickstart_config(tmp, session_plugins, "free", REGEN), session_plugins)
     loose = run(quickstart_config(tmp, session_plugins, "loose", REGEN + "energy_budget = 10.0\n"), session_plugins)
-    budget = 0.85 * free.energy()["net_kWh"]
+    budget = 0.85 * free.summaries_of()["powertrain"]["energy_net"]["value"]
     tight = run(quickstart_config(tmp, session_plugins, "tight", REGEN + f"energy_budget = {budget}\n"),
                 session_plugins)
     return {"free": free, "loose": loose, "tight": tight, "budget": budget}
@@ -59,17 +59,21 @@ def test_motor_work_through_the_efficiency_gives_the_battery_energy(laps):
         through = motor["positive"] / ETA + motor["negative"] * ETA
         assert r.integrals["battery_power"]["net"] == pytest.approx(through, rel=1e-3)
         # losses are what the battery gave beyond the motor's work
-        e = r.energy()
-        assert e["losses_kWh"] == pytest.approx(e["net_kWh"] - e["motor_work_kWh"], rel=1e-9)
-        assert e["net_kWh"] == pytest.approx(e["drawn_kWh"] - e["recovered_kWh"], rel=1e-12)
-    assert laps["free"].energy()["recovered_kWh"] > 0.1  # it does regenerate
+        e = {k: v["value"] for k, v in r.summaries_of()["powertrain"].items()}  # kWh, as electric_4wd declares
+        assert e["losses"] == pytest.approx(e["energy_net"] - e["motor_work"], rel=1e-9)
+        assert e["energy_net"] == pytest.approx(e["energy_drawn"] - e["energy_recovered"], rel=1e-12)
+        assert e["energy_net"] == pytest.approx(r.integrals["battery_power"]["net"] / 3.6e6, rel=1e-12)
+        # the state's own summaries: it starts at 0 and ends at the lap's net energy
+        assert e["battery_energy_used_start"] == 0.0
+        assert e["battery_energy_used_end"] == pytest.approx(e["energy_net"], rel=1e-3)
+    assert laps["free"].summaries_of()["powertrain"]["energy_recovered"]["value"] > 0.1  # it does regenerate
 
 
 def test_an_unbinding_budget_leaves_the_lap_unchanged(laps):
     assert laps["loose"].success and laps["free"].success
     # the same optimum, to IPOPT's tolerance (tol 1e-6): 0.1 ms of the lap, 0.1 % of its energy
     assert laps["loose"].laptime == pytest.approx(laps["free"].laptime, abs=1e-4)
-    assert laps["loose"].energy()["net_kWh"] == pytest.approx(laps["free"].energy()["net_kWh"], rel=1e-3)
+    assert laps["loose"].summaries_of()["powertrain"]["energy_net"]["value"] == pytest.approx(laps["free"].summaries_of()["powertrain"]["energy_net"]["value"], rel=1e-3)
     assert laps["loose"].mesh["battery_energy_used"][-1] < 10.0 * 3.6e6 * 0.5  # far from its bound
 
 
@@ -77,7 +81,7 @@ def test_a_binding_budget_ends_the_lap_at_the_budget_and_costs_time(laps):
     r = laps["tight"]
     assert r.success
     assert r.mesh["battery_energy_used"][-1] / 3.6e6 == pytest.approx(laps["budget"], rel=1e-4)
-    assert r.energy()["net_kWh"] == pytest.approx(laps["budget"], rel=1e-3)
+    assert r.summaries_of()["powertrain"]["energy_net"]["value"] == pytest.approx(laps["budget"], rel=1e-3)
     assert r.laptime > laps["free"].laptime + 0.01
 
 
@@ -123,7 +127,7 @@ def test_the_initial_guess_integrates_the_guessed_battery_power(tmp_path, sessio
     # the collocation equations of the guessed state hold: the guess is consistent
     from aerokit.core.ocp.sample import sample_solution
 
-    traj = sample_solution(prob, w)[3]
+    traj = sample_solution(prob, w).trajectory
     dt = prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values
     assert energy[-1] == pytest.approx(float(dt @ traj["battery_power"].values), rel=1e-9)
     # the guess brakes with the friction brakes only: the energy used never falls
@@ -175,7 +179,7 @@ def test_top_speed_and_energy_per_metre_on_a_long_straight(tmp_path, session_plu
     per_metre = res["battery_power"][k] * res["time_per_metre"][k]  # J/m at the top speed
     assert per_metre == pytest.approx(resist(lo) / ETA, rel=0.01)
     assert per_metre == pytest.approx(pmax / ETA / lo, rel=0.01)
-    assert math.isfinite(res.energy()["net_kWh"])
+    assert math.isfinite(res.summaries_of()["powertrain"]["energy_net"]["value"])
 
 
 def test_an_efficiency_map_and_a_charge_limit(tmp_path, session_plugins):

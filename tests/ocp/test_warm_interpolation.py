@@ -28,7 +28,7 @@ def test_solution_interpolated_onto_a_finer_grid(tmp_path, session_plugins):
         expected = np.interp(fine.s_mesh[:-1] / L, coarse.s / L, coarse[name], period=1.0)
         assert parts["x"][i] == pytest.approx(expected, abs=1e-9)
     # the interpolated point drives (nearly) the same lap: time from the new grid's quadrature
-    lap = sample_solution(fine, w * fine.scale)[2]
+    lap = sample_solution(fine, w * fine.scale).laptime
     assert lap == pytest.approx(coarse.laptime, rel=5e-3)
     # design parameters carry over as they are
     for p, v in zip(fine.model.parameters, parts["p"]):

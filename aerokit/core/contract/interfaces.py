@@ -20,7 +20,7 @@ import attrs
 import numpy as np
 
 from .aero import AeroCoefficients, PolynomialAeroMap
-from .variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
+from .variables import Constraint, Output, ParamSpec, StateSpec, Summary, VarSpec
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..config.vehicle import VehicleConfig
@@ -92,6 +92,13 @@ class Component(abc.ABC):
     def states(self) -> Sequence[StateSpec]:
         """States this component adds (local names; the core prefixes device states), each with its
         closure over the lap. Their time derivatives come from ``state_rates``. Default: none."""
+        return ()
+
+    def summaries(self) -> Sequence[Summary]:
+        """Figures of the lap this component's users should see (:class:`~aerokit.Summary`), each
+        of one of its outputs or states. A channel no summary names still gets its default: an
+        output declared ``integrate`` its net integral over the lap, a state its start, end,
+        least and largest value. Default: none beyond those."""
         return ()
 
 

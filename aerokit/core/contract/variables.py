@@ -172,3 +172,30 @@ class StateSpec:
 
     def prefixed(self, prefix: str) -> "StateSpec":
         return attrs.evolve(self, name=f"{prefix}.{self.name}")
+
+
+#: what a lap summary takes of its channel: the time integral over the lap of an output declared
+#: ``integrate`` (``net``, or its ``positive`` or ``negative`` part), or a value along the lap of an
+#: output or a state (at its ``start`` or ``end``, its ``min``, ``max`` or time ``mean``)
+SUMMARY_TAKES = ("net", "positive", "negative", "start", "end", "min", "max", "mean")
+
+
+@attrs.frozen(kw_only=True)
+class Summary:
+    """A figure of the lap a component declares for its users (``Component.summaries``): the run's
+    summary, ``aerokit show`` (and ``--json``), the result file and the report show it.
+
+    ``channel`` is one of the component's own outputs or states (its local name); ``take`` what
+    of it (:data:`SUMMARY_TAKES`). The figure is shown as value * ``scale`` in ``unit`` (default:
+    the channel's unit, or its integral's, scale 1; e.g. an energy in J as kWh: 1/3.6e6, "kWh").
+    ``label``: the words shown (default: the name).
+    """
+
+    name: str = attrs.field(validator=v.matches_re(r"^[A-Za-z_][A-Za-z0-9_]*$"))
+    channel: str
+    take: str = attrs.field(validator=v.in_(SUMMARY_TAKES))
+    unit: str = ""
+    scale: float = attrs.field(default=1.0, converter=float)
+    label: str = ""
+    description: str = ""
+

@@ -31,13 +31,13 @@ import casadi as ca
 import numpy as np
 
 from ..config.schema import GridConfig
-from ..contract.errors import InfeasibleProblem
 from ..contract.interfaces import Track
 from .band import allowed_band
 from .layout import Layout, VariableLayout
 from .mesh import Mesh
 from .model import PointFunction, VehicleModel, time_per_metre
 from .pointdata import POINT_DATA, point_data
+from .states import check_end_bounds, close_free_states, periodic_mask
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation, DirectCollocation
 
@@ -246,32 +246,6 @@ def constraint_bounds(n_g: int, point: PointFunction, routing: _PathRouting, p_r
     return lbg, ubg, rate_rows
 
 
-def close_free_states(lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray, ubg: np.ndarray, lay: Layout,
-                      model: VehicleModel, end_rows: Mapping[int, int], scale: np.ndarray) -> None:
-    """Bound, in place, each free component state: its start value at the first mesh point, its end
-    value (the row -X_end / scale of :meth:`DirectCollocation.end_rows`) within its end bounds."""
-    free = {model.variables.index("x", x.name): x for x in model.component_states if not x.periodic}
-    for i, spec in free.items():
-        j = lay.x(0, i)
-        lbx[j] = ubx[j] = spec.start
-        row = end_rows[i]
-        lbg[row], ubg[row] = -spec.end_upper / scale[lay.x(0, i)], -spec.end_lower / scale[lay.x(0, i)]
-
-
-def check_end_bounds(model: VehicleModel, length: float) -> None:
-    """Refuse a free state whose end bound no lap can meet (its least rise over the lap), before any solve."""
-    for x in model.component_states:
-        least = x.start + x.least_rise_per_metre * length
-        if not x.periodic and least > x.end_upper:
-            show = (lambda v: f"{v * x.display_scale:.4g} {x.display_unit}") if x.display_unit else \
-                (lambda v: f"{v:.4g} {x.unit}")
-            raise InfeasibleProblem(
-                f"no lap can meet the end bound of {x.name} ({x.description or 'a component state'}): it ends at "
-                f"most at {show(x.end_upper)}" + (f" ({x.bound_key})" if x.bound_key else "")
-                + f", but any lap of this {length:.0f} m track needs at least {show(least - x.start)} "
-                "(nothing was solved)")
-
-
 def point_block(point: PointFunction, lay: Layout, transcription: DirectCollocation, data_colloc: np.ndarray,
                 linear: bool, first: Mapping[str, int], p_rows: np.ndarray) -> StageBlock:
     """The model at every collocation point: its derivative feeds the collocation rows, S_f the lap
@@ -416,10 +390,7 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
         raise ValueError(f"the mesh ends at {mesh.length:.3f} m, the track {track.name} at {track.length:.3f} m")
     lay = Layout(N=mesh.N, d=col.degree, variables=model.variables)
     check_end_bounds(model, track.length)
-    periodic = np.ones(lay.nx, bool)
-    for x in model.component_states:
-        periodic[lay.variables.index("x", x.name)] = x.periodic
-    transcription = DirectCollocation(col, mesh, lay, periodic)
+    transcription = DirectCollocation(col, mesh, lay, periodic_mask(model))
     linear = grid.controls == "linear"
     N = lay.N
     data_col = point_data(track, mesh.points(col.tau))  # (rows, d, N)

@@ -16,6 +16,7 @@ import numpy as np
 
 from .assembler import NLPProblem
 from .pointdata import POINT_DATA, at_rest, point_data
+from .states import integrate_free_states
 from ..contract.interfaces import WHEELS
 
 #: share of the quasi-steady grip limit the guess uses, leaving room for transients
@@ -300,32 +301,3 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     zc = z[:, N:].reshape(var.size("z"), d, N).transpose(1, 0, 2)
     w_phys = integrate_free_states(prob, lay.pack(xm, xc, zc, u, params))
     return np.clip(w_phys / prob.scale, prob.lbx, prob.ubx)
-
-
-def integrate_free_states(prob: NLPProblem, w_phys: np.ndarray, passes: int = 2) -> np.ndarray:
-    """``w_phys`` (physical) with each free component state (e.g. the energy a battery has given)
-    integrated along the lap from its start value, through the model's own rates at the rest of
-    ``w_phys``: per interval X_k+1 = X_k + h sum_j B_j x'_j and Xc_j = X_k + h sum_r A_jr x'_r (the
-    collocation quadrature). ``passes`` > 1 re-evaluates rates that depend on the state itself."""
-    model, lay, col = prob.model, prob.layout, prob.collocation
-    free = [(lay.variables.index("x", x.name), x) for x in model.component_states if not x.periodic]
-    if not free:
-        return w_phys
-    N, d, nx, nz, nu = lay.N, lay.d, lay.nx, lay.nz, lay.nu
-    data = prob.colloc_data()
-    fn = prob.point.mapped(N * d)
-    h = prob.mesh.h
-    for _ in range(passes):
-        parts = lay.unpack(w_phys)
-        xc = parts["xc"].transpose(1, 2, 0).reshape(nx, N * d)  # interval-major: (k, j)
-        zc = parts["z"].transpose(1, 2, 0).reshape(nz, N * d)
-        uc = prob.controls_at_colloc(parts["u"]).reshape(nu, N * d)
-        rates = np.array(fn(xc, uc, zc, np.tile(parts["p"][:, None], (1, N * d)), data)[0])
-        rates = rates.reshape(nx, N, d)
-        for i, spec in free:
-            f = rates[i]  # (N, d) per metre
-            x0 = spec.start + np.concatenate([[0.0], np.cumsum(h * (f @ col.B))[:-1]])
-            parts["x"][i] = x0
-            parts["xc"][:, i, :] = x0[None, :] + h[None, :] * (col.A @ f.T)
-        w_phys = lay.pack(parts["x"], parts["xc"], parts["z"], parts["u"], parts["p"])
-    return w_phys

@@ -22,6 +22,7 @@ from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSp
 from ..config.vehicle import VehicleConfig
 from .layout import VariableLayout
 from .pointdata import POINT_DATA
+from .summaries import SummarySpec, resolve
 
 
 def _state_specs(v: VehicleConfig) -> list[VarSpec]:
@@ -49,6 +50,8 @@ class PointFunction:
     function: ca.Function  # (x, u, z, p, data) -> (dxds, Sf, alg, g, out); data: the POINT_DATA rows
     constraints: tuple[Constraint, ...]  # exprs replaced by None; bounds and scales only
     outputs: tuple[Output, ...]  # exprs replaced by None
+    #: the lap summaries the components declare, resolved against their outputs and states
+    summaries: tuple[SummarySpec, ...] = ()
 
     def __call__(self, x, u, z, p, data):
         """``function`` at (x, u, z, p) and the point's ``data`` (the POINT_DATA rows)."""
@@ -327,13 +330,17 @@ class VehicleModel:
                         description="gravity along the car's x axis (Eq. 3D-2; uphill < 0)"),
                  Output(name="F_bank", expr=f_grav_y, unit="N",
                         description="gravity along the car's y axis (Eq. 3D-2; left +)")]
-        outs += list(self.powertrain.outputs(pt_values, omega))
-        for dev, vals in zip(self.devices, dev_values):
-            outs += [attrs.evolve(o, name=f"{dev.name}.{o.name}") for o in dev.outputs(vals, point)]
+        pt_outs = list(self.powertrain.outputs(pt_values, omega))
+        outs += pt_outs
+        summaries = resolve(self.powertrain.name, "", self.powertrain.summaries(), pt_outs, self._pt_states)
+        for dev, vals, x_specs in zip(self.devices, dev_values, self._device_states):
+            dev_outs = list(dev.outputs(vals, point))
+            outs += [attrs.evolve(o, name=f"{dev.name}.{o.name}") for o in dev_outs]
+            summaries += resolve(dev.name, f"{dev.name}.", dev.summaries(), dev_outs, x_specs)
 
         g = ca.vertcat(*[c.expr / c.scale for c in cons]) if cons else ca.SX(0, 1)
         out = ca.vertcat(*[o.expr for o in outs])
         f = ca.Function("vehicle_point", [x, u, z, p, data], [dxds, s_f, alg, g, out],
                         ["x", "u", "z", "p", "data"], ["dxds", "Sf", "alg", "g", "out"])
         return PointFunction(function=f, constraints=tuple(attrs.evolve(c, expr=None) for c in cons),
-                             outputs=tuple(attrs.evolve(o, expr=None) for o in outs))
+                             outputs=tuple(attrs.evolve(o, expr=None) for o in outs), summaries=tuple(summaries))

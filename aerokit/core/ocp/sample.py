@@ -1,17 +1,23 @@
 """A solution evaluated along the lap: states, controls, algebraics and the model's outputs at
-the collocation points, the time at each (the exact quadrature of S_f, Eq. 32) and the sector
-times, as the result records them."""
+the collocation points, the time at each (the exact quadrature of S_f, Eq. 32), the sector
+times, the lap integrals and the components' lap summaries, as the result records them."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..results.record import Series
+from ..results.record import Parameter, Series, Solution
 from .assembler import NLPProblem
+from .states import state_records
+from .summaries import integral_unit, lap_summaries
 
 
-def sample_solution(prob: NLPProblem, w_phys: np.ndarray):
-    """States, controls, algebraics and outputs at the collocation points, ordered along the lap."""
+def sample_solution(prob: NLPProblem, w_phys: np.ndarray, lam_x: np.ndarray | None = None,
+                    lam_g: np.ndarray | None = None) -> Solution:
+    """The lap of the decision vector ``w_phys`` (physical): every channel at the collocation
+    points ordered along the lap, the mesh states, the design parameters (with their lap-time
+    sensitivities, -lam_x of each bound per physical unit, when the multipliers are given), the
+    lap integrals and summaries. Its checks are the caller's (:mod:`.checks`)."""
     lay, model = prob.layout, prob.model
     parts = lay.unpack(w_phys)
     N, d = lay.N, lay.d
@@ -47,7 +53,17 @@ def sample_solution(prob: NLPProblem, w_phys: np.ndarray):
     ends = prob.next_mesh_states(parts)[:, -1]  # the lap's end: the start again, or a free state's end
     for i, sp in enumerate(model.states):
         mesh[sp.name] = np.concatenate([parts["x"][i], ends[i:i + 1]])
-    return s, t, laptime, traj, {k: tuple(v) for k, v in groups.items()}, mesh, parts["p"]
+    p_idx = [lay.p(i) for i in range(len(model.parameters))]
+    sens = [float(-lam_x[j] / prob.scale[j]) if lam_x is not None else float("nan") for j in p_idx]
+    params = tuple(Parameter.at_optimum(p, float(v), sv) for p, v, sv in zip(model.parameters, parts["p"], sens))
+    integrals = lap_integrals(prob, traj)
+    dt = prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values
+    return Solution(s=s, t=t, laptime=laptime, sector_times=sector_times(s, t, laptime, prob.track.length,
+                                                                         tuple(prob.track.sectors)),
+                    trajectory=traj, groups={k: tuple(v) for k, v in groups.items()}, mesh=mesh, parameters=params,
+                    integrals=integrals, summaries=lap_summaries(prob.point.summaries, traj, integrals, mesh, dt),
+                    component_states=state_records(model),
+                    warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale})
 
 
 def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, sectors: tuple[float, ...]):
@@ -61,10 +77,6 @@ def sector_times(s: np.ndarray, t: np.ndarray, laptime: float, length: float, se
     return tuple(float(x) for x in np.diff(edges))
 
 
-def _integral_unit(unit: str) -> str:
-    return {"W": "J", "N": "N s", "-": "s"}.get(unit, f"{unit} s")
-
-
 def lap_integrals(prob: NLPProblem, trajectory) -> dict[str, dict]:
     """The time integral over the lap of each output declared ``integrate``: the collocation quadrature
     of value * S_f over distance (exact for the collocation polynomials, as the lap time), and of its
@@ -76,6 +88,6 @@ def lap_integrals(prob: NLPProblem, trajectory) -> dict[str, dict]:
             continue
         y = trajectory[o.name].values
         out[o.name] = {"net": float(weights @ y), "positive": float(weights @ np.maximum(y, 0.0)),
-                       "negative": float(weights @ np.minimum(y, 0.0)), "unit": _integral_unit(o.unit),
+                       "negative": float(weights @ np.minimum(y, 0.0)), "unit": integral_unit(o.unit),
                        "description": o.description}
     return out

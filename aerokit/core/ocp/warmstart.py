@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .assembler import NLPProblem
-from .guess import integrate_free_states
+from .states import integrate_free_states
 from ..contract.errors import ResultFileError
 from ..results.record import Result
 
@@ -51,6 +51,6 @@ def warm_start_vector(prob: NLPProblem, init: Result):
     if len(missing) == len(model.states):
         raise ResultFileError("the --init result shares no states with this problem")
     w_phys = lay.pack(xm, xc, zc, u, p)
-    if any(not x.periodic and x.name in missing for x in model.component_states):
-        w_phys = integrate_free_states(prob, w_phys)  # e.g. a battery's energy, absent from an older result
+    # a free state the older result lacks (e.g. a battery's energy): integrated from its start
+    w_phys = integrate_free_states(prob, w_phys, only=set(missing))
     return np.clip(w_phys / prob.scale, prob.lbx, prob.ubx), None, None

@@ -20,10 +20,10 @@ import numpy as np
 
 from .atomic import atomic_file
 from ..contract.errors import ResultFileError
-from .record import Parameter, Result, Series, SolverStats, SolveStage, TrackData, ValueSensitivity
+from .record import LapSummary, Parameter, Result, Series, SolverStats, SolveStage, TrackData, ValueSensitivity
 
 ENCODING_TYPE = "aerokit-result"
-ENCODING_VERSION = "1.2"
+ENCODING_VERSION = "1.3"
 FULL_SUM = "full-sha256"  # attribute names of the two checksums (docs/results-format.md)
 DATA_SUM = "content-sha256"
 _STR = h5py.string_dtype("utf-8")
@@ -230,17 +230,18 @@ def _write(f: h5py.File, r: Result) -> None:
         for name, v in r.integrals.items():
             d = _ds(ig, name, v["net"], v["unit"], f"integral over the lap of {name}: {v.get('description', '')}")
             d.attrs.update({"positive": v["positive"], "negative": v["negative"]})
-    energy = r.energy()
-    if energy is not None:
-        eg = f.create_group("energy", track_order=True)
-        eg.attrs["long_name"] = "the lap's battery energy (derived from /integrals)"
-        for key, text in (("drawn_kWh", "energy drawn from the battery (discharging)"),
-                          ("recovered_kWh", "energy returned to the battery (regeneration)"),
-                          ("net_kWh", "net energy taken from the battery, drawn - recovered"),
-                          ("losses_kWh", "motor, inverter and battery losses"),
-                          ("motor_work_kWh", "net mechanical work of the motor"),
-                          ("friction_brake_kWh", "energy dissipated by the friction brakes")):
-            _ds(eg, key[:-4], energy[key], "kWh", text)
+    if r.summaries:  # (1.3) what the components declared for the user, by component
+        yg = f.create_group("summaries", track_order=True)
+        yg.attrs["long_name"] = "the lap summaries the components declared, by component"
+        for s in r.summaries:
+            cg2 = yg[s.component] if s.component in yg else yg.create_group(s.component, track_order=True)
+            d = _ds(cg2, s.name, s.value, s.unit, s.description)
+            d.attrs.update({"label": s.label, "channel": s.channel, "take": s.take})
+    if r.component_states:  # (1.3) each state's closure and (end) bounds, and the key that set them
+        xg = f.create_group("component_states", track_order=True)
+        xg.attrs["long_name"] = "the component states: closure, start, bounds, end bounds and the key that set them"
+        for x in r.component_states:
+            xg.create_group(x["name"], track_order=True).attrs.update({k: v for k, v in x.items() if k != "name"})
     wg = f.create_group("warm_start", track_order=True)
     for k, v in r.warm_start.items():
         if v is not None:
@@ -359,7 +360,8 @@ def _read(f: h5py.File) -> Result:
                   checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
                   value_sensitivities=_value_sensitivities(f),
                   valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""),
-                  interval_error=interval_error, refinement=refinement, integrals=_integrals(f))
+                  interval_error=interval_error, refinement=refinement, integrals=_integrals(f),
+                  summaries=_summaries(f), component_states=_component_states(f))
 
 
 def _integrals(f: h5py.File) -> dict:
@@ -369,6 +371,21 @@ def _integrals(f: h5py.File) -> dict:
                 "unit": _attr(d, "units", "-"),
                 "description": str(_attr(d, "long_name", "")).split(": ", 1)[-1]}
             for k, d in f["integrals"].items()}
+
+
+def _summaries(f: h5py.File) -> tuple[LapSummary, ...]:
+    if "summaries" not in f:  # files written before 1.3
+        return ()
+    return tuple(LapSummary(component=c, name=k, label=str(_attr(d, "label", k)), value=float(d[()]),
+                            unit=str(_attr(d, "units", "")), channel=str(_attr(d, "channel", "")),
+                            take=str(_attr(d, "take", "")), description=str(_attr(d, "long_name", "")))
+                 for c, g in f["summaries"].items() for k, d in g.items())
+
+
+def _component_states(f: h5py.File) -> tuple[dict, ...]:
+    if "component_states" not in f:  # files written before 1.3
+        return ()
+    return tuple({"name": k, **{a: _attr(g, a) for a in g.attrs}} for k, g in f["component_states"].items())
 
 
 def _value_sensitivities(f: h5py.File) -> tuple:

@@ -116,6 +116,57 @@ class TrackData:
                 f"{len(self.sectors)} sector boundaries)")
 
 
+@attrs.frozen(kw_only=True)
+class LapSummary:
+    """A figure of the lap a component declared (aerokit.Summary), evaluated: ``value`` in ``unit``."""
+
+    component: str  # the name of the component that declared it (a device's, the powertrain's)
+    name: str
+    label: str
+    value: float
+    unit: str
+    channel: str  # the trajectory's channel it summarises
+    take: str  # what of it (aerokit.core.contract.variables.SUMMARY_TAKES)
+    description: str = ""
+
+
+@attrs.frozen(kw_only=True)
+class Provenance:
+    """Where a result came from: the configuration, when, which aerokit and plugins, which command."""
+
+    config_text: str
+    config_source: str
+    created_utc: str
+    aerokit_version: str
+    command: str
+    plugins: tuple[dict, ...]  # name, distribution, version
+    components: tuple[dict, ...]  # kind, instance name, plugin name
+
+
+@attrs.frozen(kw_only=True, eq=False)
+class Solution:
+    """A solved lap as the transcription hands it over (aerokit.core.ocp.sample.sample_solution):
+    the trajectory at the collocation points, the mesh states, the design parameters, what the
+    components declared for the user, and the guard-rail checks."""
+
+    s: np.ndarray
+    t: np.ndarray
+    laptime: float
+    sector_times: tuple[float, ...]
+    trajectory: dict[str, Series]
+    groups: dict[str, tuple[str, ...]]
+    mesh: dict[str, np.ndarray]
+    parameters: tuple[Parameter, ...]
+    integrals: dict
+    summaries: tuple[LapSummary, ...]
+    component_states: tuple[dict, ...]
+    warm_start: dict[str, np.ndarray]
+    checks: dict = attrs.field(factory=dict)
+    valid: bool = True
+    invalid_reason: str = ""
+    interval_error: np.ndarray | None = None
+
+
 @attrs.frozen(kw_only=True, eq=False)
 class Result:
     """Everything a run produced. ``trajectory`` is sampled at the collocation points (``s``)."""
@@ -153,22 +204,27 @@ class Result:
     #: time integrals over the lap of the outputs declared ``integrate`` (aerokit.core.ocp.sample.lap_integrals):
     #: {name: {"net", "positive", "negative", "unit", "description"}}
     integrals: dict = attrs.field(factory=dict)
+    #: the lap summaries the components declared (a powertrain's energy, a device's integrated
+    #: output, a state's start, end and extremes), in the order declared
+    summaries: tuple[LapSummary, ...] = ()
+    #: each component state's closure, start, bounds and end bounds and the key that set them
+    #: (aerokit.core.ocp.states.state_records)
+    component_states: tuple[dict, ...] = ()
 
-    def energy(self) -> dict[str, float] | None:
-        """The lap's battery energy in kWh (None without a powertrain that reports ``battery_power``):
-        drawn (discharging), recovered (charging), net (drawn - recovered), losses (motor, inverter
-        and battery), motor work (mechanical, net), friction brakes (dissipated)."""
-        b = self.integrals.get("battery_power")
-        if b is None:
-            return None
-        kwh = 1 / 3.6e6
+    @classmethod
+    def of(cls, solution: Solution, provenance: Provenance, *, solver: SolverStats, grid: dict, track: TrackData,
+           value_sensitivities: tuple[ValueSensitivity, ...] = ()) -> "Result":
+        """The result of a run from its solved lap, where it came from and how it was solved."""
+        return cls(**attrs.asdict(solution, recurse=False), **attrs.asdict(provenance, recurse=False), solver=solver,
+                   grid=grid, track=track, value_sensitivities=value_sensitivities)
 
-        def net(name):
-            return self.integrals[name]["net"] * kwh if name in self.integrals else float("nan")
-
-        return {"drawn_kWh": b["positive"] * kwh, "recovered_kWh": (0.0 - b["negative"]) * kwh, "net_kWh": b["net"] * kwh,
-                "losses_kWh": net("powertrain_loss"), "motor_work_kWh": net("motor_power"),
-                "friction_brake_kWh": net("friction_brake_power")}
+    def summaries_of(self) -> dict[str, dict[str, dict]]:
+        """The lap summaries by component, then name: {"label", "value", "unit", "description"}."""
+        out: dict[str, dict[str, dict]] = {}
+        for s in self.summaries:
+            out.setdefault(s.component, {})[s.name] = {"label": s.label, "value": s.value, "unit": s.unit,
+                                                       "description": s.description}
+        return out
 
     @property
     def success(self) -> bool:
@@ -280,7 +336,8 @@ class Result:
                                     "sensitivity_s_per_unit": p.sensitivity}
                            for p in self.parameters},
             "checks": dict(self.checks),
-            "energy": self.energy(),
+            "summaries": self.summaries_of(),
+            "component_states": [dict(x) for x in self.component_states],
             "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
                                             "step": v.step, "error": v.error} for v in self.value_sensitivities},
         }

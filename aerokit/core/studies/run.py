@@ -21,9 +21,10 @@ from ..ocp.checks import checks_and_error
 from ..ocp.guess import initial_guess, speed_profile
 from ..ocp.mesh import Mesh, initial_spacing, refine
 from ..ocp.structured import FunctionCache
-from ..ocp.sample import lap_integrals, sample_solution, sector_times
+from ..ocp.sample import sample_solution
+from ..ocp.states import end_bound_violations
 from ..ocp.warmstart import warm_start_vector
-from ..results.record import Parameter, Result, SolverStats, TrackData
+from ..results.record import Provenance, Result, SolverStats, TrackData
 from ..solve.ipopt import Progress, Solver
 from ..solve.strategy import solve_stages
 from .sensitivity import value_sensitivities
@@ -80,9 +81,9 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
     stages, histories = outcome.stages, outcome.histories
     final = stages[-1]
     w_phys = w * prob.scale
-    s, t, laptime, traj, groups, mesh, pvals = sample_solution(prob, w_phys)
+    sol = sample_solution(prob, w_phys, lam_x, lam_g)
     f_total, _ = solver.evaluator.f_g(w)
-    lap_quad = float(np.sum(prob.laptime_weights.T.reshape(-1) * traj["time_per_metre"].values))
+    lap_quad = float(np.sum(prob.laptime_weights.T.reshape(-1) * sol.trajectory["time_per_metre"].values))
     inf = solver.primal_infeasibility(w, prob.lbg, prob.ubg)
     wall = time.perf_counter() - t_run
     hist = {k: np.concatenate([h[k] for h in histories]) for k in histories[0]} if histories else {}
@@ -92,49 +93,46 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
                         regularisation=float(f_total - lap_quad), n_variables=prob.n_w, n_constraints=prob.n_g,
                         stages=tuple(stages), primal_infeasibility=inf, linear_solver=scfg.linear_solver,
                         history=hist)
-    # lap-time sensitivities: -lam_x of each parameter's bound (scaled problem), per physical unit
-    p_idx = [prob.layout.p(i) for i in range(len(prob.model.parameters))]
-    sens = [float(-lam_x[j] / prob.scale[j]) if lam_x is not None else float("nan") for j in p_idx]
-    params = tuple(Parameter.at_optimum(p, float(v), sv) for p, v, sv in zip(prob.model.parameters, pvals, sens))
-    track = _track_data(prob)
     if on_stage:
         on_stage("checking the solution between the collocation points")
-    checked, interval_error = checks_and_error(prob, w_phys, s, traj)
+    checked, interval_error = checks_and_error(prob, w_phys, sol.s, sol.trajectory)
     invalid = checked.invalid_reasons()
     checks = checked.as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
+    sol = attrs.evolve(sol, checks=checks, valid=not invalid, invalid_reason="; ".join(invalid),
+                       interval_error=interval_error)
     value_sens = ()
     if cfg.sensitivities and lam_x is not None and sensitivities:
         if on_stage:
             on_stage("sensitivities to " + ", ".join(cfg.sensitivities))
         value_sens = value_sensitivities(cfg, plugins, prob, w_phys, lam_x, lam_g)
-    result = Result(
-        value_sensitivities=value_sens,
-        config_text=cfg.text, config_source=cfg.source,
-        created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        aerokit_version=__version__, command=command,
-        plugins=tuple({"name": p.name, "distribution": p.distribution, "version": p.version}
-                      for p in plugins.plugins),
-        components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
-                         for c in (cfg.tyre, cfg.powertrain, *cfg.devices)),
-        grid={"step": prob.mesh.step, "requested_step": cfg.grid.step, "degree": cfg.grid.degree, "scheme": cfg.grid.scheme,
-              "controls": prob.controls, "reg_reference_step": cfg.grid.reg_reference_step,
-              "intervals": prob.layout.N, "mesh": cfg.grid.mesh,
-              "min_step": float(prob.mesh.h.min()), "max_step": float(prob.mesh.h.max()), "rounds": 1},
-        interval_error=interval_error,
-        laptime=laptime, sector_times=sector_times(s, t, laptime, track.length, track.sectors),
-        parameters=params, solver=stats, track=track, s=s, t=t, trajectory=traj, groups=groups, mesh=mesh,
-        warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale}, checks=checks,
-        valid=not invalid, invalid_reason="; ".join(invalid), integrals=lap_integrals(prob, traj))
+    result = Result.of(sol, provenance(cfg, plugins, command), solver=stats, track=_track_data(prob),
+                       value_sensitivities=value_sens,
+                       grid={"step": prob.mesh.step, "requested_step": cfg.grid.step, "degree": cfg.grid.degree,
+                             "scheme": cfg.grid.scheme, "controls": prob.controls,
+                             "reg_reference_step": cfg.grid.reg_reference_step, "intervals": prob.layout.N,
+                             "mesh": cfg.grid.mesh, "min_step": float(prob.mesh.h.min()),
+                             "max_step": float(prob.mesh.h.max()), "rounds": 1})
     if not success:
         raise SolveFailed(f"IPOPT did not converge: {final.return_status} after {stats.iterations} iterations "
                           f"(stage {final.name}); largest constraint violation {inf:.3g}"
-                          + "".join(f"; {m}" for m in end_bound_violations(prob, mesh)), result=result)
+                          + "".join(f"; {m}" for m in end_bound_violations(prob.model, sol.mesh)), result=result)
     if invalid:
         raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
                           "is not physically valid: " + "; ".join(invalid), result=result)
     return result
+
+
+def provenance(cfg: RunConfig, plugins: PluginSet, command: str) -> Provenance:
+    """Where a result of ``cfg`` comes from, now."""
+    return Provenance(config_text=cfg.text, config_source=cfg.source,
+                      created_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                      aerokit_version=__version__, command=command,
+                      plugins=tuple({"name": p.name, "distribution": p.distribution, "version": p.version}
+                                    for p in plugins.plugins),
+                      components=tuple({"kind": c.kind, "name": c.name, "plugin": c.plugin}
+                                       for c in (cfg.tyre, cfg.powertrain, *cfg.devices)))
 
 
 def initial_mesh(cfg: RunConfig, prob: NLPProblem) -> Mesh:
@@ -243,24 +241,6 @@ def _with_sensitivities(cfg, plugins, res: Result, mesh: Mesh, base: NLPProblem,
     ws = res.warm_start
     return attrs.evolve(res, value_sensitivities=value_sensitivities(cfg, plugins, prob, ws["w"], ws["lam_x"],
                                                                      ws["lam_g"]))
-
-
-def end_bound_violations(prob: NLPProblem, mesh: dict) -> list[str]:
-    """For a failed solve: each free component state that ends outside its end bounds, in words."""
-    out = []
-    for x in prob.model.component_states:
-        if x.periodic:
-            continue
-        end = float(mesh[x.name][-1])
-        tol = 1e-3 * x.scale
-        if end > x.end_upper + tol or end < x.end_lower - tol:
-            show = (lambda v: f"{v * x.display_scale:.4g} {x.display_unit}") if x.display_unit else \
-                (lambda v: f"{v:.4g} {x.unit}")
-            bound = x.end_upper if end > x.end_upper else x.end_lower
-            out.append(f"{x.name} ({x.description}) ends at {show(end)}, beyond its end bound "
-                       f"{show(bound)}" + (f" ({x.bound_key})" if x.bound_key else "")
-                       + ": the bound may be out of reach of any lap")
-    return out
 
 
 def _track_data(prob: NLPProblem) -> TrackData:
