@@ -186,7 +186,7 @@ def phases(laps: dict, tag: str = "") -> None:
 
 def figure(tag: str = "") -> None:
     from aerokit import read_result
-    from aerokit.plots import energy_traces, save_figure
+    from aerokit.presentation.plots import energy_traces, save_figure
 
     for tight, free, png in (("c1-budget-70", "c1-regen-on", "energy-c1.png"),
                              ("c1-noregen-budget-80", "c1-regen-off", "energy-c1-noregen.png"),

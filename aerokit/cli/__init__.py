@@ -1,5 +1,5 @@
 """The ``aerokit`` command line. Thin: every command parses, calls into ``aerokit.core``, and reports
-through :mod:`aerokit.report` and :mod:`aerokit.tables`; one decorator
+through :mod:`aerokit.presentation.console` and :mod:`aerokit.presentation.listings`; one decorator
 (:func:`.common.reports_errors`) turns errors into messages and exit codes.
 
 Exit codes: 0 success; 1 user error; 2 invalid configuration, plugin or input (also click's
@@ -19,7 +19,7 @@ from rich.console import Console
 
 from aerokit.core.contract.errors import Interrupted, PluginError
 from aerokit.core.host.plugins import add_commands, make_plugin_manager
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 from .aero import aero
 from .common import CONTEXT, exit_interrupted, warn_failure

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 from .common import CONTEXT, reports_errors
 
@@ -34,7 +34,7 @@ def aero_fit(out, err, samples, order, element, output, as_json):
     """
     from aerokit.core.config.aerofit import element_toml, fit, read_samples
     from aerokit.core.results.atomic import write_text
-    from aerokit.tables import fit_view
+    from aerokit.presentation.listings import fit_view
 
     angle, values = read_samples(samples)
     fits = fit(angle, values, order)

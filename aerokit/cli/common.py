@@ -17,7 +17,7 @@ from rich.console import Console
 from aerokit.core.config.ipopt_options import LocalOptions
 from aerokit.core.contract.errors import AerokitError, Interrupted
 from aerokit.core.host.plugins import make_plugin_manager
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended

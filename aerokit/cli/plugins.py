@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 from aerokit.scaffold import KINDS
 
 from .common import CONTEXT, consoles, disable_plugin_option, load_plugins, reports_errors
@@ -40,13 +40,13 @@ def plugins(out, err, ctx, as_json, disabled):
     """
     if ctx.invoked_subcommand is not None:
         return
-    from aerokit.tables import plugin_data
+    from aerokit.presentation.listings import plugin_data
 
     ps = load_plugins(disabled, err, quiet=as_json)
     if as_json:
         click.echo(json.dumps(plugin_data(ps), indent=2))
         return
-    from aerokit.report import plugin_table
+    from aerokit.presentation.console import plugin_table
 
     out.print(plugin_table(ps))
 
@@ -59,7 +59,7 @@ def plugins(out, err, ctx, as_json, disabled):
 @reports_errors()
 def plugin_options(out, err, ctx, name, as_json, disabled):
     """The configuration keys of plugin or component NAME: key, type, default, range, unit and description."""
-    from aerokit.tables import plugin_options_data, plugin_options_view
+    from aerokit.presentation.listings import plugin_options_data, plugin_options_view
 
     parent = ctx.parent.params if ctx.parent is not None else {}
     as_json = as_json or parent.get("as_json", False)
@@ -106,7 +106,7 @@ def plugins_new(kind, name, directory):
 def tracks(out, err, as_json, disabled):
     """List the tracks aerokit can open by name (search path and generated circuits)."""
     from aerokit.core.host.tracks import TRACK_PATH_ENV, search_path
-    from aerokit.tables import tracks_view
+    from aerokit.presentation.listings import tracks_view
 
     ps = load_plugins(disabled, err, quiet=as_json)
     paths = search_path()

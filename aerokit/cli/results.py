@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 from .common import CONTEXT, refuse_existing, reports_errors
 
@@ -25,7 +25,7 @@ def _read_all(paths) -> list:
 @reports_errors()
 def show(out, err, result, as_json):
     """Print the summary of a result file (lap time, solver status, setup)."""
-    from aerokit.report import summary
+    from aerokit.presentation.console import summary
 
     res = _read_all([result])[0][1]
     if as_json:
@@ -47,7 +47,7 @@ def compare(out, err, results, as_json):
     """
     if len(results) == 1 and results[0].suffix.lower() == ".csv":
         from aerokit.core.results.sweep_index import index_keys, read_index
-        from aerokit.report import sweep_table
+        from aerokit.presentation.console import sweep_table
 
         rows = read_index(results[0])
         if as_json:
@@ -57,7 +57,7 @@ def compare(out, err, results, as_json):
             out.print(sweep_table(rows, title=f"sweep index {escape(str(results[0]))}"))
         return
     from aerokit.core.results.compare import comparison
-    from aerokit.report import analysis_comparison, analysis_comparison_tables, comparison_tables
+    from aerokit.presentation.console import analysis_comparison, analysis_comparison_tables, comparison_tables
 
     runs = _read_all(results)
     data = comparison(runs)
@@ -97,7 +97,7 @@ def plot(out, err, result, baseline, out_dir, fmt, overwrite):
     Example:
       aerokit plot results/c4.h5 --baseline results/c1.h5 --out figs/ --format svg
     """
-    from aerokit import plots
+    from aerokit.presentation import plots
 
     if result.suffix.lower() == ".csv":  # a sweep index: lap time against each swept value
         from aerokit.core.results.sweep_index import read_index
@@ -150,7 +150,7 @@ def report(out, err, results, baseline, output, overwrite, title):
     Example:
       aerokit report results/c2.h5 results/c3.h5 results/c4.h5 --baseline results/c1.h5 -o study.html
     """
-    from aerokit.htmlreport import build_report, write_report
+    from aerokit.presentation.html_report import build_report, write_report
 
     refuse_existing(output, overwrite)
     runs = _read_all(results)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
                      refuse_existing, reports_errors, start_logging)
@@ -76,7 +76,7 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     from aerokit.core.results.atomic import claim_output
     from aerokit.core.results.hdf5 import read_result, write_result
     from aerokit.core.studies.run import run as run_problem
-    from aerokit.report import summary
+    from aerokit.presentation.console import summary
 
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
@@ -124,7 +124,7 @@ def check(out, err, config, disabled, repair, show_defaults, as_json):
     from aerokit.core.config.defaults import filled_defaults
     from aerokit.core.contract.errors import ConfigError, PluginError, TrackError
     from aerokit.core.ocp.build import build_problem
-    from aerokit.tables import defaults_table
+    from aerokit.presentation.listings import defaults_table
 
     ps = load_plugins(disabled, err, quiet=as_json)
     try:

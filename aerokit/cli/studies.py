@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.safetext import escape
+from aerokit.presentation.safetext import escape
 
 from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_solves_options, overwrite_results_option,
                      reports_errors, start_logging)
@@ -34,7 +34,7 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
     """
     from aerokit.core.config.load import load_config
     from aerokit.core.studies.convergence import convergence_table, run_convergence
-    from aerokit.tables import convergence_view
+    from aerokit.presentation.listings import convergence_view
 
     try:
         step_list = [float(x) for x in steps.split(",") if x.strip()]
@@ -88,8 +88,8 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
     """
     from aerokit.core.results.compare import comparison
     from aerokit.core.studies.study import run_study
-    from aerokit.report import comparison_tables
-    from aerokit.tables import study_runs
+    from aerokit.presentation.console import comparison_tables
+    from aerokit.presentation.listings import study_runs
 
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
@@ -171,7 +171,7 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, di
     from aerokit.core.studies.sweep.runner import require_dask, run_sweep
     from aerokit.core.studies.sweep.spec import load_sweep
     from aerokit.progress import PlainProgress
-    from aerokit.report import sweep_table
+    from aerokit.presentation.console import sweep_table
 
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     if not serial:

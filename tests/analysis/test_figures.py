@@ -12,7 +12,7 @@ import pytest  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.contour import QuadContourSet  # noqa: E402
 
-from aerokit import plots  # noqa: E402
+from aerokit.presentation import plots  # noqa: E402
 
 
 @pytest.fixture(scope="module")

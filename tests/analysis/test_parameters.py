@@ -11,7 +11,7 @@ from rich.console import Console
 
 from aerokit.analysis.parameters import bound_reached, parameter_rows, sensitivity_text
 from aerokit.core.results.record import Parameter
-from aerokit.report import summary
+from aerokit.presentation.console import summary
 
 from .synthetic import circle
 

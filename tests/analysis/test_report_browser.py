@@ -29,7 +29,7 @@ RUN_COLOUR = (0x1F, 0x77, 0xB4)
 @pytest.fixture(scope="module")
 def report(quick_result, tmp_path_factory):
     """The quick start against a baseline: the same lap with its wing angles 1 deg lower (labels)."""
-    from aerokit.htmlreport import build_report, write_report
+    from aerokit.presentation.html_report import build_report, write_report
 
     params = tuple(attrs.evolve(p, value=p.value - 1.0) if p.unit == "deg" else p for p in quick_result.parameters)
     base = attrs.evolve(quick_result, config_source="/x/baseline.toml", parameters=params)

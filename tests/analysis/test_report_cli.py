@@ -128,7 +128,7 @@ def test_matplotlib_and_bokeh_are_not_imported_with_aerokit():
     import subprocess
     import sys
 
-    code = ("import sys, aerokit, aerokit.analysis, aerokit.report, aerokit.htmlreport; "
+    code = ("import sys, aerokit, aerokit.analysis, aerokit.presentation.console, aerokit.presentation.html_report; "
             "print('matplotlib' in sys.modules, 'bokeh' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.strip() == "False False"

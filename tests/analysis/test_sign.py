@@ -72,7 +72,7 @@ def test_figures_draw_run_minus_baseline(runs):
     import matplotlib
 
     matplotlib.use("Agg")
-    from aerokit import plots
+    from aerokit.presentation import plots
 
     fast, base = runs
     axes = plots.speed_traces(fast, base).axes
@@ -84,8 +84,8 @@ def test_figures_draw_run_minus_baseline(runs):
 
 
 def test_report_tables_and_figures_agree(runs):
-    from aerokit.htmlreport import build_report
-    from aerokit.interactive import _Figures, runs_of
+    from aerokit.presentation.html_report import build_report
+    from aerokit.presentation.interactive import ReportData, runs_of
 
     fast, base = runs
     gain = fast.laptime - base.laptime
@@ -96,6 +96,6 @@ def test_report_tables_and_figures_agree(runs):
     whole_lap = f"{gain:+.3f}"
     assert html.count(f'<span class="neg">{whole_lap}</span>') >= 2  # Table 6 and the corner table's whole lap
     assert "run − baseline: negative is faster" in html
-    fig = _Figures(runs_of([("fast", fast)], ("base", base)))
+    fig = ReportData(runs_of([("fast", fast)], ("base", base)))
     assert fig.source.data["dtime_r0"][-1] == pytest.approx(an.delta(fast, base, fig.s).dtime[-1], abs=1e-4)
     assert fig.source.data["dtime_r0"][-1] < 0 and np.all(fig.source.data["dspeed_r0"] > 0)

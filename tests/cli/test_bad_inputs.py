@@ -23,7 +23,7 @@ from rich.console import Console
 
 from aerokit.cli import cli
 from aerokit.core.results.atomic import claim_output
-from aerokit.report import summary
+from aerokit.presentation.console import summary
 from tests.conftest import CAR, CONFIGS, ROOT, wings
 
 QUICK = '[track]\nname = "quickstart"\n'

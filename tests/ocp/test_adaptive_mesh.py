@@ -182,8 +182,8 @@ def test_show_and_plot_name_the_mesh(adaptive):
 
     from rich.console import Console
 
-    from aerokit import plots
-    from aerokit.report import summary
+    from aerokit.presentation import plots
+    from aerokit.presentation.console import summary
 
     _, res = adaptive
     buf = io.StringIO()

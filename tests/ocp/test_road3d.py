@@ -221,7 +221,7 @@ def test_banked_circle_steady_speed_matches_the_banked_turn_formula(tmp_path, pl
     # the result keeps the road (with units), and the speed figure shows it under the speed
     from aerokit import read_result
     from aerokit.core.results.hdf5 import write_result
-    from aerokit.plots import speed_traces
+    from aerokit.presentation.plots import speed_traces
 
     back = read_result(write_result(res, tmp_path / "banked.h5"))
     assert np.allclose(back.track.banking, -b) and np.allclose(back.track.slope, 0.0)

@@ -1,7 +1,7 @@
 """One self-contained, interactive HTML report of one or more results: tables of the study's
 style (lap and sector times, setup), the design parameters with their lap-time sensitivities, the
 physics checks, the corner and GG analysis, solver figures, the resolved configurations, and
-interactive figures (:mod:`aerokit.interactive`, Bokeh).
+interactive figures (:mod:`aerokit.presentation.interactive`, Bokeh).
 
 The file references nothing outside itself: Bokeh's JavaScript and style sheets are written into
 it (``bokeh.resources.INLINE``), there are no fonts, images or scripts from the network, so it
@@ -34,6 +34,7 @@ def require_bokeh() -> None:
     except ImportError as exc:
         raise ReportUnavailable(f"the HTML report needs Bokeh, an optional part of aerokit ({exc}): "
                                 "pip install 'aerokit[report]'") from None
+
 
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1500px;
@@ -269,8 +270,8 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
 
     from aerokit import __version__
     from aerokit.analysis.parameters import BOUND_TOLERANCE
-    from aerokit.interactive import report_models, runs_of
-    from aerokit.report import analysis_comparison
+    from .interactive import report_models, runs_of
+    from .console import analysis_comparison
 
     runs = ([baseline] if baseline is not None else []) + list(results)
     base = runs[0] if len(runs) > 1 else None

@@ -1,5 +1,5 @@
 """Tables and plain data the command line prints (rich tables for people, dicts for --json),
-built from what the drivers return; the result tables themselves are :mod:`aerokit.report`."""
+built from what the drivers return; the result tables themselves are :mod:`aerokit.presentation.console`."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from rich import box
 from rich.table import Table
 
-from aerokit.safetext import escape
+from .safetext import escape
 
 
 def convergence_view(rows: Sequence[dict], title: str) -> Table:

@@ -10,7 +10,7 @@ from rich.table import Table
 from rich.text import Text
 
 from aerokit.core.results.record import Result
-from aerokit.safetext import escape, visible
+from .safetext import escape, visible
 
 
 def summary(result: Result, title: str | None = None) -> Group:
