@@ -34,18 +34,18 @@ def aero_fit(out, err, samples, order, element, output, as_json):
     """
     from aerokit.core.config.aerofit import element_toml, fit, read_samples
     from aerokit.core.results.atomic import write_text
-    from aerokit.presentation.listings import fit_view
+    from aerokit.presentation.listings import fit_table
+    from aerokit.presentation.render import json_rows, to_rich
 
     angle, values = read_samples(samples)
     fits = fit(angle, values, order)
     text = element_toml(element, angle, fits)
+    listing = fit_table(fits, title=f"fit of {samples.name}: order {order}, {angle.size} samples")
     if as_json:
         click.echo(json.dumps({"element": element, "range": [float(angle.min()), float(angle.max())],
-                               "fits": [{"component": f.component, "coefficients": list(f.coefficients),
-                                         "rms": f.rms, "max_abs": f.max_abs, "r2": f.r2} for f in fits]},
-                              indent=2))
+                               "fits": json_rows(listing)}, indent=2))
     else:
-        out.print(fit_view(fits, title=f"fit of {escape(samples.name)}: order {order}, {angle.size} samples"))
+        out.print(to_rich(listing, title_justify="center"))
         out.print(escape(text))
     if output:
         if output.exists():

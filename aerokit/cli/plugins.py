@@ -106,15 +106,15 @@ def plugins_new(kind, name, directory):
 def tracks(out, err, as_json, disabled):
     """List the tracks aerokit can open by name (search path and generated circuits)."""
     from aerokit.core.host.tracks import TRACK_PATH_ENV, search_path
-    from aerokit.presentation.listings import tracks_view
+    from aerokit.presentation.listings import tracks_table
+    from aerokit.presentation.render import json_rows, to_rich
 
     ps = load_plugins(disabled, err, quiet=as_json)
     paths = search_path()
     infos = [i for e in ps.registry.entries("track") for i in e.obj.available(paths)]
+    listing = tracks_table(infos)
     if as_json:
-        click.echo(json.dumps({"search_path": [str(p) for p in paths],
-                               "tracks": [{"name": i.name, "source": i.source, "location": i.location}
-                                          for i in infos]}, indent=2))
+        click.echo(json.dumps({"search_path": [str(p) for p in paths], "tracks": json_rows(listing)}, indent=2))
         return
-    out.print(tracks_view(infos))
+    out.print(to_rich(listing, title_justify="center"))
     out.print(f"search path (${TRACK_PATH_ENV}, then the user folder): " + ", ".join(escape(str(p)) for p in paths))

@@ -10,6 +10,9 @@ from rich.table import Table
 from rich.text import Text
 
 from aerokit.core.results.record import Result
+
+from . import analysis_tables, lap_tables
+from .render import to_rich
 from .safetext import escape, visible
 
 
@@ -84,35 +87,14 @@ def summary(result: Result, title: str | None = None) -> Group:
             head.add_row("", f"[bold yellow]! {escape(w)}[/]")
         if ch.get("track_repairs"):
             head.add_row("track repairs", f"[yellow]{escape(str(ch['track_repairs']))}[/]")
-    from aerokit.analysis.parameters import format_value, parameter_rows, sensitivity_text
-
-    params = Table(title="design parameters", title_justify="left")
-    params.add_column("parameter")
-    params.add_column("value", justify="right")
-    params.add_column("unit")
-    params.add_column("how it was set")
-    params.add_column("d lap / d value", justify="right")
-    for row in parameter_rows(result):
-        setting = row["setting"] + (f", at the {row['bound']} bound" if row["bound"] else "")
-        params.add_row(escape(row["name"]), format_value(row["value"], row["unit"]), escape(row["unit"]),
-                       escape(setting), escape(sensitivity_text(row)))
     extra = []
     if result.value_sensitivities:
-        vs = Table(title="sensitivities to config values (at the optimum, no re-solve)", title_justify="left")
-        vs.add_column("value")
-        vs.add_column("at", justify="right")
-        vs.add_column("d lap / d value", justify="right")
-        vs.add_column("for +1 %", justify="right")
-        for v in result.value_sensitivities:
-            if v.error:
-                vs.add_row(escape(v.key), "", "[red]not computed[/]", escape(v.error[:120]))
-                continue
-            vs.add_row(escape(v.key), f"{v.value:.6g}", f"{v.sensitivity:+.4g} s/unit", f"{0.01 * v.value * v.sensitivity:+.4f} s")
-        extra = [vs, Text("")]
-    return Group(head, Text(""), params, Text(""), *extra, *analysis_tables(result))
+        extra = [to_rich(analysis_tables.value_sensitivities([("", result)])), Text("")]
+    params = to_rich(analysis_tables.parameters([("", result)]))
+    return Group(head, Text(""), params, Text(""), *extra, *_analysis_parts(result))
 
 
-def analysis_tables(result: Result) -> list:
+def _analysis_parts(result: Result) -> list:
     """The corner table and a compact GG summary of one result (empty if the analysis fails)."""
     from aerokit import analysis as an
 
@@ -126,19 +108,7 @@ def analysis_tables(result: Result) -> list:
         f"{gg['max_lateral']:.2f} g max, braking {gg['max_braking']:.2f} g, acceleration "
         f"{gg['max_acceleration']:.2f} g, combined {gg['combined_braking']:.2f} g braking / "
         f"{gg['combined_acceleration']:.2f} g accelerating")
-    return [corner_rich_table(rows), gg_line]
-
-
-def corner_rich_table(rows: list[dict], title: str = "corners") -> Table:
-    tbl = Table(title=title, title_justify="left")
-    for col in ("corner", "dir", "from (m)", "to (m)", "min radius (m)", "class", "mean speed (km/h)",
-                "min speed (km/h)", "time (s)"):
-        tbl.add_column(col, justify="left" if col in ("dir", "class") else "right")
-    for r in rows:
-        tbl.add_row(str(r["corner"]), r["direction"], f"{r['start_m']:.0f}", f"{r['end_m']:.0f}",
-                    f"{r['min_radius_m']:.0f}", r["class"], f"{r['mean_speed_ms'] * 3.6:.1f}",
-                    f"{r['min_speed_ms'] * 3.6:.1f}", f"{r['time_s']:.3f}")
-    return tbl
+    return [to_rich(analysis_tables.corners(rows)), gg_line]
 
 
 def analysis_comparison(results: list[tuple[str, Result]]) -> dict:
@@ -150,34 +120,11 @@ def analysis_comparison(results: list[tuple[str, Result]]) -> dict:
 
 def analysis_comparison_tables(data: dict) -> Group:
     """Rich tables of :func:`analysis_comparison`: GG envelope per run, time gained per corner and class."""
-    gg = Table(title="GG envelope (change against the first)", title_justify="left")
-    for col in ("configuration", "area (g^2)", "pure lateral (g)", "combined braking (g)",
-                "combined accel. (g)", "max braking (g)"):
-        gg.add_column(col, justify="left" if col == "configuration" else "right")
-    for i, row in enumerate(data["gg"]):
-        ch = row["change_percent"]
-
-        def cell(key, fmt=".3f"):
-            return f"{row[key]:{fmt}}" + ("" if i == 0 else f" ({ch[key]:+.1f} %)")
-
-        gg.add_row(escape(row["configuration"]), cell("area"), cell("pure_lateral"), cell("combined_braking"),
-                   cell("combined_acceleration"), cell("max_braking"))
-    cc = data["corners"]
-    names = list(cc.get("by_class", {}))
-    tbl = Table(title=f"time against {escape(cc.get('baseline', 'the first'))} per corner "
-                      "(braking, corner and exit; negative: faster)", title_justify="left")
-    for col in ("corner", "dir", "class", "mean speed (km/h)"):
-        tbl.add_column(col, justify="right" if col.startswith(("corner", "mean")) else "left")
-    for n in names:
-        tbl.add_column(f"{escape(n)} (s)", justify="right")
-    for r in cc["corners"]:
-        tbl.add_row(str(r["corner"]), r["direction"], r["class"], f"{r['mean_speed_ms'] * 3.6:.1f}",
-                    *[f"{r['dt_segment_s'][n]:+.3f}" for n in names])
-    for key, text in (("low", "low-speed corners"), ("medium", "medium-speed corners"),
-                      ("high", "high-speed corners"), ("within_corners", "of which within the corners"),
-                      ("lap", "lap")):
-        tbl.add_row("", "", f"[bold]{text}[/]", "", *[f"{cc['by_class'][n][key]:+.3f}" for n in names])
-    return Group(gg, Text(""), tbl)
+    parts = [to_rich(analysis_tables.gg_envelopes(data["gg"])), Text(""),
+             to_rich(analysis_tables.corners(data["corners"]["corners"], data["corners"]))]
+    if data["corners"].get("by_class"):
+        parts.append(to_rich(analysis_tables.corner_classes(data["corners"])))
+    return Group(*parts)
 
 
 def plugin_table(plugin_set) -> Group:
@@ -212,41 +159,9 @@ def plugin_table(plugin_set) -> Group:
     return Group(*parts)
 
 
-def speed_stats(result: Result) -> dict[str, float]:
-    v = result.trajectory["vx"].values
-    return {"max_kmh": float(np.max(v) * 3.6), "min_kmh": float(np.min(v) * 3.6)}
-
-
 def comparison_tables(data: dict) -> Group:
     """The study's Table 6 (lap and sector times, deltas) and Table 7 (setup) from comparison()."""
-    t6 = data["table6"]
-    devices = sorted({d for row in t6 for d in row["devices"]})
-    n_sec = max((len(row["sector_times_s"]) for row in t6), default=1)
-    first = escape(t6[0]["configuration"]) if t6 else "the first"
-    tab6 = Table(title=f"lap times (Table 6); Δ: run − {first}, negative is faster", title_justify="left")
-    tab6.add_column("configuration")
-    for d in devices:
-        tab6.add_column(f"{escape(d)} (deg)")
-    if n_sec > 1:
-        for i in range(n_sec):
-            tab6.add_column(f"sector {i + 1} (s)", justify="right")
-    for col in ("lap time (s)", "Δ lap time (s)", "Δ lap time (%)"):
-        tab6.add_column(col, justify="right")
-    for i, row in enumerate(t6):
-        cells = [escape(row["configuration"]) + ("" if row["success"] else " [red](not converged)[/]")]
-        cells += [escape(row["devices"].get(d, "-")) for d in devices]
-        if n_sec > 1:
-            cells += [f"{t:.3f}" for t in row["sector_times_s"]] + [""] * (n_sec - len(row["sector_times_s"]))
-        cells += [f"{row['laptime_s']:.3f}", "-" if i == 0 else f"{row['delta_s']:+.3f}",
-                  "-" if i == 0 else f"{row['delta_percent']:+.2f}"]
-        tab6.add_row(*cells)
-    tab7 = Table(title="optimised setup (Table 7)", title_justify="left")
-    for col in ("configuration", "brake balance (-)", "torque split (-)", "roll-stiffness split (-)"):
-        tab7.add_column(col, justify="left" if col == "configuration" else "right")
-    for row in data["table7"]:
-        tab7.add_row(escape(row["configuration"]), *[("-" if row[k] is None else f"{row[k]:.3f}")
-                                             for k in ("brake_balance", "torque_split", "roll_stiffness_split")])
-    return Group(tab6, Text(""), tab7)
+    return Group(to_rich(lap_tables.lap_times(data)), Text(""), to_rich(lap_tables.setup(data)))
 
 
 def sweep_table(rows: list[dict], title: str = "sweep") -> Table:

@@ -1,5 +1,7 @@
 """Tables and plain data the command line prints (rich tables for people, dicts for --json),
-built from what the drivers return; the result tables themselves are :mod:`aerokit.presentation.console`."""
+built from what the drivers return; the result tables themselves are :mod:`aerokit.presentation.console`.
+The tracks and the aero fits are :class:`~aerokit.presentation.table.Table` data, rendered by
+:mod:`aerokit.presentation.render` for either."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ from collections.abc import Sequence
 from rich import box
 from rich.table import Table
 
+from . import table
 from .safetext import escape
 
 
@@ -110,25 +113,20 @@ def _toml(value) -> str:
     return str(value)
 
 
-def tracks_view(infos) -> Table:
-    """The tracks the sources can open (their TrackInfo records)."""
-    tbl = Table(title="tracks")
-    for col in ("name", "source", "location"):
-        tbl.add_column(col)
-    for i in infos:
-        tbl.add_row(escape(i.name), escape(i.source), escape(i.location))
-    return tbl
+def tracks_table(infos) -> table.Table:
+    """The tracks the sources can open (their TrackInfo records): name, source, location."""
+    cols = [table.Column(name, text=True) for name in ("name", "source", "location")]
+    return table.Table("tracks", cols, [[i.name, i.source, i.location] for i in infos])
 
 
-def fit_view(fits, title: str) -> Table:
-    """The polynomial fit of each force component (aerokit.core.config.aerofit)."""
-    tbl = Table(title=title)
-    for col in ("component", "P(1..N)", "rms residual", "max residual", "R^2"):
-        tbl.add_column(col)
-    for f in fits:
-        tbl.add_row(escape(f.component), ", ".join(f"{c:.4g}" for c in f.coefficients), f"{f.rms:.2e}",
-                    f"{f.max_abs:.2e}", f"{f.r2:.5f}")
-    return tbl
+def fit_table(fits, title: str) -> table.Table:
+    """The polynomial fit of each force component (aerokit.core.config.aerofit): its coefficients
+    P(1..N) and how well it fits."""
+    cols = [table.Column("component", text=True), table.Column("P(1..N)", key="coefficients", fmt=".4g", text=True),
+            table.Column("rms residual", key="rms", fmt=".2e", text=True),
+            table.Column("max residual", key="max_abs", fmt=".2e", text=True),
+            table.Column("R^2", key="r2", fmt=".5f", text=True)]
+    return table.Table(title, cols, [[f.component, list(f.coefficients), f.rms, f.max_abs, f.r2] for f in fits])
 
 
 def defaults_table(rows, title: str) -> Table:

@@ -3,12 +3,14 @@
 A track, result or config file may hold any string: a name like ``[/oops]`` is rich markup (and
 an error to render), an ANSI escape or a NUL is obeyed by the terminal, a bidirectional override
 reorders what follows. Everything from a file that reaches the console goes through
-:func:`escape` (inside markup) or :func:`visible` (plain text).
+:func:`escape` (inside markup) or :func:`visible` (plain text), and what reaches the HTML
+report through :func:`escape_html`.
 """
 
 from __future__ import annotations
 
 import re
+from html import escape as _escape_html
 
 from rich.markup import escape as _escape_markup
 
@@ -24,3 +26,8 @@ def visible(text: object) -> str:
 def escape(text: object) -> str:
     """``str(text)`` as rich markup that prints literally, control characters made visible."""
     return _escape_markup(visible(text))
+
+
+def escape_html(text: object) -> str:
+    """``str(text)`` as HTML that shows it literally, control characters made visible."""
+    return _escape_html(visible(text))
