@@ -2,7 +2,7 @@
 
 Every function takes :class:`aerokit.core.results.record.Result` objects, as returned by
 :func:`aerokit.read_result`; see docs/analysis.md for the definitions. Figures of the same
-quantities are in :mod:`aerokit.plots` (matplotlib, imported only when used).
+quantities are in :mod:`aerokit.presentation.plots` (matplotlib, imported only when used).
 """
 
 from .corners import (

@@ -1,7 +1,7 @@
 """What the figures draw, as numpy: the racing line, the total wheel torque, the aero controls and
 the static parameters that stand in for another run's controls, and the names used in titles and
-labels. Shared by the matplotlib figures (:mod:`aerokit.plots`) and the interactive report
-(:mod:`aerokit.interactive`), so both show the same thing."""
+labels. Shared by the matplotlib figures (:mod:`aerokit.presentation.plots`) and the interactive report
+(:mod:`aerokit.presentation.interactive`), so both show the same thing."""
 
 from __future__ import annotations
 

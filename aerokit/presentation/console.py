@@ -11,7 +11,7 @@ from rich.text import Text
 
 from aerokit.core.results.record import Result
 
-from . import analysis_tables, lap_tables
+from . import analysis_tables, lap_tables, run_tables
 from .render import to_rich
 from .safetext import escape, visible
 
@@ -42,11 +42,6 @@ def summary(result: Result, title: str | None = None) -> Group:
     head.add_row("NLP size", f"{st.n_variables} variables, {st.n_constraints} constraints")
     v = result.trajectory["vx"].values
     head.add_row("speed", f"top {v.max() * 3.6:.1f} km/h, minimum {v.min() * 3.6:.1f} km/h")
-    energy = result.energy()
-    if energy is not None:
-        head.add_row("energy", f"net {energy['net_kWh']:.3f} kWh (drawn {energy['drawn_kWh']:.3f}, recovered "
-                     f"{energy['recovered_kWh']:.3f}), losses {energy['losses_kWh']:.3f} kWh, friction brakes "
-                     f"{energy['friction_brake_kWh']:.3f} kWh")
     g = result.grid
     if g.get("mesh") == "adaptive":
         rounds = result.refinement
@@ -91,7 +86,18 @@ def summary(result: Result, title: str | None = None) -> Group:
     if result.value_sensitivities:
         extra = [to_rich(analysis_tables.value_sensitivities([("", result)])), Text("")]
     params = to_rich(analysis_tables.parameters([("", result)]))
-    return Group(head, Text(""), params, Text(""), *extra, *_analysis_parts(result))
+    return Group(head, Text(""), params, Text(""), *extra, *_component_parts(result), *_analysis_parts(result))
+
+
+def _component_parts(result: Result) -> list:
+    """The lap summaries the components declared and their states, each a table (none without)."""
+    out = []
+    runs = [("value", result)]
+    if (t := run_tables.summaries(runs)) is not None:
+        out += [to_rich(t), Text("")]
+    if (t := run_tables.states(runs)) is not None:
+        out += [to_rich(t), Text("")]
+    return out
 
 
 def _analysis_parts(result: Result) -> list:

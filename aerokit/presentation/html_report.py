@@ -72,13 +72,18 @@ def _check_notes(runs: Sequence[tuple[str, Result]]) -> str:
     return "".join(out)
 
 
-def _energy_section(runs: Sequence[tuple[str, Result]]) -> str:
-    """The lap's battery energy of each run that reports it, or nothing."""
-    table = run_tables.energy(runs)
-    if table is None:
-        return ""
-    return ("<h2>Energy</h2><p class=\"note\">At the battery, over the lap: drawn while discharging, recovered "
-            "by regeneration, net = drawn − recovered; losses of motor, inverter and battery.</p>" + to_html(table))
+def _component_section(runs: Sequence[tuple[str, Result]]) -> str:
+    """The lap summaries the components declared and their states, or nothing when no run has any."""
+    out = []
+    if (table := run_tables.summaries(runs)) is not None:
+        out += ["<h2>Lap summaries</h2><p class=\"note\">Figures of the lap the components declare "
+                "(<code>Component.summaries()</code>) and, for every integrated output and state they do not "
+                "name, its net integral, start, end and extremes.</p>", to_html(table)]
+    if (table := run_tables.states(runs)) is not None:
+        out += ["<h2>Component states</h2><p class=\"note\">States the components add to the chassis's: "
+                "periodic ones close over the lap; free ones start at a value and end within their end bounds "
+                "(an energy budget), set by the key named.</p>", to_html(table)]
+    return "".join(out)
 
 
 def _value_sensitivity_section(runs: Sequence[tuple[str, Result]]) -> str:
@@ -167,7 +172,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
         to_html(analysis_tables.parameters(runs)),
         "<h2>Sensitivities to config values</h2>", _value_sensitivity_section(runs),
         "<h2>Physics checks</h2>", to_html(run_tables.checks(runs)), _check_notes(runs),
-        _energy_section(runs),
+        _component_section(runs),
         "<h2>GG envelope</h2>",
         "<p class=\"note\">Polar-binned outer envelope (72 sectors of 5°; a sector without points is not "
         "measured and not in the area); limits are envelope radii: pure within ±10° of an axis, combined over "

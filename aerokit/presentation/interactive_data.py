@@ -12,6 +12,7 @@ from bokeh.models import ColumnDataSource, CustomJS, Range1d, Span
 from bokeh.palettes import Category10_10
 
 from aerokit import analysis as an
+from aerokit.analysis.integrals import shown_state, states
 from aerokit.analysis.traces import device_controls, racing_line, static_angles, static_counterpart, wheel_torque
 from aerokit.core.results.record import Result
 
@@ -116,6 +117,9 @@ class ReportData:
                     cols[f"{self.column(c)}_{k}"] = np.full(self.s.size, p.value, np.float32)
             for p in static_angles(r):
                 cols[f"{self.column(p.name)}_{k}"] = np.full(self.s.size, p.value, np.float32)
+            for x in states(r):
+                shown = shown_state(x)
+                cols[f"{self.column(x['name'])}_{k}"] = self._at(r, np.asarray(r[x["name"]], float) * shown.scale)
             if self.base is not None and not run.baseline:
                 d = an.delta(r, self.base.result, self.s)
                 cols[f"dspeed_{k}"] = (d.dspeed * 3.6).astype(np.float32)
@@ -129,6 +133,15 @@ class ReportData:
         for run in self.runs:
             names += [c for c in device_controls(run.result) if c not in names]
         return names
+
+    @property
+    def states(self) -> list[dict]:
+        """The records of the component states of any run (the first run's of each), in order of appearance."""
+        out: dict[str, dict] = {}
+        for run in self.runs:
+            for x in states(run.result):
+                out.setdefault(x["name"], x)
+        return list(out.values())
 
     @staticmethod
     def column(name: str) -> str:

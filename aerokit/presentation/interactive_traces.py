@@ -1,6 +1,7 @@
 """The interactive traces over distance (Bokeh): one column of figures on one distance range, the
 corner strip above them, the road of a 3-D track under the speed, the differences against the
-baseline, the driver inputs, the aero controls (or the static wing angles) and the load transfer."""
+baseline, the driver inputs, the aero controls (or the static wing angles), the component states and the
+load transfer."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from bokeh.models import ColumnDataSource, CrosshairTool, HoverTool, Range1d, Sp
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
+from aerokit.analysis.integrals import shown_state
 from aerokit.analysis.traces import readable, static_angles
 from aerokit.core.results.sign import delta_label
 
@@ -77,6 +79,11 @@ def traces(d: ReportData):
         _lines(d, f, d.column(c), run.result.trajectory[c].unit)
         figs.append(f)
     if not d.controls and (f := _static_angle_figure(d)) is not None:
+        figs.append(f)
+    for x in d.states:  # the component states (a battery's energy), in their display units
+        shown = shown_state(x)
+        f = _trace_figure(d, f"{readable(x['name'])} ({shown.unit})")
+        _lines(d, f, d.column(x["name"]), shown.unit, fmt="0.000")
         figs.append(f)
     for q, ylabel in (("gx", "Γx, to the rear (kN)"), ("gy", "Γy, to the right (kN)")):
         f = _trace_figure(d, ylabel)

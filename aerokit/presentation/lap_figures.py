@@ -1,6 +1,6 @@
 """Figures of the lap, after Figures 9-11 of the study: the racing line on the track map, speed
 and driver inputs over distance (the road of a 3-D track under them), the GG diagram, the mesh,
-and the battery's energy and power (matplotlib, no pyplot)."""
+and what the components integrate and carry (matplotlib, no pyplot)."""
 
 from __future__ import annotations
 
@@ -203,41 +203,66 @@ def mesh_spacing(result: Result, *, corners=None) -> Figure | None:
     return fig
 
 
-def energy_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure | None:
-    """Battery energy and power over distance, with the speed, and the stretches where the car
-    coasts (shaded; darker when braking follows: lift and coast). None without battery power."""
-    from aerokit.analysis.energy import battery_energy_used, coasting, has_energy
+def component_traces(result: Result, baseline: Result | None = None, *, corners=None) -> Figure | None:
+    """What the components integrate and carry, over distance: the speed; every integrated output
+    (one axis per unit) and its integral since the start (a powertrain's power and energy); every
+    component state, with its end bounds dashed. Stretches where the car coasts are shaded, darker
+    where braking follows (lift and coast). None when the result has neither."""
+    from aerokit.analysis.coasting import coasting
+    from aerokit.analysis.integrals import (cumulative, integrated_outputs, shown_integral, shown_output,
+                                            shown_state, states)
 
-    if not has_energy(result):
+    outputs, carried = integrated_outputs(result), states(result)
+    if not outputs and not carried:
         return None
-    has_base = baseline is not None and has_energy(baseline)
-    fig = new_figure(11.0, 7.5)
-    axes = distance_axes(fig, 3)
-    lap = result.track.length
-    runs = [(result, {"color": RESULT_COLOUR, "lw": 1.2}, label(result))]
-    if has_base:
-        runs.append((baseline, BASE_STYLE, f"{label(baseline)} (baseline)"))
-    for r, style, name in runs:
-        axes[0].plot(r.s, an.speed(r) * 3.6, label=name, **style)
-        axes[1].plot(r.s, r["battery_power"] / 1e3, **style)
-        axes[2].plot(r.s, battery_energy_used(r), **style)
+    by_unit: dict[str, list[str]] = {}
+    for c in outputs:
+        by_unit.setdefault(result.trajectory[c].unit, []).append(c)
+    panels = [("speed", None)] + [(u, cs) for u, cs in by_unit.items()] + [(u, cs) for u, cs in by_unit.items()]
+    n_out = len(by_unit)
+    fig = new_figure(11.0, 2.2 + 1.9 * (len(panels) + len(carried)))
+    axes = distance_axes(fig, len(panels) + len(carried))
+    runs = [(result, 1.2, "-", label(result))]
+    if baseline is not None:
+        runs.append((baseline, BASE_STYLE.get("lw", 1.0), BASE_STYLE.get("ls", "--"), f"{label(baseline)} (baseline)"))
+    for r, lw, ls, name in runs:
+        axes[0].plot(r.s, an.speed(r) * 3.6, color=RESULT_COLOUR if r is result else BASE_STYLE["color"], lw=lw,
+                     ls=ls, label=name)
     axes[0].set_ylabel("speed (km/h)")
     axes[0].legend(loc="lower right", fontsize=8)
-    axes[1].axhline(0.0, color="k", lw=0.6)
-    axes[1].set_ylabel("battery power (kW)\n(< 0: regenerating)")
-    axes[2].set_ylabel("battery energy used (kWh)")
+    for k, (_unit, channels) in enumerate(panels[1:]):
+        ax, integral = axes[1 + k], k >= n_out
+        for j, c in enumerate(channels):
+            sh = shown_integral(result, c) if integral else shown_output(result, c)
+            for r, lw, ls, name in runs:
+                if c not in r.trajectory:
+                    continue
+                y = cumulative(r, c) if integral else np.asarray(r[c], float)
+                ax.plot(r.s, y * sh.scale, color=f"C{j}", lw=lw, ls=ls,
+                        label=sh.label if r is result else None)
+        ax.set_ylabel(f"{'integrated' if integral else 'output'} ({sh.unit})")
+        if not integral:
+            ax.axhline(0.0, color="k", lw=0.6)
+        ax.legend(loc="upper left", fontsize=7, ncol=min(len(channels), 4))
+    for k, rec in enumerate(carried):
+        ax, sh = axes[len(panels) + k], shown_state(rec)
+        for r, lw, ls, _name in runs:
+            if sh.channel in r.trajectory:
+                ax.plot(r.s, np.asarray(r[sh.channel], float) * sh.scale, color="C4", lw=lw, ls=ls)
+        for bound in ("end_lower", "end_upper"):
+            if (b := rec.get(bound)) is not None and np.isfinite(b):
+                ax.axhline(b * sh.scale, color="k", lw=0.8, ls=":", label=f"{bound.replace('_', ' ')} bound")
+        ax.set_ylabel(f"{sh.channel}\n({sh.unit})")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper left", fontsize=7)
     coast = coasting(result)
     for ax in axes:
         for c in coast:
             ax.axvspan(c.start, c.end, color="C2", alpha=0.35 if c.before_braking else 0.12, lw=0, zorder=0)
         ax.grid(alpha=0.3)
     lifted = sum(c.length for c in coast if c.before_braking)
-    axes[0].set_title(f"shaded: coasting, darker where braking follows (lift and coast, {lifted:.0f} m)",
-                      fontsize=9)
-    axes[-1].set_xlim(0.0, lap)
-    e = result.energy() or {}
-    fig.suptitle(f"battery energy and power: {subject(result, baseline if has_base else None)}"
-                 + (f"\nnet {e['net_kWh']:.3f} kWh, recovered {e['recovered_kWh']:.3f} kWh" if e else ""))
+    axes[0].set_title(f"shaded: coasting, darker where braking follows (lift and coast, {lifted:.0f} m)", fontsize=9)
+    axes[-1].set_xlim(0.0, result.track.length)
+    net = [f"{s.label} {s.value:.3f} {s.unit}" for s in result.summaries if s.take == "net"][:3]
+    fig.suptitle(f"components over the lap: {subject(result, baseline)}" + (f"\n{', '.join(net)}" if net else ""))
     return fig
-
-

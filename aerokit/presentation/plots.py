@@ -30,9 +30,9 @@ from aerokit.core.results.record import Result
 
 from .aero_figures import aero_combined, aero_controls, aero_elements
 from .figure_style import FORMATS, SAVE_STYLE, new_figure
-from .lap_figures import energy_traces, gg_diagram, mesh_spacing, road_axes, speed_traces, track_map
+from .lap_figures import component_traces, gg_diagram, mesh_spacing, road_axes, speed_traces, track_map
 
-__all__ = ["FIGURES", "FORMATS", "aero_combined", "aero_controls", "aero_elements", "all_figures", "energy_traces",
+__all__ = ["FIGURES", "FORMATS", "aero_combined", "aero_controls", "aero_elements", "all_figures", "component_traces",
            "gg_diagram", "mesh_spacing", "road_axes", "save_figure", "save_figures", "save_sweep_figures",
            "speed_traces", "sweep_laptime", "track_map"]
 
@@ -45,7 +45,7 @@ FIGURES = {
     "aero_elements": (aero_elements, False),
     "aero_combined": (aero_combined, False),
     "mesh": (mesh_spacing, False),
-    "energy": (energy_traces, True),
+    "components": (component_traces, True),
 }
 
 

@@ -1,5 +1,6 @@
 """Tables of each run of the HTML report as :class:`~aerokit.presentation.table.Table` data: the
-solver's figures, the physics checks, and the battery energy over the lap."""
+solver's figures, the physics checks, the lap summaries the components declared and
+their states."""
 
 from __future__ import annotations
 
@@ -61,12 +62,58 @@ def checks(runs: Sequence[tuple[str, Result]]) -> Table:
     return Table("physics checks", cols, rows, notes=[limits])
 
 
-def energy(runs: Sequence[tuple[str, Result]]) -> Table | None:
-    """The lap's battery energy of each run that reports it (kWh); None when none does."""
-    rows = [(name, e) for name, e in ((name, r.energy()) for name, r in runs) if e is not None]
-    if not rows:
+def _figure(value: object) -> str:
+    """A lap figure: four decimals at everyday magnitudes, else four significant digits."""
+    v = float(value)
+    return f"{v:.4f}" if v == 0 or 1e-3 <= abs(v) < 1e4 else f"{v:.4g}"
+
+
+def summaries(runs: Sequence[tuple[str, Result]]) -> Table | None:
+    """The lap summaries the components declared, one row per component and figure, one column per
+    run (``-`` where a run lacks it); None when no run has any."""
+    keys: dict[tuple[str, str], tuple[str, str, str]] = {}
+    for _, r in runs:
+        for x in r.summaries:
+            keys.setdefault((x.component, x.name), (x.label, x.unit, x.description))
+    if not keys:
         return None
-    keys = (("net_kWh", "net"), ("drawn_kWh", "drawn"), ("recovered_kWh", "recovered"), ("losses_kWh", "losses"),
-            ("motor_work_kWh", "motor work"), ("friction_brake_kWh", "friction brakes"))
-    cols = [Column("run", text=True), *[Column(name, "kWh", key=k, fmt=".3f") for k, name in keys]]
-    return Table("energy", cols, [[name, *[e[k] for k, _ in keys]] for name, e in rows])
+    values = [{(x.component, x.name): x.value for x in r.summaries} for _, r in runs]
+    cols = [Column("component", text=True), Column("figure", key="name", text=True), Column("unit", text=True),
+            *[Column(name, key=f"run.{name}", fmt=_figure) for name, _ in runs],
+            Column("description", text=True, shown="report")]
+    rows = [[comp, label, unit, *[v.get((comp, name)) for v in values], text]
+            for (comp, name), (label, unit, text) in keys.items()]
+    return Table("lap summaries", cols, rows)
+
+
+def states(runs: Sequence[tuple[str, Result]]) -> Table | None:
+    """Each run's component states in their display units: how each closes over the lap, its start,
+    bounds and end bounds, and the configuration key that set them; None when no run has any. The
+    run is a column only when there are several."""
+    several = len(runs) > 1
+    cols = [*([Column("run", text=True)] if several else []), Column("state", text=True), Column("unit", text=True),
+            Column("closure", text=True), Column("start", fmt=_figure), Column("bounds", text=True),
+            Column("end bounds", key="end_bounds", text=True), Column("set by", key="bound_key", text=True)]
+    rows = []
+    for name, r in runs:
+        for x in r.component_states:
+            unit, k = (x.get("display_unit"), float(x.get("display_scale", 1.0))) if x.get("display_unit") \
+                else (x.get("unit", ""), 1.0)
+            free = x.get("closure") == "free"
+            rows.append([*([name] if several else []), x["name"], unit, x.get("closure", ""),
+                         float(x["start"]) * k if free and x.get("start") is not None else None,
+                         _interval(x.get("lower"), x.get("upper"), k),
+                         _interval(x.get("end_lower"), x.get("end_upper"), k) if free else "",
+                         x.get("bound_key") or ""])
+    return Table("component states", cols, rows) if rows else None
+
+
+def _interval(lower, upper, scale: float) -> str:
+    """``none``, ``<= b``, ``>= a`` or ``a to b`` of bounds in a unit (None or infinite: unbounded)."""
+    lo = None if lower is None or not abs(float(lower)) < float("inf") else float(lower) * scale
+    hi = None if upper is None or not abs(float(upper)) < float("inf") else float(upper) * scale
+    if lo is None and hi is None:
+        return "none"
+    if lo is None:
+        return f"≤ {_figure(hi)}"
+    return f"≥ {_figure(lo)}" if hi is None else f"{_figure(lo)} to {_figure(hi)}"

@@ -29,7 +29,7 @@ def test_layout_has_units_scales_and_schema(tmp_path, quick_result):
     path = write_result(quick_result, tmp_path / "r.h5")
     with h5py.File(path, "r") as f:
         assert f.attrs["encoding-type"] == ENCODING_TYPE
-        assert f.attrs["encoding-version"] == "1.2"
+        assert f.attrs["encoding-version"] == "1.3"
         assert "content-sha256" in f.attrs and "full-sha256" in f.attrs
         for group in ("states", "controls", "algebraics", "outputs"):
             for name, d in f["solution"][group].items():
@@ -41,6 +41,29 @@ def test_layout_has_units_scales_and_schema(tmp_path, quick_result):
         assert f["parameters/brake_balance"].attrs["optimised"]
         assert set(f["plugins/name"].asstr()[()]) >= {"static_wing", "pacejka96", "electric_4wd"}
         assert f["solver"].attrs["iterations"] == quick_result.solver.iterations
+        # (1.3) what the powertrain declared, by component, in its unit, with the channel it summarises
+        net = f["summaries/powertrain/energy_net"]
+        assert net.attrs["units"] == "kWh" and net.attrs["channel"] == "battery_power" and net.attrs["take"] == "net"
+        assert net[()] == pytest.approx(f["integrals/battery_power"][()] / 3.6e6, rel=1e-12)
+        assert "energy" not in f  # the 1.2 group that knew one powertrain's channels
+
+
+def test_reads_format_1_2_files_with_the_net_integrals_as_their_summaries(tmp_path, quick_result):
+    """A 1.2 file has no /summaries: each integrated output's net integral stands in for them."""
+    from aerokit.core.results.hdf5 import DATA_SUM, FULL_SUM, _checksum, _full_checksum
+
+    path = write_result(quick_result, tmp_path / "old.h5")
+    with h5py.File(path, "r+") as f:
+        del f["summaries"]
+        f.attrs["encoding-version"] = "1.2"
+        f.attrs[DATA_SUM] = _checksum(f)
+        f.attrs[FULL_SUM] = _full_checksum(f)
+    back = aerokit.read_result(path)
+    assert back.laptime == quick_result.laptime
+    by_name = {s.name: s for s in back.summaries}
+    assert set(by_name) == {f"{k}_integral" for k in quick_result.integrals}
+    b = by_name["battery_power_integral"]
+    assert b.value == quick_result.integrals["battery_power"]["net"] and b.unit == "J" and b.take == "net"
 
 
 def test_never_silently_overwrites(tmp_path, quick_result):

@@ -63,9 +63,12 @@ def test_motor_work_through_the_efficiency_gives_the_battery_energy(laps):
         assert e["losses"] == pytest.approx(e["energy_net"] - e["motor_work"], rel=1e-9)
         assert e["energy_net"] == pytest.approx(e["energy_drawn"] - e["energy_recovered"], rel=1e-12)
         assert e["energy_net"] == pytest.approx(r.integrals["battery_power"]["net"] / 3.6e6, rel=1e-12)
-        # the state's own summaries: it starts at 0 and ends at the lap's net energy
-        assert e["battery_energy_used_start"] == 0.0
-        assert e["battery_energy_used_end"] == pytest.approx(e["energy_net"], rel=1e-3)
+        # with a budget, the state's own summaries: it starts at 0 and ends at the lap's net energy
+        if name == "tight":
+            assert e["battery_energy_used_start"] == 0.0
+            assert e["battery_energy_used_end"] == pytest.approx(e["energy_net"], rel=1e-3)
+        else:
+            assert "battery_energy_used_end" not in e
     assert laps["free"].summaries_of()["powertrain"]["energy_recovered"]["value"] > 0.1  # it does regenerate
 
 

@@ -110,5 +110,6 @@ def lap_summaries(specs: Sequence[SummarySpec], trajectory: Mapping, integrals: 
         else:  # the time mean over the lap
             value = float(dt @ y / dt.sum())
         out.append(LapSummary(component=sp.component, name=sp.name, label=sp.label, value=float(value) * sp.scale + 0.0,
-                              unit=sp.unit, channel=sp.channel, take=sp.take, description=sp.description))
+                              unit=sp.unit, channel=sp.channel, take=sp.take, description=sp.description,
+                              scale=sp.scale))
     return tuple(out)

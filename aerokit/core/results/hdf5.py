@@ -236,7 +236,7 @@ def _write(f: h5py.File, r: Result) -> None:
         for s in r.summaries:
             cg2 = yg[s.component] if s.component in yg else yg.create_group(s.component, track_order=True)
             d = _ds(cg2, s.name, s.value, s.unit, s.description)
-            d.attrs.update({"label": s.label, "channel": s.channel, "take": s.take})
+            d.attrs.update({"label": s.label, "channel": s.channel, "take": s.take, "scale": s.scale})
     if r.component_states:  # (1.3) each state's closure and (end) bounds, and the key that set them
         xg = f.create_group("component_states", track_order=True)
         xg.attrs["long_name"] = "the component states: closure, start, bounds, end bounds and the key that set them"
@@ -350,6 +350,7 @@ def _read(f: h5py.File) -> Result:
                         linear_solver=_attr(vg, "linear_solver", "mumps"),
                         history={k: vg["history"][k][()] for k in vg["history"]})
     grid = {k: _attr(f["grid"], k) for k in f["grid"].attrs}
+    integrals = _integrals(f)
     return Result(config_text=_text(f["config_toml"]), config_source=_attr(f, "config_source", ""),
                   created_utc=_attr(f, "created_utc", ""), aerokit_version=_attr(f, "aerokit_version", ""),
                   command=_attr(f, "command", ""), plugins=plugins, components=components, grid=grid,
@@ -360,8 +361,8 @@ def _read(f: h5py.File) -> Result:
                   checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
                   value_sensitivities=_value_sensitivities(f),
                   valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""),
-                  interval_error=interval_error, refinement=refinement, integrals=_integrals(f),
-                  summaries=_summaries(f), component_states=_component_states(f))
+                  interval_error=interval_error, refinement=refinement, integrals=integrals,
+                  summaries=_summaries(f, integrals), component_states=_component_states(f))
 
 
 def _integrals(f: h5py.File) -> dict:
@@ -373,12 +374,15 @@ def _integrals(f: h5py.File) -> dict:
             for k, d in f["integrals"].items()}
 
 
-def _summaries(f: h5py.File) -> tuple[LapSummary, ...]:
-    if "summaries" not in f:  # files written before 1.3
-        return ()
+def _summaries(f: h5py.File, integrals: dict) -> tuple[LapSummary, ...]:
+    if "summaries" not in f:  # files written before 1.3: the net integral of each integrated output
+        return tuple(LapSummary(component="", name=f"{k}_integral", label=f"{k} over the lap", value=v["net"],
+                                unit=v["unit"], channel=k, take="net", description=v["description"])
+                     for k, v in integrals.items())
     return tuple(LapSummary(component=c, name=k, label=str(_attr(d, "label", k)), value=float(d[()]),
                             unit=str(_attr(d, "units", "")), channel=str(_attr(d, "channel", "")),
-                            take=str(_attr(d, "take", "")), description=str(_attr(d, "long_name", "")))
+                            take=str(_attr(d, "take", "")), description=str(_attr(d, "long_name", "")),
+                            scale=float(_attr(d, "scale", 1.0)))
                  for c, g in f["summaries"].items() for k, d in g.items())
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import attrs
@@ -128,6 +129,7 @@ class LapSummary:
     channel: str  # the trajectory's channel it summarises
     take: str  # what of it (aerokit.core.contract.variables.SUMMARY_TAKES)
     description: str = ""
+    scale: float = 1.0  # value = (the channel's figure in its own unit) * scale
 
 
 @attrs.frozen(kw_only=True)
@@ -337,7 +339,8 @@ class Result:
                            for p in self.parameters},
             "checks": dict(self.checks),
             "summaries": self.summaries_of(),
-            "component_states": [dict(x) for x in self.component_states],
+            "component_states": [{k: None if isinstance(v, float) and not math.isfinite(v) else v
+                                  for k, v in x.items()} for x in self.component_states],  # JSON has no inf
             "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
                                             "step": v.step, "error": v.error} for v in self.value_sensitivities},
         }

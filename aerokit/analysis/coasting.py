@@ -1,6 +1,5 @@
-"""Energy along a lap (numpy only): the battery's energy and power over distance, and where the
-car coasts (lift and coast before a braking zone). Needs a powertrain that reports
-``battery_power`` (W), as the built-in ``electric_4wd`` does; see docs/analysis.md."""
+"""Where the car coasts (numpy only): stretches with (almost) no wheel torque, and whether braking
+follows them (lift and coast before a braking zone); see docs/analysis.md."""
 
 from __future__ import annotations
 
@@ -10,21 +9,6 @@ import numpy as np
 from aerokit.core.results.record import Result
 
 from .traces import wheel_torque
-
-KWH = 3.6e6
-
-
-def has_energy(result: Result) -> bool:
-    return "battery_power" in result.trajectory
-
-
-def battery_energy_used(result: Result) -> np.ndarray:
-    """Net energy taken from the battery since the lap's start (kWh) at the result's points: the
-    battery state when the run had one, else the time integral of ``battery_power``."""
-    if "battery_energy_used" in result.trajectory:
-        return result["battery_energy_used"] / KWH
-    p, t = result["battery_power"], result.t
-    return np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(t))]) / KWH
 
 
 @attrs.frozen
