@@ -8,7 +8,7 @@
 Each check builds the component from a config table exactly as aerokit does (so config errors
 surface as they would for a user: ``ConfigError``), then runs the contract checks that aerokit
 itself runs on every plugin of a run before it solves (one implementation,
-``aerokit.core.host.validation``): the Config's fields have units and docs; every control,
+``aerokit.core.host.component_checks``): the Config's fields have units and docs; every control,
 parameter and output has a unit; controls and optimised parameters have finite bounds; names
 are unique; each method returns what its interface says (``aero()`` an ``AeroCoefficients`` of
 scalar expressions, ``wheel_torques()`` four, ...), as CasADi expressions of its inputs only that
@@ -31,7 +31,9 @@ import numpy as np
 
 from aerokit import COMPONENTS, AerokitError, BuildContext, Device, Powertrain, Track, Tyre, build_context
 from aerokit.core.config.structure import load_component_config
-from aerokit.core.host.validation import component_problems, construction_problem, samples, track_source_problems
+from aerokit.core.host.component_checks import component_problems, track_source_problems
+from aerokit.core.host.plugin_errors import construction_problem
+from aerokit.core.host.value_checks import samples
 
 __all__ = ["ContractError", "build", "check_device", "check_powertrain", "check_track_source", "check_tyre",
            "default_context"]

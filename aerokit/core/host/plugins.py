@@ -24,7 +24,7 @@ from ..contract.api import PLUGIN_API_VERSION
 from . import hookspecs
 from ..contract.errors import PluginError
 from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
-from .validation import formatted_traceback, module_file, raised_at
+from .plugin_errors import formatted_traceback, module_file, raised_at
 
 ENTRY_POINT_GROUP = "aerokit"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",

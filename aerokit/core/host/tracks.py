@@ -8,8 +8,9 @@ from pathlib import Path
 from ..contract.errors import AerokitError, TrackError
 from ..contract.interfaces import Track
 from ..contract.road import FlattenedTrack
+from .component_checks import track_problems
+from .plugin_errors import plugin_error, raised_at
 from .registry import Registry
-from .validation import plugin_error, raised_at, track_problems
 
 TRACK_PATH_ENV = "AEROKIT_TRACK_PATH"
 

@@ -21,7 +21,8 @@ from ..contract.errors import AerokitError, ConfigError, TrackError
 from ..contract.interfaces import BuildContext, Track
 from ..host.plugins import PluginSet
 from ..host.tracks import open_track
-from ..host.validation import check_components, construction_error
+from ..host.component_checks import check_components
+from ..host.plugin_errors import construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
 from .mesh import Mesh

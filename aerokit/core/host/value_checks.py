@@ -1,0 +1,333 @@
+"""The checks the plugin contract is made of: what a component's method returned, described in a
+message and checked against what was expected (a scalar expression, a sequence of records, a
+number, a pair), its controls and parameters, its states and their rates, and finite values and
+first derivatives at sample points of its inputs.
+
+Each check appends its problems to a list, each starting with the method it is about
+("aero(values): returned a dict; expected ..."), and returns what it checked, or None when it
+found a problem. :mod:`.component_checks` puts them together for each kind of component.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
+from .plugin_errors import raised_at
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+FAILED = object()  # what a call that raised returns
+
+
+# --- values ---------------------------------------------------------------------------------------
+
+def described(x: Any) -> str:
+    """How a returned value is described in a message."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return f"a {x.shape[0]}x{x.shape[1]} CasADi {type(x).__name__}"
+    if isinstance(x, np.ndarray):
+        return f"a numpy array of shape {x.shape}"
+    if x is None:
+        return "None"
+    return f"a {type(x).__name__}"
+
+
+def not_scalar(x: Any) -> str | None:
+    """None if ``x`` is a scalar the model can use (a finite number or a 1x1 SX/DM expression),
+    else what it is instead."""
+    if isinstance(x, bool):
+        return "a bool"
+    if isinstance(x, numbers.Real):  # numpy's scalars included
+        return None if math.isfinite(x) else f"the number {x}"
+    if isinstance(x, (ca.SX, ca.DM)):
+        return None if x.shape == (1, 1) else described(x)
+    if isinstance(x, ca.MX):
+        return f"{described(x)} (the model is built of SX expressions: use casadi functions of the inputs)"
+    return described(x)
+
+
+def attempt(problems: list[str], what: str, fn, *args, near: object | None = None):
+    """``fn(*args)``, or FAILED with a problem naming ``what``, the exception and where it was raised."""
+    try:
+        return fn(*args)
+    except Exception as exc:
+        problems.append(f"{what}: raised {type(exc).__name__}: {exc} (at {raised_at(exc, near)})")
+        return FAILED
+
+
+def sequence_of(problems: list[str], what: str, value: Any, item: type, expected: str) -> list | None:
+    """``value`` as a list of ``item``s, or None with a problem."""
+    if value is FAILED:
+        return None
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        problems.append(f"{what}: returned {described(value)}; expected {expected}")
+        return None
+    out = list(value)
+    bad = [x for x in out if not isinstance(x, item)]
+    if bad:
+        problems.append(f"{what}: returned {described(bad[0])} among its items; expected {expected}")
+        return None
+    return out
+
+
+def is_number(x: Any) -> bool:
+    """A real number (numpy's scalars included), not a bool."""
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def number_pair(value: Any) -> tuple[float, float] | None:
+    """Two numbers (a tuple, list or array of them), or None."""
+    try:
+        items = tuple(value)
+    except TypeError:
+        return None
+    if len(items) != 2 or not all(is_number(x) for x in items):
+        return None
+    return float(items[0]), float(items[1])
+
+
+def checked_number(problems: list[str], what: str, value: Any, expected: str, ok) -> float | None:
+    """``value`` as a float if it is a number for which ``ok`` holds, or None with a problem."""
+    if value is FAILED:
+        return None
+    if not is_number(value) or not ok(float(value)):
+        problems.append(f"{what}: returned {value!r} ({described(value)}); expected {expected}")
+        return None
+    return float(value)
+
+
+# --- specs and records ------------------------------------------------------------------------------
+
+def _specs(problems: list[str], obj, method: str, kind: type) -> list | None:
+    label = "VarSpec" if kind is VarSpec else "ParamSpec"
+    what = f"{method}()"
+    specs = sequence_of(problems, what, attempt(problems, what, getattr(obj, method), near=type(obj)), kind,
+                      f"a sequence of aerokit.{label} (one per {'control' if kind is VarSpec else 'design parameter'})")
+    if specs is None:
+        return None
+    good = True
+    for s in specs:
+        if not isinstance(s.unit, str) or not s.unit.strip():
+            problems.append(f"{what}: {s.name!r} has no unit; expected its unit, e.g. \"deg\", \"N m\", or \"-\" "
+                            "for a dimensionless value (the result file records it)")
+            good = False
+        optimised = kind is VarSpec or s.optimise
+        if optimised and not (math.isfinite(s.lower) and math.isfinite(s.upper)):
+            role = "a control" if kind is VarSpec else "optimised"
+            problems.append(f"{what}: {s.name!r} is {role} within [{s.lower:g}, {s.upper:g}] {s.unit}; expected "
+                            "finite bounds (lower, upper)"
+                            + ("" if kind is VarSpec else ": give its Config field a range, "
+                               "field(range=(low, high)), or its ParamSpec lower and upper; a configuration "
+                               "can also set min and max"))
+            good = False
+        if kind is ParamSpec:
+            if not math.isfinite(s.value):
+                problems.append(f"{what}: {s.name!r} has the value {s.value}; expected a finite number")
+                good = False
+            elif optimised and good and not s.lower <= s.value <= s.upper:
+                problems.append(f"{what}: {s.name!r} starts at {s.value:g}, outside its bounds "
+                                f"[{s.lower:g}, {s.upper:g}] {s.unit}")
+                good = False
+        elif not math.isfinite(s.initial):
+            problems.append(f"{what}: {s.name!r} has the initial value {s.initial}; expected a finite number")
+            good = False
+        if "." in s.name:
+            problems.append(f"{what}: {s.name!r}: a local name may not contain '.' (aerokit prefixes device "
+                            "names with the device's)")
+            good = False
+    return specs if good else None
+
+
+def unique_names(problems: list[str], what: str, names: list[str]) -> bool:
+    """True if no name is used twice, else False with a problem naming those that are."""
+    seen, twice = set(), []
+    for n in names:
+        if n in seen:
+            twice.append(n)
+        seen.add(n)
+    if twice:
+        problems.append(f"{what}: the name{'s' if len(set(twice)) > 1 else ''} "
+                        f"{', '.join(map(repr, dict.fromkeys(twice)))} {'are' if len(set(twice)) > 1 else 'is'} "
+                        "used twice; expected unique names")
+    return not twice
+
+
+def checked_records(problems: list[str], what: str, value: Any, kind: type) -> list | None:
+    """``value`` as a list of ``kind`` records (Constraint or Output) with identifier names,
+    scalar expressions, units (outputs), ordered bounds and a positive scale (constraints), each
+    name once; or None with the problems."""
+    expected = f"a sequence of aerokit.{kind.__name__}"
+    items = sequence_of(problems, what, value, kind, expected)
+    if items is None:
+        return None
+    good = True
+    for r in items:
+        if not isinstance(r.name, str) or not _NAME.match(r.name):
+            problems.append(f"{what}: {kind.__name__} name {r.name!r}; expected an identifier (letters, digits, "
+                            "underscore)")
+            good = False
+        bad = not_scalar(r.expr)
+        if bad:
+            problems.append(f"{what}: {r.name!r} has the expression {bad}; expected a scalar: a number or a 1x1 "
+                            "CasADi SX expression")
+            good = False
+        if kind is Output and (not isinstance(r.unit, str) or not r.unit.strip()):
+            problems.append(f"{what}: output {r.name!r} has no unit; expected its unit (\"-\" if dimensionless)")
+            good = False
+        if kind is Constraint:
+            if not (is_number(r.lower) and is_number(r.upper)):
+                problems.append(f"{what}: {r.name!r} has bounds {r.lower!r} and {r.upper!r}; expected numbers "
+                                "(math.inf for none)")
+                good = False
+            elif not r.lower <= r.upper:
+                problems.append(f"{what}: {r.name!r} has lower bound {r.lower:g} above upper bound {r.upper:g}")
+                good = False
+            if not (is_number(r.scale) and math.isfinite(r.scale) and r.scale > 0):
+                problems.append(f"{what}: {r.name!r} has scale {r.scale!r}; expected a finite number > 0")
+                good = False
+    good &= unique_names(problems, what, [r.name for r in items])
+    return items if good else None
+
+
+# --- finite values and derivatives ------------------------------------------------------------------
+
+def _function(problems: list[str], what: str, outputs: list, inputs: list):
+    """A CasADi Function of ``outputs`` and their Jacobian, or None with a problem."""
+    x = ca.vertcat(*inputs) if inputs else ca.SX(0, 1)
+    try:
+        y = ca.vertcat(*[ca.SX(o) for o in outputs])
+        return ca.Function("contract", [x], [y, ca.jacobian(y, x)])
+    except Exception as exc:
+        text = str(exc)
+        free = re.search(r"variables \[([^\]]*)\] are free", text)
+        if free:
+            problems.append(f"{what}: uses symbols that are not its inputs ({free.group(1)}); expected expressions "
+                            "of the values it is given and numbers only")
+        else:
+            problems.append(f"{what}: not differentiable CasADi expressions of its inputs: {text.splitlines()[0]}")
+        return None
+
+
+def finite_values(problems: list[str], what: str, outputs: list, names: list[str], inputs: list,
+            samples: list[dict[str, float]]) -> np.ndarray | None:
+    """Evaluate ``outputs`` (and their derivatives) at each sample; None with a problem at the first
+    sample that gives NaN or an infinity. Returns the values, one row per sample."""
+    f = _function(problems, what, outputs, inputs)
+    if f is None:
+        return None
+    rows = []
+    for sample in samples:
+        point = [sample[n] for n in names]
+        try:
+            val, jac = (np.array(v, dtype=float) for v in f(point))
+        except Exception as exc:
+            problems.append(f"{what}: cannot be evaluated at {_shown(sample)}: {str(exc).splitlines()[0]}")
+            return None
+        if not (np.all(np.isfinite(val)) and np.all(np.isfinite(jac))):
+            bad = "value" if not np.all(np.isfinite(val)) else "derivative"
+            problems.append(f"{what}: NaN or infinite {bad} at {_shown(sample)}; expected finite values and "
+                            "derivatives everywhere within the bounds")
+            return None
+        rows.append(val.ravel())
+    return np.array(rows)
+
+
+def _shown(sample: Mapping[str, float]) -> str:
+    return "{" + ", ".join(f"{k} = {v:.6g}" for k, v in sample.items()) + "}"
+
+
+def samples(specs: Sequence, n_random: int = 0, seed: int = 0) -> list[dict[str, float]]:
+    """Points of the inputs: all at their lower bounds, their upper bounds, the middle, and
+    ``n_random`` random points inside; a fixed parameter always at its value."""
+    def ends(s):
+        if isinstance(s, ParamSpec) and not s.optimise:
+            return s.value, s.value
+        return s.lower, s.upper
+    lo = np.array([ends(s)[0] for s in specs], dtype=float)
+    hi = np.array([ends(s)[1] for s in specs], dtype=float)
+    rng = np.random.default_rng(seed)
+    pts = [lo, hi, 0.5 * (lo + hi)] + [lo + (hi - lo) * rng.random(len(specs)) for _ in range(n_random)]
+    return [dict(zip([s.name for s in specs], map(float, p))) for p in pts]
+
+
+# --- a component's inputs and states ---------------------------------------------------------------
+
+def symbolic_inputs(obj) -> tuple[list[str], list[str], list | None, dict[str, Any] | None]:
+    """The problems with a component's controls and parameters; the specs and a symbol for each."""
+    problems: list[str] = []
+    controls = _specs(problems, obj, "controls", VarSpec)
+    params = _specs(problems, obj, "parameters", ParamSpec)
+    if controls is None or params is None:
+        return problems, [], None, None
+    specs = controls + params
+    if not unique_names(problems, "controls() and parameters()", [s.name for s in specs]):
+        return problems, [], None, None
+    return problems, [s.name for s in specs], specs, {s.name: ca.SX.sym(s.name) for s in specs}
+
+
+def state_problems(obj, values: dict, *extra) -> list[str]:
+    """What ``states()`` and ``state_rates(values, ...)`` return, checked: StateSpec records, and a
+    scalar rate for each state (``values`` gets a symbol per state)."""
+    problems: list[str] = []
+    states = sequence_of(problems, "states()", attempt(problems, "states()", obj.states, near=type(obj)), StateSpec,
+                       "a sequence of aerokit.StateSpec")
+    if not states:
+        return problems
+    names = [s.name for s in states]
+    if not unique_names(problems, "states()", names) or set(names) & set(values):
+        if set(names) & set(values):
+            problems.append(f"states(): {', '.join(sorted(set(names) & set(values)))} also named by a control or "
+                            "parameter")
+        return problems
+    syms = {**values, **{n: ca.SX.sym(n) for n in names}}
+    rates = attempt(problems, "state_rates(values, ...)", obj.state_rates, syms, *extra, near=type(obj))
+    if rates is FAILED:
+        return problems
+    if not isinstance(rates, Mapping):
+        problems.append(f"state_rates(values, ...): returned {described(rates)}; expected a dict of a rate "
+                        f"(d/dt, per second) for each state ({', '.join(names)})")
+        return problems
+    for n in names:
+        if n not in rates:
+            problems.append(f"state_rates(values, ...): has no rate for state {n!r}")
+        elif not_scalar(rates[n]):
+            problems.append(f"state_rates(values, ...): the rate of {n!r} is {not_scalar(rates[n])}; expected a "
+                            "scalar expression")
+    return problems
+
+
+# --- numeric arrays ------------------------------------------------------------------------------------
+
+def is_numeric(x) -> bool:
+    """``x`` converts to a numpy array of floats."""
+    try:
+        np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def broadcasts(x, shape) -> bool:
+    """``x`` is finite numbers that broadcast to ``shape``."""
+    if not is_numeric(x):
+        return False
+    arr = np.asarray(x, dtype=float)
+    try:
+        np.broadcast_to(arr, shape)
+    except ValueError:
+        return False
+    return bool(np.all(np.isfinite(arr)))
+
+
+def shown_array(x) -> str:
+    """How a returned array is shown in a message: its values, else what it is."""
+    return f"{np.asarray(x).tolist()!r}" if is_numeric(x) else described(x)
+
+
