@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -384,10 +383,6 @@ class LocalOptions:
             if log.is_dir():
                 raise LocalOptionError(f"--ipopt-log: {ipopt_log} is a folder; give a file name")
         return cls(hsl_library=lib, ipopt_log=log)
-
-    @classmethod
-    def from_environment(cls) -> "LocalOptions":
-        return cls.create(environ=os.environ)
 
     def ipopt(self) -> dict:
         """The IPOPT options these stand for."""

@@ -78,21 +78,6 @@ def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: li
 
 # --- structuring -----------------------------------------------------------------------------
 
-def _type_name(tp: Any) -> str:
-    origin = typing.get_origin(tp)
-    if tp is float:
-        return "a number"
-    if tp is int:
-        return "an integer"
-    if tp is bool:
-        return "true or false"
-    if tp is str:
-        return "a string"
-    if origin in (tuple, list):
-        return "a list"
-    return getattr(tp, "__name__", str(tp))
-
-
 def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: list[str]) -> Any:
     """Convert ``value`` to type ``tp``; on failure append a problem and return attrs.NOTHING."""
     unit = meta.get("unit", "-")

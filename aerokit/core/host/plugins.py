@@ -60,9 +60,6 @@ class PluginSet:
     disabled: tuple[str, ...]  # as asked for, then DIST:NAME of entry points another distribution won
     warnings: tuple[str, ...] = ()  # e.g. a disabled name no installed plugin has
 
-    def versions(self) -> dict[str, str]:
-        return {p.name: f"{p.distribution} {p.version}" for p in self.plugins}
-
 
 def _dist_of(ep: EntryPoint) -> tuple[str, str]:
     dist = getattr(ep, "dist", None)
