@@ -63,7 +63,7 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
                                 + "; expected each a scalar: a number or a 1x1 CasADi SX expression of the values")
             else:
                 finite_values(problems, "aero(values)", [getattr(coeff, c) for c in COMPONENTS], names,
-                        [syms[n] for n in names], pts)
+                              [syms[n] for n in names], pts)
         point_syms = {k: ca.SX.sym(k) for k in POINT_SAMPLE}
         point = PointState(**point_syms)
         all_names = names + list(point_syms)
@@ -71,8 +71,8 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
         all_pts = [{**p, **POINT_SAMPLE} for p in pts]
         for method, kind in (("constraints", Constraint), ("outputs", Output)):
             what = f"{method}(values, point)"
-            recs = checked_records(problems, what, attempt(problems, what, getattr(dev, method), dict(syms), point, near=near),
-                            kind)
+            got = attempt(problems, what, getattr(dev, method), dict(syms), point, near=near)
+            recs = checked_records(problems, what, got, kind)
             if recs:
                 finite_values(problems, what, [r.expr for r in recs], all_names, all_inputs, all_pts)
     elements = attempt(problems, "elements()", dev.elements, near=near)
@@ -80,7 +80,7 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
     if names_e is not None:
         unique_names(problems, "elements()", names_e)
     checked_number(problems, "force_height()", attempt(problems, "force_height()", dev.force_height, near=near),
-            "a height in m, a finite number >= 0", lambda h: math.isfinite(h) and h >= 0)
+                   "a height in m, a finite number >= 0", lambda h: math.isfinite(h) and h >= 0)
     return problems
 
 
@@ -92,8 +92,9 @@ def tyre_problems(tyre: Tyre, *, loads: Sequence[float] | None = None) -> list[s
     if specs:
         problems.append("controls() and parameters(): a tyre has none (the model reads them from devices and "
                         f"the powertrain only); got {', '.join(names)}")
-    fz0 = checked_number(problems, "nominal_load()", attempt(problems, "nominal_load()", tyre.nominal_load, near=near),
-                  "a typical vertical load in N, a finite number > 0", lambda x: math.isfinite(x) and x > 0)
+    fz0 = checked_number(problems, "nominal_load()",
+                         attempt(problems, "nominal_load()", tyre.nominal_load, near=near),
+                         "a typical vertical load in N, a finite number > 0", lambda x: math.isfinite(x) and x > 0)
     rng = attempt(problems, "load_range()", tyre.load_range, near=near)
     lo, hi = 0.0, math.inf
     if rng is not FAILED:
@@ -134,7 +135,8 @@ def tyre_problems(tyre: Tyre, *, loads: Sequence[float] | None = None) -> list[s
         problems.append(f"friction(fz): returned {not_scalar(mu)}; expected a scalar expression of the load")
         mu = FAILED
     if fx_fy is not None and mu is not FAILED:
-        finite_values(problems, "forces(slip_ratio, slip_angle, fz) and friction(fz)", fx_fy + [mu], in_names, inputs, pts)
+        finite_values(problems, "forces(slip_ratio, slip_angle, fz) and friction(fz)", fx_fy + [mu], in_names,
+                      inputs, pts)
     numeric = attempt(problems, "friction(fz) on numbers", tyre.friction, ca.DM(loads[0]), near=near)
     if numeric is not FAILED:
         try:
@@ -147,8 +149,8 @@ def tyre_problems(tyre: Tyre, *, loads: Sequence[float] | None = None) -> list[s
             ("grip_constraints(fx, fy, fz)", (fx_s, fy_s, fz), ["fx", "fy", "fz"],
              [{"fx": 100.0, "fy": 200.0, "fz": f} for f in loads]),
             ("slip_constraints(slip_ratio, slip_angle, fz)", (sr, sa, fz), in_names, pts)):
-        recs = checked_records(problems, method, attempt(problems, method, getattr(tyre, method.split("(")[0]), *args,
-                                                near=near), Constraint)
+        got = attempt(problems, method, getattr(tyre, method.split("(")[0]), *args, near=near)
+        recs = checked_records(problems, method, got, Constraint)
         if recs:
             finite_values(problems, method, [r.expr for r in recs], arg_names, list(args), vals)
     return problems
@@ -181,8 +183,8 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
                 finite_values(problems, "wheel_torques(values)", list(torques), names, [syms[n] for n in names], pts)
     for method, kind in (("constraints", Constraint), ("outputs", Output)):
         what = f"{method}(values, wheel_speeds)"
-        recs = checked_records(problems, what, attempt(problems, what, getattr(pt, method), dict(syms), list(w), near=near),
-                        kind)
+        got = attempt(problems, what, getattr(pt, method), dict(syms), list(w), near=near)
+        recs = checked_records(problems, what, got, kind)
         if recs:
             exprs = [r.expr for r in recs]
             finite_values(problems, what, exprs, names + w_names, inputs, all_pts)
@@ -190,7 +192,7 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
     pvals = {s.name: s.value for s in specs if isinstance(s, ParamSpec)}
     speeds = np.array([10.0, 100.0, 200.0])
     tmax = attempt(problems, "max_drive_torque(wheel_speed, params)", pt.max_drive_torque, speeds, dict(pvals),
-                 near=near)
+                   near=near)
     if tmax is not FAILED:
         arr = np.asarray(tmax, dtype=float) if is_numeric(tmax) else None
         if arr is None or arr.shape != speeds.shape or not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -265,8 +267,8 @@ def track_problems(track: Any) -> list[str]:
     if xy is not FAILED:
         if (not isinstance(xy, Sequence) or len(xy) != 2 or not all(is_numeric(c) for c in xy)
                 or any(np.asarray(c, dtype=float).shape != s.shape or not np.all(np.isfinite(c)) for c in xy)):
-            problems.append(f"position(s): returned {described(xy)}; expected a tuple (x, y) of two finite arrays of the "
-                            f"shape of s {s.shape}")
+            problems.append(f"position(s): returned {described(xy)}; expected a tuple (x, y) of two finite arrays "
+                            f"of the shape of s {s.shape}")
     return problems
 
 
@@ -326,19 +328,21 @@ def track_source_problems(source: Any, ref: str, search_path: Sequence[Path] = (
     problems: list[str] = []
     near = type(source)
     paths = [Path(p) for p in search_path]
-    sequence_of(problems, "available(search_path)", attempt(problems, "available(search_path)", source.available, paths,
-                                                         near=near), TrackInfo, "a list of aerokit.TrackInfo")
-    sequence_of(problems, "searched(ref, search_path)", attempt(problems, "searched(ref, search_path)", source.searched,
-                                                             ref, paths, near=near), str, "a list of strings")
+    sequence_of(problems, "available(search_path)",
+                attempt(problems, "available(search_path)", source.available, paths, near=near), TrackInfo,
+                "a list of aerokit.TrackInfo")
+    sequence_of(problems, "searched(ref, search_path)",
+                attempt(problems, "searched(ref, search_path)", source.searched, ref, paths, near=near), str,
+                "a list of strings")
     track = attempt(problems, f"open({ref!r}, search_path, smoothing)",
-                  lambda: source.open(ref, paths, smoothing=smoothing), near=near)
+                    lambda: source.open(ref, paths, smoothing=smoothing), near=near)
     if track is None:
         problems.append(f"open({ref!r}, search_path, smoothing): returned None; expected the track {ref!r}")
     elif track is not FAILED:
         problems += track_problems(track)
     foreign = "no-such-track-" + "x" * 12
     other = attempt(problems, f"open({foreign!r}, search_path, smoothing)",
-                  lambda: source.open(foreign, paths, smoothing=smoothing), near=near)
+                    lambda: source.open(foreign, paths, smoothing=smoothing), near=near)
     if other is not None and other is not FAILED:
         problems.append(f"open({foreign!r}, search_path, smoothing): returned {described(other)}; expected None for a "
                         "name that is not this source's (aerokit then asks the next source)")

@@ -108,8 +108,9 @@ def checked_number(problems: list[str], what: str, value: Any, expected: str, ok
 def _specs(problems: list[str], obj, method: str, kind: type) -> list | None:
     label = "VarSpec" if kind is VarSpec else "ParamSpec"
     what = f"{method}()"
+    one = "control" if kind is VarSpec else "design parameter"
     specs = sequence_of(problems, what, attempt(problems, what, getattr(obj, method), near=type(obj)), kind,
-                      f"a sequence of aerokit.{label} (one per {'control' if kind is VarSpec else 'design parameter'})")
+                        f"a sequence of aerokit.{label} (one per {one})")
     if specs is None:
         return None
     good = True
@@ -216,7 +217,7 @@ def _function(problems: list[str], what: str, outputs: list, inputs: list):
 
 
 def finite_values(problems: list[str], what: str, outputs: list, names: list[str], inputs: list,
-            samples: list[dict[str, float]]) -> np.ndarray | None:
+                  samples: list[dict[str, float]]) -> np.ndarray | None:
     """Evaluate ``outputs`` (and their derivatives) at each sample; None with a problem at the first
     sample that gives NaN or an infinity. Returns the values, one row per sample."""
     f = _function(problems, what, outputs, inputs)
@@ -277,7 +278,7 @@ def state_problems(obj, values: dict, *extra) -> list[str]:
     scalar rate for each state (``values`` gets a symbol per state)."""
     problems: list[str] = []
     states = sequence_of(problems, "states()", attempt(problems, "states()", obj.states, near=type(obj)), StateSpec,
-                       "a sequence of aerokit.StateSpec")
+                         "a sequence of aerokit.StateSpec")
     if not states:
         return problems
     names = [s.name for s in states]
