@@ -1,12 +1,13 @@
 """Fingerprints of the transcribed NLP (no solve): the hash of every stage function's expression
 graph, index arrays, data, linear rows, regulariser and scaling (StructuredNLP.fingerprint).
 
-    python benchmarks/fingerprints.py [--out benchmarks/data/fingerprints.json] [--compare FILE]
+    python benchmarks/fingerprints.py [--out FILE] [--compare benchmarks/data/fingerprints.json]
 
 A refactoring that must leave the problem unchanged (the planar model term for term, the 3-D
 model, the component states) compares the fingerprints before and after it: the same hash means
 the same NLP, so the same laps and iteration counts. Configs whose track is not on the search
-path are skipped and named.
+path are skipped and named. benchmarks/data/fingerprints.json holds those of 0.2.0's problems
+(unchanged since the commit before the point-data and summaries refactoring).
 """
 
 from __future__ import annotations
@@ -77,6 +78,8 @@ def main() -> int:
     ap.add_argument("--out", type=Path, help="write the fingerprints to this JSON file")
     ap.add_argument("--compare", type=Path, help="compare with the fingerprints in this JSON file")
     args = ap.parse_args()
+    if args.compare and not args.compare.is_file():
+        ap.error(f"--compare {args.compare}: no such file (write one with --out)")
     got = fingerprints()
     if args.out:
         args.out.write_text(json.dumps(got, indent=1) + "\n")

@@ -3,6 +3,9 @@
 Names it opens:
 
 - ``quickstart``: a 1.2 km club circuit (hairpin, fast sweeper, chicane), 12 m wide.
+- ``quickstart-3d``: the same circuit as a 3-D road (:func:`hillside`): 12 m of climb to a
+  crest and back with a second, smaller rise, slopes up to about 3 deg, every corner banked
+  into the turn (up to about 4 deg once the banking is blurred through the transitions).
 - ``circle-R``: a circle of radius R metres, e.g. ``circle-60`` (12 m wide), for steady cornering.
 - ``oval-L-R``: two straights of L metres joined by half circles of radius R, e.g. ``oval-1500-60``.
 - ``figure8-R``: a figure of eight over a bridge, two loops of radius R metres joined by straights
@@ -19,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aerokit import CentrelineTrack, Track, TrackInfo, TrackSource, hookimpl
+from aerokit import CentrelineTrack, RibbonTrack, Track, TrackInfo, TrackSource, hookimpl
 
 from .csv_track import check_crossings
 
@@ -115,16 +118,46 @@ def figure_eight(radius: float, crossing: float = 60.0) -> np.ndarray:
     return np.roll(pts, -len(pts) // 8, axis=0)  # the lap starts on the right-hand loop, not at the crossing
 
 
+def hillside(base: Track, name: str, *, climb: float = 12.0, rise: float = 2.0, banking_deg: float = 5.0,
+             full_bank_radius: float = 30.0, transition: float = 15.0, smoothing: float = 5.0) -> RibbonTrack:
+    """``base`` as a 3-D road: elevation ``climb``/2 (1 - cos 2 pi s/L) + ``rise`` sin 4 pi s/L
+    (a crest half-way round and a smaller rise and dip), slope its gradient (uphill +), and every
+    corner banked into the turn (its outer edge higher), by ``banking_deg`` at radii of
+    ``full_bank_radius`` or less and in proportion to the curvature above, blurred over
+    ``transition`` m (a Gaussian width) so that it turns over smoothly. The plan distance of
+    ``base`` is taken as the road's distance: at these slopes they differ by under 0.15 %."""
+    n = max(int(base.length / 2.0), 64)
+    s = np.arange(n) * base.length / n
+    x, y = base.position(s)
+    w = 2 * np.pi / base.length
+    z = climb / 2 * (1 - np.cos(w * s)) + rise * np.sin(2 * w * s)
+    slope = np.arctan(climb / 2 * w * np.sin(w * s) + 2 * w * rise * np.cos(2 * w * s))
+    # a left turn (curvature > 0) banked into it has its right edge higher: banking < 0 (ribbon_xml's sign)
+    banking = -math.radians(banking_deg) * np.clip(base.curvature(s) * full_bank_radius, -1.0, 1.0)
+    banking = _periodic_blur(banking, s[1] - s[0], transition)  # the banking turns over through the transitions
+    return RibbonTrack(name=name, s=s, length=base.length, x=x, y=y, elevation=z, heading=base.heading(s),
+                       slope=slope, banking=banking, width_left=base.width_left(s), width_right=base.width_right(s),
+                       smoothing=smoothing, origin=f"generated:{name}")
+
+
+def _periodic_blur(values: np.ndarray, spacing: float, width: float) -> np.ndarray:
+    """``values`` on a closed loop of evenly spaced points, blurred by a Gaussian of ``width`` m."""
+    f = np.fft.rfftfreq(values.size, d=spacing)
+    return np.fft.irfft(np.fft.rfft(values) * np.exp(-2 * (np.pi * f * width) ** 2), n=values.size)
+
+
 def oval(straight: float, radius: float) -> list:
     return [("straight", straight, 0.0), ("arc", radius, 180.0), ("straight", straight, 0.0), ("arc", radius, 180.0)]
 
 
 class GeneratedTracks(TrackSource):
-    summary = "circuits generated from straights and arcs: quickstart, circle-R, oval-L-R, figure8-R"
+    summary = "circuits generated from straights and arcs: quickstart, quickstart-3d, circle-R, oval-L-R, figure8-R"
     WIDTH = 12.0
 
     def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
         return [TrackInfo(name="quickstart", source="generated", location="built in (1.2 km club circuit)"),
+                TrackInfo(name="quickstart-3d", source="generated",
+                          location="built in (the quick start as a 3-D road: a 12 m climb, banked corners)"),
                 TrackInfo(name="circle-R", source="generated", location="built in (circle of radius R m)"),
                 TrackInfo(name="oval-L-R", source="generated", location="built in (straights L m, half circles R m)"),
                 TrackInfo(name="figure8-R", source="generated",
@@ -133,6 +166,8 @@ class GeneratedTracks(TrackSource):
     def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
         name = ref.strip().lower()
         half = self.WIDTH / 2
+        if name == "quickstart-3d":
+            return hillside(self.open("quickstart", search_path, smoothing=smoothing), name, smoothing=smoothing)
         if name == "quickstart":
             pts = build(QUICKSTART, self.WIDTH)
             sectors = ()
@@ -165,7 +200,7 @@ class GeneratedTracks(TrackSource):
                                smoothing=smoothing, sectors=sectors, origin=f"generated:{name}")
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
-        return ["generated tracks: quickstart, circle-R (e.g. circle-60), oval-L-R (e.g. oval-1500-60), "
+        return ["generated tracks: quickstart, quickstart-3d, circle-R (e.g. circle-60), oval-L-R (e.g. oval-1500-60), "
                 "figure8-R (e.g. figure8-50)"]
 
 

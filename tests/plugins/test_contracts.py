@@ -84,3 +84,25 @@ class NoUnit(Device):
 def test_broken_devices_are_caught(cls, message):
     with pytest.raises(ContractError, match=message):
         check_device(cls, {}, context=default_context())
+
+
+def test_a_device_with_a_state_is_checked_with_its_state_among_the_values():
+    """aero, outputs and state_rates see the device's states, as the model hands them over; a rate
+    left out, or a state named like a control, is caught and named."""
+    from tests.lagged_flap import LaggedFlap
+
+    check_device(LaggedFlap, {}, context=default_context())
+
+    class NoRate(LaggedFlap):
+        def state_rates(self, values, point):
+            return {}
+
+    with pytest.raises(ContractError, match="state_rates\\(values, ...\\): has no rate for state 'angle'"):
+        check_device(NoRate, {}, context=default_context())
+
+    class Clash(LaggedFlap):
+        def controls(self):
+            return (VarSpec(name="angle", unit="deg", lower=0.0, upper=10.0, scale=10.0),)
+
+    with pytest.raises(ContractError, match="controls\\(\\), parameters\\(\\) and states\\(\\).*'angle'"):
+        check_device(Clash, {}, context=default_context())

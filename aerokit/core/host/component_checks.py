@@ -75,6 +75,7 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
             recs = checked_records(problems, what, got, kind)
             if recs:
                 finite_values(problems, what, [r.expr for r in recs], all_names, all_inputs, all_pts)
+        problems += state_problems(dev, dict(syms), [x.name for x in dev.states()], point)
     elements = attempt(problems, "elements()", dev.elements, near=near)
     names_e = sequence_of(problems, "elements()", elements, str, "a sequence of aero-map element names (strings)")
     if names_e is not None:
@@ -188,7 +189,7 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
         if recs:
             exprs = [r.expr for r in recs]
             finite_values(problems, what, exprs, names + w_names, inputs, all_pts)
-    problems += state_problems(pt, dict(syms), list(w))
+    problems += state_problems(pt, dict(syms), [x.name for x in pt.states()], list(w))
     pvals = {s.name: s.value for s in specs if isinstance(s, ParamSpec)}
     speeds = np.array([10.0, 100.0, 200.0])
     tmax = attempt(problems, "max_drive_torque(wheel_speed, params)", pt.max_drive_torque, speeds, dict(pvals),
@@ -201,7 +202,7 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
     total = np.array([-1000.0, 0.0, 1000.0])
     guess = attempt(problems, "guess_controls(total_torque, params)", pt.guess_controls, total, dict(pvals), near=near)
     if guess is not FAILED:
-        controls = [s.name for s in specs if isinstance(s, VarSpec)]
+        controls = [s.name for s in pt.controls()]  # (its states are VarSpecs among the specs too)
         if not isinstance(guess, Mapping):
             problems.append(f"guess_controls(total_torque, params): returned {described(guess)}; expected a dict of an "
                             f"array for each control ({', '.join(controls) or 'none'})")

@@ -261,34 +261,49 @@ def samples(specs: Sequence, n_random: int = 0, seed: int = 0) -> list[dict[str,
 # --- a component's inputs and states ---------------------------------------------------------------
 
 def symbolic_inputs(obj) -> tuple[list[str], list[str], list | None, dict[str, Any] | None]:
-    """The problems with a component's controls and parameters; the specs and a symbol for each."""
+    """The problems with a component's controls, parameters and states; their specs (a state's as
+    the variable it becomes, :func:`sampled_state`) and a symbol for each. The symbols are what
+    the model hands the component's methods: every control, parameter and state by local name."""
     problems: list[str] = []
     controls = _specs(problems, obj, "controls", VarSpec)
     params = _specs(problems, obj, "parameters", ParamSpec)
-    if controls is None or params is None:
+    states = state_specs(problems, obj)
+    if controls is None or params is None or states is None:
         return problems, [], None, None
-    specs = controls + params
-    if not unique_names(problems, "controls() and parameters()", [s.name for s in specs]):
+    specs = controls + params + [sampled_state(x) for x in states]
+    if not unique_names(problems, "controls(), parameters() and states()", [s.name for s in specs]):
         return problems, [], None, None
     return problems, [s.name for s in specs], specs, {s.name: ca.SX.sym(s.name) for s in specs}
 
 
-def state_problems(obj, values: dict, *extra) -> list[str]:
-    """What ``states()`` and ``state_rates(values, ...)`` return, checked: StateSpec records, and a
-    scalar rate for each state (``values`` gets a symbol per state)."""
-    problems: list[str] = []
+def state_specs(problems: list[str], obj) -> list[StateSpec] | None:
+    """What ``states()`` returns, checked: StateSpec records, each with a unit."""
     states = sequence_of(problems, "states()", attempt(problems, "states()", obj.states, near=type(obj)), StateSpec,
                          "a sequence of aerokit.StateSpec")
-    if not states:
+    if states is None:
+        return None
+    for x in states:
+        if not isinstance(x.unit, str) or not x.unit.strip():
+            problems.append(f"states(): {x.name!r} has no unit; expected its unit, e.g. \"J\", \"degC\"")
+            return None
+    return list(states)
+
+
+def sampled_state(x: StateSpec) -> VarSpec:
+    """A state as the checks sample it: within its bounds, or within one scale of its start where
+    it has none."""
+    lower = x.lower if math.isfinite(x.lower) else min(x.start, x.upper) - x.scale
+    upper = x.upper if math.isfinite(x.upper) else max(x.start, x.lower) + x.scale
+    return VarSpec(name=x.name, unit=x.unit, lower=lower, upper=upper, scale=x.scale, initial=x.start)
+
+
+def state_problems(obj, values: dict, names: Sequence[str], *extra) -> list[str]:
+    """What ``state_rates(values, ...)`` returns, checked: a scalar rate for each state of
+    ``names`` (``values`` holds a symbol for each, and for the controls and parameters)."""
+    problems: list[str] = []
+    if not names:
         return problems
-    names = [s.name for s in states]
-    if not unique_names(problems, "states()", names) or set(names) & set(values):
-        if set(names) & set(values):
-            problems.append(f"states(): {', '.join(sorted(set(names) & set(values)))} also named by a control or "
-                            "parameter")
-        return problems
-    syms = {**values, **{n: ca.SX.sym(n) for n in names}}
-    rates = attempt(problems, "state_rates(values, ...)", obj.state_rates, syms, *extra, near=type(obj))
+    rates = attempt(problems, "state_rates(values, ...)", obj.state_rates, dict(values), *extra, near=type(obj))
     if rates is FAILED:
         return problems
     if not isinstance(rates, Mapping):

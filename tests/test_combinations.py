@@ -1,0 +1,174 @@
+"""Every combination of the features that enter through their own seams goes through every stage
+that touches them: {flat, 3-D road} x {uniform, adaptive mesh} x {no component state, a device
+with a periodic state, a powertrain with a free state and an end bound} x {static, active devices}.
+
+Each cell builds the problem, guesses, samples the guess (IPOPT stopped at iteration 0), runs the
+checks, writes and reads the result file, prints the summary (console and JSON), builds the HTML
+report and warm-starts from its own result and from its no-state sibling's (which lacks the state).
+A few cells solve, on a coarse mesh, and check what the feature promises. The 3-D road is the
+generated ``quickstart-3d``, so nothing here needs a download.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from aerokit.core.config.load import load_config
+from aerokit.core.contract.errors import SolveFailed
+from aerokit.core.host.plugins import make_plugin_manager
+from aerokit.core.ocp.structured import FunctionCache
+from aerokit.core.results.hdf5 import read_result, write_result
+from aerokit.core.studies.run import run
+from tests.conftest import C4_DEVICES, CONFIGS, wings, write_config
+from tests.lagged_flap import PLUGIN
+
+ROADS = {"flat": "quickstart", "3d": "quickstart-3d"}
+MESHES = {"uniform": "[grid]\nstep = 40.0\n",
+          "adaptive": '[grid]\nstep = 40.0\nmesh = "adaptive"\nmin_step = 10.0\nmax_step = 40.0\nmax_rounds = 1\n'}
+BUDGET_KWH = 0.9
+STATES = {"none": "",
+          "device": '[[devices]]\nname = "flap"\nplugin = "lagged_flap"\n',
+          "powertrain": f"[powertrain]\nregeneration = true\nenergy_budget = {BUDGET_KWH}\n"}
+DEVICES = {"static": wings("{ optimise = true, min = 0.0, max = 10.0, value = 10.0 }",
+                           "{ optimise = true, min = 0.0, max = 30.0, value = 8.0 }"),
+           "active": C4_DEVICES}
+CELLS = list(itertools.product(ROADS, MESHES, STATES, DEVICES))
+#: the state each kind of cell adds, as the result names it
+STATE_NAME = {"none": None, "device": "flap.angle", "powertrain": "battery_energy_used"}
+
+
+@pytest.fixture(scope="module")
+def registry():
+    return make_plugin_manager(extra=[PLUGIN])
+
+
+def _config(tmp_path, registry, road, mesh, states, devices):
+    body = f'[track]\nname = "{ROADS[road]}"\n' + MESHES[mesh] + DEVICES[devices] + STATES[states]
+    return load_config(write_config(tmp_path, body, f"{road}-{mesh}-{states}-{devices}.toml"), registry.registry)
+
+
+#: the functions of problems built before, shared by problems of one structure (the warm starts)
+_CACHE = FunctionCache()
+
+
+def _unsolved(cfg, registry, init=None):
+    """The run stopped before IPOPT's first step: everything but the solve."""
+    with pytest.raises(SolveFailed) as info:
+        run(cfg, registry, max_iter=0, init=init, command="pytest", cache=_CACHE)
+    assert info.value.result is not None, str(info.value)
+    return info.value.result
+
+
+@pytest.fixture(scope="module")
+def stateless(tmp_path_factory, registry):
+    """The no-state result of each (road, mesh, devices), the warm start that lacks the state."""
+    out = {}
+
+    def get(road, mesh, devices):
+        key = (road, mesh, devices)
+        if key not in out:
+            cfg = _config(tmp_path_factory.mktemp("stateless"), registry, road, mesh, "none", devices)
+            out[key] = _unsolved(cfg, registry)
+        return out[key]
+
+    return get
+
+
+@pytest.mark.parametrize(("road", "mesh", "states", "devices"), CELLS, ids=["-".join(c) for c in CELLS])
+def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, mesh, states, devices):
+    cfg = _config(tmp_path, registry, road, mesh, states, devices)
+    res = _unsolved(cfg, registry)
+    # the road reached the result: the normal load differs from the weight's only on the 3-D road
+    assert res.track.three_dimensional == (road == "3d")
+    assert np.all(res["normal_load_factor"] == 1.0) == (road == "flat")
+    assert res.grid["mesh"] == mesh
+    # the state: sampled, recorded with its closure, summarised by its defaults
+    name = STATE_NAME[states]
+    records = {x["name"]: x for x in res.component_states}
+    if name is None:
+        assert not records
+    else:
+        assert name in res.trajectory and name in res.mesh
+        assert records[name]["closure"] == ("free" if states == "powertrain" else "periodic")
+        own = {s.name for s in res.summaries if s.channel == name}
+        assert {f"{name.split('.')[-1]}_{t}" for t in ("start", "end", "min", "max")} <= own
+    if states == "powertrain":
+        assert records[name]["end_upper"] == pytest.approx(BUDGET_KWH * 3.6e6)
+        assert records[name]["bound_key"] == "powertrain.energy_budget"
+    if states == "device":  # the device's integrated output: integrated, and summarised as flap's
+        assert "flap.drag_power" in res.integrals
+        assert any(s.component == "flap" and s.channel == "flap.drag_power" for s in res.summaries)
+    assert np.all(np.isfinite(res["vx"])) and np.isfinite(res.laptime)
+    assert res.checks, "the checks ran"
+    # the result file: written, read back, the same summary (JSON without NaN or infinities in the states)
+    back = read_result(write_result(res, tmp_path / "r.h5"))
+    assert back.summary() == res.summary()
+    text = json.dumps(back.summary()["component_states"], allow_nan=False)
+    assert (name or "[]") in text
+    assert {(s.component, s.name) for s in back.summaries} == {(s.component, s.name) for s in res.summaries}
+    # the console summary and the report show the state and the summaries
+    from aerokit.presentation.console import summary
+    from aerokit.presentation.html_report import build_report
+
+    console = Console(record=True, width=160)
+    console.print(summary(back))
+    shown = console.export_text()
+    assert "lap summaries" in shown  # electric_4wd always declares its energy
+    if name is not None:
+        assert "component states" in shown and name in shown
+    html = build_report([("cell", back)])
+    assert "Lap summaries" in html and (name is None or "Component states" in html)
+    # warm starts: from its own result, and from a result that lacks the state
+    again = _unsolved(cfg, registry, init=back)
+    assert again.laptime == pytest.approx(res.laptime, rel=0.05)
+    if name is not None:
+        other = _unsolved(cfg, registry, init=stateless(road, mesh, devices))
+        assert name in other.trajectory and np.all(np.isfinite(other[name]))
+
+
+SOLVED = [("3d", "uniform", "powertrain", "active"), ("3d", "adaptive", "device", "static"),
+          ("flat", "adaptive", "powertrain", "static"), ("flat", "uniform", "device", "active")]
+
+
+@pytest.mark.parametrize(("road", "mesh", "states", "devices"), SOLVED, ids=["-".join(c) for c in SOLVED])
+def test_combinations_solve_and_keep_their_promises(tmp_path, registry, road, mesh, states, devices):
+    cfg = _config(tmp_path, registry, road, mesh, states, devices)
+    res = run(cfg, registry, command="pytest")
+    assert res.success, res.solver.return_status
+    name = STATE_NAME[states]
+    if states == "powertrain":  # the budget binds: the lap ends on it, and the integral agrees with the state
+        end = res.mesh[name][-1]
+        assert end <= BUDGET_KWH * 3.6e6 * (1 + 1e-6)
+        assert end == pytest.approx(res.integrals["battery_power"]["net"], rel=2e-3)
+    else:  # the lag: the angle closes over the lap and trails its command
+        angle, command = res.mesh[name], res["flap.command"]
+        assert angle[0] == pytest.approx(angle[-1], abs=1e-6)
+        assert np.all(angle >= -1e-6) and np.all(angle <= 10.0 + 1e-6)
+        assert res.integrals["flap.drag_power"]["net"] > 0.0
+        assert np.ptp(command) > 0.0
+    assert res.track.three_dimensional == (road == "3d")
+
+
+@pytest.mark.skipif(not (CONFIGS / "tracks3d" / "c1-mugello-3d.toml").is_file(), reason="no 3-D configs")
+def test_an_energy_budget_on_a_3d_circuit_builds_from_the_command_line(tmp_path):
+    """The case that stopped with an internal error: a budget on Mugello in 3-D, stopped at iteration 0."""
+    from click.testing import CliRunner
+
+    from aerokit.cli import cli
+    from aerokit.core.host.tracks import search_path
+
+    if not any((p / "mugello_3d.xml").is_file() for p in search_path()):
+        pytest.skip("the 3-D circuits are not on the track search path")
+    path = tmp_path / "budget-3d.toml"
+    path.write_text(f'extends = "{(CONFIGS / "tracks3d" / "c1-mugello-3d.toml").as_posix()}"\n[grid]\nstep = 40.0\n'
+                    "[powertrain]\nregeneration = true\nenergy_budget = 3.0\n")
+    out = tmp_path / "budget-3d.h5"
+    res = CliRunner().invoke(cli, ["run", str(path), "--max-iter", "0", "-o", str(out)])
+    assert "internal error" not in res.output, res.output
+    assert res.exit_code == 3, res.output  # not converged (0 iterations), and said so
+    assert "battery_energy_used" in {x["name"] for x in read_result(out).component_states}
