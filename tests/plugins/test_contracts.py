@@ -104,5 +104,5 @@ def test_a_device_with_a_state_is_checked_with_its_state_among_the_values():
         def controls(self):
             return (VarSpec(name="angle", unit="deg", lower=0.0, upper=10.0, scale=10.0),)
 
-    with pytest.raises(ContractError, match="controls\\(\\), parameters\\(\\) and states\\(\\).*'angle'"):
+    with pytest.raises(ContractError, match="'angle' is both a control and a state"):
         check_device(Clash, {}, context=default_context())

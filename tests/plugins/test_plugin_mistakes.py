@@ -151,7 +151,7 @@ MISTAKES = [
     ("a control and a parameter of one name",
      device(extra='\n    def controls(self):\n'
                   '        return (VarSpec(name="angle", unit="deg", lower=0.0, upper=30.0),)\n'),
-     FIXED, [*WHO, "controls() and parameters(): the name 'angle' is used twice"]),
+     FIXED, [*WHO, "controls(), parameters() and states(): 'angle' is both a control and a parameter"]),
     ("aero() uses a symbol that is not its input",
      device(aero='        return AeroCoefficients(CD=0.002 * ca.SX.sym("angle"))'), FIXED,
      [*WHO, "aero(values): uses symbols that are not its inputs", "angle"]),

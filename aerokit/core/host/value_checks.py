@@ -271,7 +271,14 @@ def symbolic_inputs(obj) -> tuple[list[str], list[str], list | None, dict[str, A
     if controls is None or params is None or states is None:
         return problems, [], None, None
     specs = controls + params + [sampled_state(x) for x in states]
-    if not unique_names(problems, "controls(), parameters() and states()", [s.name for s in specs]):
+    owners: dict[str, list[str]] = {}
+    for kind, group in (("control", controls), ("parameter", params), ("state", states)):
+        for x in group:
+            owners.setdefault(x.name, []).append(kind)
+    twice = {n: kinds for n, kinds in owners.items() if len(kinds) > 1}
+    if twice:
+        problems += [f"controls(), parameters() and states(): {n!r} is both a {' and a '.join(k)}; expected one "
+                     "name per value (the model hands them to the methods together, by name)" for n, k in twice.items()]
         return problems, [], None, None
     return problems, [s.name for s in specs], specs, {s.name: ca.SX.sym(s.name) for s in specs}
 
