@@ -119,7 +119,11 @@ def check_tyre(cls: type, table: Mapping[str, Any] | None = None, *, loads=(1000
 def check_powertrain(cls: type, table: Mapping[str, Any] | None = None, *, context: BuildContext | None = None,
                      n_random: int = 20, seed: int = 0) -> Powertrain:
     """Check a Powertrain: the contract, at the bounds, the middle and ``n_random`` random points."""
-    return _built(cls, Powertrain, "powertrain", table, context, n_random=n_random, seed=seed)
+    from aerokit.core.ocp.model import chassis_names
+
+    ctx = context or default_context()
+    return _built(cls, Powertrain, "powertrain", table, ctx, n_random=n_random, seed=seed,
+                  reserved=chassis_names(ctx.vehicle))
 
 
 def check_track_source(source: Any, ref: str, *, search_path: Sequence[str | Path] = (),

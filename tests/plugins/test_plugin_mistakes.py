@@ -194,6 +194,114 @@ MISTAKES = [
 ]
 
 
+# --- component states: an active rear wing whose actuator heats (a device state), one mistake each ---
+
+HOT = HEAD.replace("VarSpec, hookimpl)", "VarSpec, StateSpec, hookimpl)") + '''
+
+@attrs.frozen(kw_only=True)
+class HotWingConfig:
+    pass
+
+
+class HotWing(Device):
+    Config = HotWingConfig
+    summary = "an active rear wing whose actuator heats, with one mistake"
+
+    def controls(self):
+        return (VarSpec(name="angle", unit="deg", lower=0.0, upper=30.0, scale=10.0, rate_limit=60.0),)
+
+    def states(self):
+{states}
+
+    def state_rates(self, values, point):
+{rates}
+
+    def aero(self, values):
+        a = values["angle"]
+        return AeroCoefficients(CD=0.002 * a, CL_rear=-0.01 * a)
+
+@hookimpl
+def aerokit_register_devices(registry):
+    registry.add_device("hot_wing", HotWing)
+'''
+HOT_STATE = 'StateSpec(name="temperature", unit="K", lower=0.0, upper=80.0, scale=20.0)'
+GOOD_RATES = '        return {"temperature": 1e-3 * values["angle"] ** 2 - values["temperature"] / 30.0}'
+
+
+def hot_wing(states=f"        return ({HOT_STATE},)", rates=GOOD_RATES):
+    return HOT.format(states=states, rates=rates)
+
+
+def hot_state(**changes):
+    """The wing's state with some of its fields changed (a keyword of None drops the field)."""
+    fields = {"name": '"temperature"', "unit": '"K"', "lower": "0.0", "upper": "80.0", "scale": "20.0", **changes}
+    return "        return (StateSpec(" + ", ".join(f"{k}={v}" for k, v in fields.items() if v is not None) + "),)"
+
+
+HOT_RUN = RUN + '[[devices]]\nname = "rear_wing"\nplugin = "hot_wing"\n'
+HOT_WHO = ["plugin 'bad_plugin' (distribution aerokit-bad 1.0)", "device 'hot_wing'", "rear_wing"]
+RATES = "state_rates(values, point)"
+ENGINE_STATE = '''
+    def states(self):
+        return (StateSpec(name="vx", unit="K", lower=0.0, upper=80.0, scale=20.0),)
+
+    def state_rates(self, values, wheel_speeds):
+        return {"vx": -values["vx"] / 30.0}
+'''
+STATE_MISTAKES = [
+    ("state_rates() returns a list", hot_wing(rates=GOOD_RATES.replace("{\"temperature\": ", "[").replace("30.0}", "30.0]")),
+     HOT_RUN, [*HOT_WHO, f"{RATES}: returned a list", "expected a dict of a rate (d/dt, per second) for each state"]),
+    ("a rate uses a symbol that is not its input",
+     hot_wing(rates='        return {"temperature": (ca.SX.sym("T_air") - values["temperature"]) / 30.0}'), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: uses symbols that are not its inputs", "T_air"]),
+    ("state_rates() raises", hot_wing(rates='        return {"temperature": values["temp"]}'), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: raised KeyError: 'temp' (at ", "bad_plugin.py:"]),
+    ("a rate of two elements",
+     hot_wing(rates='        t = values["temperature"]\n        return {"temperature": ca.vertcat(-t, -t)}'), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: the rate of 'temperature' is a 2x1 CasADi SX", "expected a scalar expression"]),
+    ("a rate that is a numeric array", hot_wing(rates='        return {"temperature": np.array([2.5])}'), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: the rate of 'temperature' is a numpy array of shape (1,)"]),
+    ("a rate for a state that does not exist",
+     hot_wing(rates=GOOD_RATES.replace("30.0}", "30.0, \"pressure\": 0.0}")), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: has rates for 'pressure', which is not one of its states (temperature)"]),
+    ("a rate missing", hot_wing(rates="        return {}"), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: has no rate for state 'temperature'"]),
+    ("a rate with an infinite derivative at a bound",
+     hot_wing(rates='        return {"temperature": 1e-3 * values["angle"] ** 2 - ca.sqrt(values["temperature"])}'),
+     HOT_RUN, [*HOT_WHO, f"{RATES}: NaN or infinite derivative at {{angle = 0, temperature = 0, s = 100"]),
+    ("a rate that is NaN inside the bounds",
+     hot_wing(rates='        return {"temperature": ca.log(values["temperature"] - 50.0)}'), HOT_RUN,
+     [*HOT_WHO, f"{RATES}: NaN or infinite value at {{angle = 0, temperature = 0"]),
+    ("states() returns a StateSpec, not a sequence", hot_wing(states=f"        return {HOT_STATE}"), HOT_RUN,
+     [*HOT_WHO, "states(): returned a StateSpec", "expected a sequence of aerokit.StateSpec"]),
+    ("a state without a unit", hot_wing(states=hot_state(unit='""')), HOT_RUN,
+     [*HOT_WHO, "states(): 'temperature' has no unit"]),
+    ("a dot in a state's name", hot_wing(states=hot_state(name='"actuator.temperature"'),
+                                        rates=GOOD_RATES.replace('"temperature":', '"actuator.temperature":')),
+     HOT_RUN, [*HOT_WHO, "states(): 'actuator.temperature' has a dot in its name"]),
+    ("a state without a scale (or bounds)", hot_wing(states=hot_state(lower=None, upper=None, scale=None)), HOT_RUN,
+     [*HOT_WHO, "states(): raised TypeError: StateSpec.__init__() missing 1 required keyword-only argument: "
+                "'scale' (at ", "bad_plugin.py:"]),
+    ("a state of scale 0", hot_wing(states=hot_state(scale="0.0")), HOT_RUN,
+     [*HOT_WHO, "states(): raised ValueError: scale of 'temperature' must be > 0"]),
+    ("a state with inverted bounds", hot_wing(states=hot_state(lower="80.0", upper="0.0")), HOT_RUN,
+     [*HOT_WHO, "states(): raised ValueError: bounds of temperature are inverted: lower 80.0 > upper 0.0"]),
+    ("a free state that starts outside its bounds", hot_wing(states=hot_state(closure='"free"', start="-10.0")),
+     HOT_RUN, [*HOT_WHO, "states(): raised ValueError: start value -10.0 of temperature lies outside its bounds"]),
+    ("a state with an unknown closure", hot_wing(states=hot_state(closure='"periodical"')), HOT_RUN,
+     [*HOT_WHO, "states(): raised ValueError: closure of 'temperature' must be one of 'periodic', 'free' "
+                "(got 'periodical')"]),
+    ("a state named like the component's own control",
+     hot_wing(states=hot_state(name='"angle"'), rates='        return {"angle": -values["angle"] / 30.0}'), HOT_RUN,
+     [*HOT_WHO, "controls(), parameters() and states(): 'angle' is both a control and a state"]),
+    ("a powertrain state named like a chassis state",
+     built_in_with("powertrain", "Electric4WD", "bad_engine", body=ENGINE_STATE).replace(
+         "VarSpec, hookimpl)", "VarSpec, StateSpec, hookimpl)"),
+     ENGINE_RUN, ["plugin 'bad_plugin' (distribution aerokit-bad 1.0)", "powertrain 'bad_engine'",
+                  "controls(), parameters() and states(): 'vx' is also the chassis's state vx (longitudinal speed)"]),
+]
+MISTAKES += STATE_MISTAKES
+
 def invoke(folder, source, config, *args, env=None):
     """``aerokit ARGS CONFIG`` with ``config`` written into ``folder`` and ``source`` installed."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -233,7 +341,7 @@ class _Recorder:
         raise AttributeError(name)
 
 
-IDENTITY = {*WHO, "plugin 'bad_plugin' (distribution aerokit-bad 1.0)", "powertrain 'bad_engine'", "tyre 'bad_tyre'",
+IDENTITY = {*WHO, *HOT_WHO, "plugin 'bad_plugin' (distribution aerokit-bad 1.0)", "powertrain 'bad_engine'", "tyre 'bad_tyre'",
             "track source 'bad_tracks'"}
 
 

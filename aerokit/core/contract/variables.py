@@ -19,6 +19,19 @@ def _finite_or_inf(instance, attribute, value):
         raise ValueError(f"{attribute.name} must be a number (got {value!r})")
 
 
+def _positive(instance, attribute, value):
+    if not value > 0:
+        raise ValueError(f"{attribute.name} of {instance.name!r} must be > 0, its typical magnitude (got {value!r})")
+
+
+def _one_of(options: tuple[str, ...]):
+    def check(instance, attribute, value):
+        if value not in options:
+            raise ValueError(f"{attribute.name} of {instance.name!r} must be one of {', '.join(map(repr, options))} "
+                             f"(got {value!r})")
+    return check
+
+
 @attrs.frozen(kw_only=True)
 class VarSpec:
     """One scalar variable of the optimal control problem (a state, control or algebraic).
@@ -125,6 +138,9 @@ CLOSURES = ("periodic", "free")
 class StateSpec:
     """A state a component adds to the vehicle's (e.g. a battery's energy, a temperature).
 
+    ``name`` is local (no dot; a device's is shown as ``<device>.<name>``), ``unit`` required,
+    ``scale`` required: its typical magnitude (the NLP works with value/scale, as for a control).
+
     Its dynamics are given in time, d(state)/dt, by the component (``Powertrain.state_rates``,
     ``Device.state_rates``); the core multiplies them by S_f = dt/ds, as for the chassis states.
     ``lower``/``upper`` bound it at every point of the lap (e.g. the energy a battery holds at
@@ -141,8 +157,8 @@ class StateSpec:
     unit: str
     lower: float = attrs.field(default=-math.inf, converter=float, validator=_finite_or_inf)
     upper: float = attrs.field(default=math.inf, converter=float, validator=_finite_or_inf)
-    scale: float = attrs.field(default=1.0, converter=float, validator=v.gt(0.0))
-    closure: str = attrs.field(default="periodic", validator=v.in_(CLOSURES))
+    scale: float = attrs.field(converter=float, validator=_positive)  # required: the state's typical size
+    closure: str = attrs.field(default="periodic", validator=_one_of(CLOSURES))
     start: float = attrs.field(default=0.0, converter=float)
     end_lower: float = attrs.field(default=-math.inf, converter=float, validator=_finite_or_inf)
     end_upper: float = attrs.field(default=math.inf, converter=float, validator=_finite_or_inf)

@@ -75,7 +75,8 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
             recs = checked_records(problems, what, got, kind)
             if recs:
                 finite_values(problems, what, [r.expr for r in recs], all_names, all_inputs, all_pts)
-        problems += state_problems(dev, dict(syms), [x.name for x in dev.states()], point)
+        problems += state_problems(dev, dict(syms), [x.name for x in dev.states()], (point,),
+                                   (all_names, all_inputs, all_pts))
     elements = attempt(problems, "elements()", dev.elements, near=near)
     names_e = sequence_of(problems, "elements()", elements, str, "a sequence of aero-map element names (strings)")
     if names_e is not None:
@@ -157,12 +158,18 @@ def tyre_problems(tyre: Tyre, *, loads: Sequence[float] | None = None) -> list[s
     return problems
 
 
-def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> list[str]:
-    """What ``pt`` returns from each Powertrain method, checked."""
+def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0,
+                        reserved: Mapping[str, str] | None = None) -> list[str]:
+    """What ``pt`` returns from each Powertrain method, checked. ``reserved``: the chassis's
+    variables by name, which a powertrain's own (unprefixed) names must not repeat."""
     near = type(pt)
     problems, names, specs, syms = symbolic_inputs(pt)
     if syms is None:
         return problems
+    clashes = [n for n in names if n in (reserved or {})]
+    if clashes:
+        return problems + [f"controls(), parameters() and states(): {n!r} is also {reserved[n]}; expected a name of "
+                           "its own (a powertrain's names are not prefixed)" for n in clashes]
     pts = samples(specs, n_random, seed)
     w = [ca.SX.sym(f"omega_{x}") for x in WHEELS]
     w_names = [f"omega_{x}" for x in WHEELS]
@@ -189,7 +196,8 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0) -> 
         if recs:
             exprs = [r.expr for r in recs]
             finite_values(problems, what, exprs, names + w_names, inputs, all_pts)
-    problems += state_problems(pt, dict(syms), [x.name for x in pt.states()], list(w))
+    problems += state_problems(pt, dict(syms), [x.name for x in pt.states()], (list(w),),
+                               (names + w_names, inputs, all_pts))
     pvals = {s.name: s.value for s in specs if isinstance(s, ParamSpec)}
     speeds = np.array([10.0, 100.0, 200.0])
     tmax = attempt(problems, "max_drive_torque(wheel_speed, params)", pt.max_drive_torque, speeds, dict(pvals),
@@ -306,17 +314,17 @@ def config_problems(config_cls: Any, prefix: str = "") -> list[str]:
 
 
 def component_problems(kind: str, obj: Any, *, n_random: int = 0, seed: int = 0,
-                       loads: Sequence[float] | None = None) -> list[str]:
+                       loads: Sequence[float] | None = None, reserved: Mapping[str, str] | None = None) -> list[str]:
     """The contract checks of one built component of ``kind`` (device, tyre, powertrain):
     its Config's fields, then what its methods return (at ``n_random`` random points of its
-    inputs too; a tyre at ``loads``)."""
+    inputs too; a tyre at ``loads``); ``reserved``, the chassis's variable names (a powertrain's)."""
     problems = config_problems(type(obj).Config)
     if kind == "device":
         problems += device_problems(obj, n_random=n_random, seed=seed)
     elif kind == "tyre":
         problems += tyre_problems(obj, loads=loads)
     elif kind == "powertrain":
-        problems += powertrain_problems(obj, n_random=n_random, seed=seed)
+        problems += powertrain_problems(obj, n_random=n_random, seed=seed, reserved=reserved)
     return problems
 
 
@@ -352,14 +360,16 @@ def track_source_problems(source: Any, ref: str, search_path: Sequence[Path] = (
 
 # --- the host's call ------------------------------------------------------------------------------------
 
-def check_components(registry: Any, built: Iterable[tuple[Any, Any]], source: str = "") -> None:
-    """Check each built component of a run; ``built`` holds (its ComponentConfig, the object).
+def check_components(registry: Any, built: Iterable[tuple[Any, Any]], source: str = "",
+                     reserved: Mapping[str, str] | None = None) -> None:
+    """Check each built component of a run; ``built`` holds (its ComponentConfig, the object);
+    ``reserved``, the chassis's variables by name (:func:`aerokit.core.ocp.model.chassis_names`).
 
     Raises one PluginError for the first component that breaks the contract, naming its plugin,
     distribution and version, the component and where the run asked for it, and every problem."""
     for comp, obj in built:
         if obj is None:
             continue
-        problems = component_problems(comp.kind, obj)
+        problems = component_problems(comp.kind, obj, reserved=reserved)
         if problems:
             raise component_error(registry, comp, problems, source)

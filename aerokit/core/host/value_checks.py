@@ -289,11 +289,17 @@ def state_specs(problems: list[str], obj) -> list[StateSpec] | None:
                          "a sequence of aerokit.StateSpec")
     if states is None:
         return None
+    bad = False
     for x in states:
         if not isinstance(x.unit, str) or not x.unit.strip():
-            problems.append(f"states(): {x.name!r} has no unit; expected its unit, e.g. \"J\", \"degC\"")
-            return None
-    return list(states)
+            problems.append(f"states(): {x.name!r} has no unit; expected its unit, e.g. \"J\", \"K\" (the result "
+                            "file records it)")
+            bad = True
+        if "." in x.name:
+            problems.append(f"states(): {x.name!r} has a dot in its name; expected a local name without dots "
+                            "(aerokit names a device's states <device>.<state> itself)")
+            bad = True
+    return None if bad else list(states)
 
 
 def sampled_state(x: StateSpec) -> VarSpec:
@@ -304,25 +310,38 @@ def sampled_state(x: StateSpec) -> VarSpec:
     return VarSpec(name=x.name, unit=x.unit, lower=lower, upper=upper, scale=x.scale, initial=x.start)
 
 
-def state_problems(obj, values: dict, names: Sequence[str], *extra) -> list[str]:
-    """What ``state_rates(values, ...)`` returns, checked: a scalar rate for each state of
-    ``names`` (``values`` holds a symbol for each, and for the controls and parameters)."""
+def state_problems(obj, values: dict, names: Sequence[str], extra: Sequence, inputs: tuple[list, list, list]
+                   ) -> list[str]:
+    """What ``state_rates(values, *extra)`` returns, checked: a mapping with a rate for exactly
+    the states of ``names``, each a scalar expression of the method's inputs only, finite with
+    finite derivatives at the sample points. ``inputs``: the names, symbols and sample points of
+    every input (the values' and ``extra``'s), as :func:`finite_values` takes them."""
     problems: list[str] = []
     if not names:
         return problems
-    rates = attempt(problems, "state_rates(values, ...)", obj.state_rates, dict(values), *extra, near=type(obj))
+    what = "state_rates(values, " + ("point" if extra and not isinstance(extra[0], list) else "wheel_speeds") + ")"
+    rates = attempt(problems, what, obj.state_rates, dict(values), *extra, near=type(obj))
     if rates is FAILED:
         return problems
     if not isinstance(rates, Mapping):
-        problems.append(f"state_rates(values, ...): returned {described(rates)}; expected a dict of a rate "
-                        f"(d/dt, per second) for each state ({', '.join(names)})")
+        problems.append(f"{what}: returned {described(rates)}; expected a dict of a rate (d/dt, per second) for "
+                        f"each state ({', '.join(names)})")
         return problems
+    unknown = [k for k in rates if k not in names]
+    if unknown:
+        problems.append(f"{what}: has rates for {', '.join(map(repr, unknown))}, which "
+                        f"{'is not one' if len(unknown) == 1 else 'are not'} of its states ({', '.join(names)})")
+    good = []
     for n in names:
         if n not in rates:
-            problems.append(f"state_rates(values, ...): has no rate for state {n!r}")
+            problems.append(f"{what}: has no rate for state {n!r}")
         elif not_scalar(rates[n]):
-            problems.append(f"state_rates(values, ...): the rate of {n!r} is {not_scalar(rates[n])}; expected a "
-                            "scalar expression")
+            problems.append(f"{what}: the rate of {n!r} is {not_scalar(rates[n])}; expected a scalar expression "
+                            "of the values (d/dt, per second)")
+        else:
+            good.append(rates[n])
+    if good and len(good) == len(names):
+        finite_values(problems, what, good, *inputs)
     return problems
 
 

@@ -26,7 +26,7 @@ from ..host.plugin_errors import construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
 from .mesh import Mesh
-from .model import VehicleModel
+from .model import VehicleModel, chassis_names
 
 
 def build_model(cfg: RunConfig) -> VehicleModel:
@@ -68,7 +68,7 @@ def build_model(cfg: RunConfig) -> VehicleModel:
         raise ConfigError(problems, source=cfg.source)
     # the plugin contract (aerokit.testing checks the same): a broken plugin is a PluginError naming it
     check_components(cfg.registry, [(cfg.tyre, tyre), (cfg.powertrain, powertrain), *zip(cfg.devices, devices)],
-                     cfg.source)
+                     cfg.source, reserved=chassis_names(cfg.vehicle))
     nominal = amap.nominal if amap is not None else AeroCoefficients()
     if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
         nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))

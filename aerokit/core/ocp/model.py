@@ -67,6 +67,32 @@ def time_per_metre(vx, vy, eps, n, kappa, length=1):
     return length * (1 - n * kappa) / (vx * ca.cos(eps) - vy * ca.sin(eps))  # Eq. (1)
 
 
+def chassis_variables(vehicle: VehicleConfig) -> tuple[list[VarSpec], list[VarSpec], list[VarSpec], list[ParamSpec]]:
+    """The chassis's own states, algebraics, controls and design parameters (before any component's)."""
+    st = vehicle.steering
+    algebraics = [
+        VarSpec(name="Gamma_x", unit="N", lower=-3e4, upper=3e4, scale=ALGEBRAIC_SCALE,
+                regularisation=vehicle.load_transfer.regularisation, reg_unit=vehicle.load_transfer.reg_unit,
+                description="longitudinal load transfer, to the rear axle (Eq. 20)"),
+        VarSpec(name="Gamma_y", unit="N", lower=-3e4, upper=3e4, scale=ALGEBRAIC_SCALE,
+                description="lateral load transfer, to the right wheels (Eq. 21)"),
+    ]
+    controls = [VarSpec(name="delta", unit="rad", lower=-st.max_angle, upper=st.max_angle, scale=0.05,
+                        rate_limit=st.rate_limit, regularisation=st.regularisation, description="road-wheel steering angle")]
+    rs = vehicle.roll_stiffness_split
+    parameters = [rs.spec("roll_stiffness_split", "-", (0.0, 1.0), scale=1.0,
+                          description="fraction of roll stiffness at the rear axle")]
+    return _state_specs(vehicle), algebraics, controls, parameters
+
+
+def chassis_names(vehicle: VehicleConfig) -> dict[str, str]:
+    """What each of the chassis's variables is, by name: the names a powertrain's own controls,
+    parameters and states (which the model does not prefix) must not repeat."""
+    kinds = ("state", "algebraic variable", "control", "design parameter")
+    return {x.name: f"the chassis's {kind} {x.name} ({x.description})"
+            for kind, group in zip(kinds, chassis_variables(vehicle)) for x in group}
+
+
 class VehicleModel:
     """Composes chassis, tyre, powertrain and devices into the point function of the OCP."""
 
@@ -77,22 +103,8 @@ class VehicleModel:
         self.powertrain = powertrain
         self.devices = tuple(devices)
         self.nominal = nominal
-        st = vehicle.steering
-        self.states = _state_specs(vehicle)
-        self.algebraics = [
-            VarSpec(name="Gamma_x", unit="N", lower=-3e4, upper=3e4, scale=ALGEBRAIC_SCALE,
-                    regularisation=vehicle.load_transfer.regularisation, reg_unit=vehicle.load_transfer.reg_unit,
-                    description="longitudinal load transfer, to the rear axle (Eq. 20)"),
-            VarSpec(name="Gamma_y", unit="N", lower=-3e4, upper=3e4, scale=ALGEBRAIC_SCALE,
-                    description="lateral load transfer, to the right wheels (Eq. 21)"),
-        ]
-        self.controls = [VarSpec(name="delta", unit="rad", lower=-st.max_angle, upper=st.max_angle, scale=0.05,
-                                 rate_limit=st.rate_limit, regularisation=st.regularisation,
-                                 description="road-wheel steering angle")]
+        self.states, self.algebraics, self.controls, self.parameters = map(list, chassis_variables(vehicle))
         self.controls += list(powertrain.controls())
-        rs = vehicle.roll_stiffness_split
-        self.parameters = [rs.spec("roll_stiffness_split", "-", (0.0, 1.0), scale=1.0,
-                                   description="fraction of roll stiffness at the rear axle")]
         self.parameters += list(powertrain.parameters())
         self._device_controls: list[list[VarSpec]] = []
         self._device_params: list[list[ParamSpec]] = []
