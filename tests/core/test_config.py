@@ -65,7 +65,7 @@ def test_design_parameter_bounds(tmp_path, plugins):
         "{ optimise = true, min = 8.0, max = 2.0, value = 5.0 }", "{ optimise = true, min = 0.0, max = 30.0 }")
         + "\n[powertrain]\ntorque_split = 1.5\n")
     problems, _ = _problems(path, plugins.registry)
-    assert any("devices[0].angle: bounds are inverted: min 8 > max 2" in p for p in problems)
+    assert any("devices.front_wing.angle: bounds are inverted: min 8 > max 2" in p for p in problems)
     assert any("powertrain.torque_split.value: must be between 0 and 1" in p for p in problems)
 
 
@@ -154,8 +154,8 @@ def test_a_device_problem_names_the_file_that_wrote_that_device(tmp_path, plugin
     with pytest.raises(ConfigError) as err:
         load_config(tmp_path / "run.toml", plugins.registry)
     by_key = {p.split(": ")[1]: p.split(": ")[0] for p in err.value.problems}
-    assert by_key == {"devices[1].flap": str(tmp_path / "base.toml"), "devices[0].angle": str(tmp_path / "run.toml"),
-                      "devices[2].angle": str(tmp_path / "run.toml")}
+    assert by_key == {"devices.rear_wing.flap": str(tmp_path / "base.toml"), "devices.front_wing.angle": str(tmp_path / "run.toml"),
+                      "devices.third.angle": str(tmp_path / "run.toml")}
 
 
 def test_a_variant_is_derived_in_memory_and_validated_like_a_file(plugins):

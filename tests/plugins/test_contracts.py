@@ -97,7 +97,7 @@ def test_a_device_with_a_state_is_checked_with_its_state_among_the_values():
         def state_rates(self, values, point):
             return {}
 
-    with pytest.raises(ContractError, match="state_rates\\(values, ...\\): has no rate for state 'angle'"):
+    with pytest.raises(ContractError, match="state_rates\\(values, point\\): has no rate for state 'angle'"):
         check_device(NoRate, {}, context=default_context())
 
     class Clash(LaggedFlap):

@@ -163,6 +163,6 @@ def test_one_element_one_device_goes_through_the_interface(tmp_path):
     model = build_model(load_config(write_config(tmp_path, body), reg))
     assert [d.name for d in model.devices] == ["front_wing", "rear_wing", "flap"]
     path = write_config(tmp_path, body + 'drives = ["RW"]\n', "clash.toml")
-    with pytest.raises(ConfigError, match=r"clash\.toml: devices\[2\] \(flap\): drives aero-map element 'RW', "
-                                          r"which devices\[1\] \(rear_wing, in .*clash\.toml\) already drives"):
+    with pytest.raises(ConfigError, match=r"clash\.toml: devices\.flap: drives aero-map element 'RW', "
+                                          r"which devices\.rear_wing \(in .*clash\.toml\) already drives"):
         build_model(load_config(path, reg))

@@ -399,7 +399,9 @@ HALF_WING = RUN + '[[devices]]\nname = "rear_wing"\nplugin = "half_wing"\nelemen
 REGISTRATION = ("a registration hook that raises after registering a device", RAISES, HALF_WING,
                 ["warning: plugin bad_plugin from aerokit-bad 1.0 was not loaded: aerokit_register_devices failed: "
                  "RuntimeError: the second wing is not ready (at ", "bad_plugin.py:8); nothing the plugin registered "
-                 "is kept", "devices[0].plugin: unknown device plugin 'half_wing'"])
+                 "is kept", "devices.rear_wing.plugin: unknown device plugin 'half_wing'",
+                 "bad_plugin from aerokit-bad 1.0 failed to load (see the warning above) and may be the plugin that "
+                 "registers 'half_wing'"])
 
 
 def test_a_hook_that_raises_registers_nothing_and_says_where(tmp_path):

@@ -12,6 +12,7 @@ data the same way.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -84,6 +85,8 @@ class RunConfig:
         return self.with_value("sensitivities.values", [*self.sensitivities, *keys])
 
 
+#: a device name that can stand in a key path (devices.NAME.key)
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver", "sensitivities")
 
 
@@ -218,7 +221,10 @@ def validate(doc: Document, registry) -> RunConfig:
         raw_devices = []
     seen: set[str] = set()
     for i, dev in enumerate(raw_devices):
-        where = f"devices[{i}]"
+        # a device is named by its name, as `--set devices.NAME.key` names it: the index of the
+        # merged list (extends put the inherited devices first) is not what the user's file shows
+        named = isinstance(dev, Mapping) and isinstance(dev.get("name"), str) and _NAME.fullmatch(dev["name"])
+        where = f"devices.{dev['name']}" if named else f"devices[{i}]"
         if not isinstance(dev, Mapping):
             keyed.append(f"{where}: must be a table of the device's keys: name, plugin and the plugin's own "
                          f"(got {_shown(dev)})")

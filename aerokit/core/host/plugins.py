@@ -194,6 +194,7 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
                     error=f"{hook_name} failed: {type(exc).__name__}: {exc} (at {raised_at(exc, impl.plugin)}); "
                           "nothing the plugin registered is kept", traceback=formatted_traceback(exc)))
                 break
+    registry.note_failed([f"{f.name} from {f.distribution} {f.version}" for f in failures])
     infos = []
     for name, (dist, ver, module) in sorted(dists.items()):
         plugin = pm.get_plugin(name)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import attrs
 
 from ..contract.errors import PluginError
@@ -37,6 +39,12 @@ class Registry:
         self._disabled = dict(disabled or {})
         self._prefer = tuple(prefer)
         self._lost: list[str] = []
+        self._failed: tuple[str, ...] = ()
+
+    def note_failed(self, plugins: Sequence[str]) -> None:
+        """The plugins (``name from distribution version``) that failed to load or register: a name
+        no plugin registers may be one of theirs, and the lookup says so."""
+        self._failed = tuple(plugins)
 
     @property
     def lost(self) -> tuple[str, ...]:
@@ -115,7 +123,11 @@ class Registry:
             off = ""
             if self._disabled:
                 off = "; disabled, so not searched: " + ", ".join(f"{n} ({h})" for n, h in self._disabled.items())
-            raise PluginError(f"unknown {kind} plugin {name!r}; available: {avail}{off}") from None
+            failed = ""
+            if self._failed:
+                failed = (f"; {', '.join(self._failed)} failed to load (see the warning above) and may be the plugin "
+                          f"that registers {name!r}: fix it, or reinstall its distribution")
+            raise PluginError(f"unknown {kind} plugin {name!r}; available: {avail}{off}{failed}") from None
 
     def get(self, kind: str, name: str):
         return self.entry(kind, name).obj

@@ -50,10 +50,10 @@ def build_model(cfg: RunConfig) -> VehicleModel:
 
     tyre = make(cfg.tyre, "tyre")
     powertrain = make(cfg.powertrain, "powertrain")
-    devices = [make(d, f"devices[{i}] ({d.name})") for i, d in enumerate(cfg.devices)]
+    devices = [make(d, f"devices.{d.name}") for d in cfg.devices]
     # component specs are validated when read; read them now so that bad bounds are reported here
     for comp, conf, where in [(powertrain, cfg.powertrain, "powertrain"),
-                              *[(d, c, f"devices[{i}] ({c.name})") for i, (d, c) in enumerate(zip(devices, cfg.devices))]]:
+                              *[(d, c, f"devices.{c.name}") for d, c in zip(devices, cfg.devices)]]:
         if comp is None:
             continue
         try:
@@ -95,13 +95,13 @@ def shared_elements(cfg: RunConfig, devices) -> list[str]:
                 what = f"drives aero-map element {element!r} twice"
             elif element in owner:
                 j = owner[element]
-                what = (f"drives aero-map element {element!r}, which devices[{j}] ({cfg.devices[j].name}, "
-                        f"in {cfg.devices[j].source or cfg.source}) already drives")
+                what = (f"drives aero-map element {element!r}, which devices.{cfg.devices[j].name} "
+                        f"(in {cfg.devices[j].source or cfg.source}) already drives")
             else:
                 owner[element] = i
                 mine.add(element)
                 continue
-            problems.append(f"{comp.source or cfg.source}: devices[{i}] ({comp.name}): {what}; its increments "
+            problems.append(f"{comp.source or cfg.source}: devices.{comp.name}: {what}; its increments "
                             "would be counted twice (one element, one device): remove one of them or name "
                             "another element")
     return problems
