@@ -33,7 +33,7 @@ from aerokit import COMPONENTS, AerokitError, BuildContext, Device, Powertrain, 
 from aerokit.core.config.structure import load_component_config
 from aerokit.core.host.component_checks import component_problems, track_source_problems
 from aerokit.core.host.plugin_errors import construction_problem
-from aerokit.core.host.value_checks import samples
+from aerokit.core.host.value_checks import samples, symbolic_inputs
 
 __all__ = ["ContractError", "build", "check_device", "check_powertrain", "check_track_source", "check_tyre",
            "default_context"]
@@ -82,8 +82,7 @@ def check_device(cls: type, table: Mapping[str, Any] | None = None, *, symmetric
     """Check a Device subclass built from ``table``. ``symmetric``: claims equal left/right lift, no side force."""
     dev = _built(cls, Device, "device", table, context, n_random=n_random, seed=seed)
     if symmetric:
-        specs = list(dev.controls()) + list(dev.parameters())
-        syms = {s.name: ca.SX.sym(s.name) for s in specs}
+        _, _, specs, syms = symbolic_inputs(dev)  # its controls, parameters and states, as the model hands them
         coeff = dev.aero(dict(syms))
         f = ca.Function("aero", [ca.vertcat(*syms.values()) if syms else ca.SX(0, 1)],
                         [ca.vertcat(*[ca.SX(getattr(coeff, c)) for c in COMPONENTS])])

@@ -10,8 +10,13 @@ import pluggy
 #: Marker for hook implementations in plugins: ``@aerokit.hookimpl``.
 hookimpl = pluggy.HookimplMarker("aerokit")
 
-#: Version of the plugin interface; a plugin may declare ``AEROKIT_PLUGIN_API`` to be checked.
-PLUGIN_API_VERSION = 1
+#: Version of the plugin interface. 1: aerokit 0.1 (devices, tyres, powertrains, track sources);
+#: 2: aerokit 0.2, which adds component states (StateSpec, state_rates), integrated outputs and
+#: lap summaries (Summary) and 3-D tracks, and keeps everything of 1. A plugin module may declare
+#: ``AEROKIT_PLUGIN_API = n``, the version it needs: it loads when n is one this aerokit provides.
+PLUGIN_API_VERSION = 2
+#: the versions of the interface this aerokit provides (a plugin written for any of them works)
+PLUGIN_API_VERSIONS = (1, 2)
 
 try:
     __version__ = version("aerokit")

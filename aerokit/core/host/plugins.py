@@ -20,7 +20,7 @@ from importlib.metadata import EntryPoint, entry_points
 import attrs
 import pluggy
 
-from ..contract.api import PLUGIN_API_VERSION
+from ..contract.api import PLUGIN_API_VERSION, PLUGIN_API_VERSIONS, __version__
 from . import hookspecs
 from ..contract.errors import PluginError
 from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
@@ -87,6 +87,16 @@ def _how_disabled(disabled: Iterable[str], env: tuple[str, ...]) -> dict[str, st
     return how
 
 
+def api_mismatch(api: object) -> str:
+    """Why a plugin that declares ``AEROKIT_PLUGIN_API = api`` is not loaded, and what to do."""
+    provided = " and ".join(map(str, PLUGIN_API_VERSIONS))
+    if isinstance(api, int) and not isinstance(api, bool) and api > PLUGIN_API_VERSION:
+        return (f"needs aerokit's plugin API {api}; this aerokit ({__version__}) provides API {provided}: "
+                "upgrade aerokit")
+    return (f"declares AEROKIT_PLUGIN_API = {api!r}; this aerokit ({__version__}) provides API {provided} "
+            "(an integer): upgrade the plugin, or correct the declaration")
+
+
 def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[str, object]] = (),
                         use_entry_points: bool = True, prefer: Iterable[str] = ()) -> PluginSet:
     """Build a plugin manager and registry.
@@ -149,10 +159,9 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
                                           traceback=formatted_traceback(exc)))
             continue
         api = getattr(obj, "AEROKIT_PLUGIN_API", PLUGIN_API_VERSION)
-        if api != PLUGIN_API_VERSION:
+        if api not in PLUGIN_API_VERSIONS:
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
-                                          error=f"built for plugin API {api}, this aerokit provides "
-                                                f"{PLUGIN_API_VERSION}; upgrade the plugin or aerokit"))
+                                          error=api_mismatch(api)))
             continue
         try:
             pm.register(obj, name=ep.name)
