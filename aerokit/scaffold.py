@@ -40,8 +40,12 @@ def _filled(template: str, fill: dict[str, str]) -> str:
     return Template(text).substitute(fill)
 
 
-def new_plugin(kind: str, name: str, directory: Path) -> list[Path]:
-    """Write a plugin package skeleton for ``kind`` named ``name`` into ``directory``/aerokit-NAME."""
+def new_plugin(kind: str, name: str, directory: Path, *, summary: str | None = None, state: bool = False) -> list[Path]:
+    """Write a plugin package skeleton for ``kind`` named ``name`` into ``directory``/aerokit-NAME.
+
+    ``summary``: the one-line description (the component's ``summary``, the package's description,
+    the README), else a placeholder to edit; ``state``: a device with a state of its own (an
+    actuator temperature, its rate and a lap summary)."""
     if kind not in KINDS:
         raise AerokitError(f"plugin kind {kind!r} has no template; choose one of: {', '.join(KINDS)}")
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name) or keyword.iskeyword(name):
@@ -53,8 +57,19 @@ def new_plugin(kind: str, name: str, directory: Path) -> list[Path]:
     root = Path(directory) / dist
     if root.exists():
         raise AerokitError(f"{root} already exists; choose another name or folder (nothing was written)")
+    if state and kind != "device":
+        raise AerokitError(f"--state: only the device skeleton has a state option (not the {kind})")
+    summary = " ".join((summary or _SUMMARY[kind]).split()).rstrip(".")
+    if not summary or any(ch in summary for ch in '"\\$`'):
+        raise AerokitError("--summary: one line of text without quotes, backslashes, $ or backticks")
     fill = {"dist": dist, "module": module, "cls": cls, "name": name, "kind": kind, "hook": _HOOK[kind],
-            "summary": _SUMMARY[kind], "pad": " " * max(0, 12 - len(name))}
+            "summary": summary, "pad": " " * max(0, 12 - len(name))}
+    if kind == "device":
+        names = ["AeroCoefficients", "Device", "Output", "ParamSpec", "PointState", "VarSpec"]
+        fill.update(imports=", ".join(sorted(names + (["StateSpec", "Summary"] if state else []))),
+                    state_config=_filled("device/state/config", fill) if state else "",
+                    state_methods=_filled("device/state/methods", fill) if state else "",
+                    state_tests=_filled("device/state/test", fill) if state else "")
     if kind == "track":
         fill.update(exports=cls, all=f'"{cls}"', register=f'registry.add_track_source("{name}", {cls}())')
     else:

@@ -77,20 +77,26 @@ def plugin_options(out, err, ctx, name, as_json, disabled):
 @click.argument("name")
 @click.option("-d", "--directory", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
               show_default=True, help="folder in which the package folder aerokit-NAME is created")
-def plugins_new(kind, name, directory):
+@click.option("--summary", metavar="TEXT",
+              help="one-line description: the component's summary, the package's description and its README's "
+                   "first line (default: a placeholder to edit in those three places)")
+@click.option("--state", is_flag=True,
+              help="(device) with a state of its own: an actuator temperature, its rate and a lap summary")
+def plugins_new(kind, name, directory, summary, state):
     """Write a plugin package skeleton: pyproject with an `aerokit` entry point, the component
     (a device, tyre, powertrain or track source), contract tests (aerokit.testing) and a README.
 
     \b
     Example:
-      aerokit plugins new device gurney_flap && pip install -e ./aerokit-gurney-flap
+      aerokit plugins new device gurney_flap --summary "a Gurney flap on the rear wing" --state
+      pip install -e ./aerokit-gurney-flap && pytest aerokit-gurney-flap/tests
     """
     from aerokit.core.contract.errors import AerokitError
     from aerokit.scaffold import new_plugin
 
     out, _ = consoles()
     try:
-        files = new_plugin(kind, name, directory)
+        files = new_plugin(kind, name, directory, summary=summary, state=state)
     except AerokitError as exc:  # a bad name or an existing folder: a usage error of this command
         raise click.UsageError(str(exc)) from None
     root = files[0].parent

@@ -440,3 +440,22 @@ def test_a_plugin_that_fails_to_import_says_where(tmp_path, source, error):
         res = CliRunner().invoke(cli, ["plugins", "--json"])
     (failure,) = [f for f in json.loads(res.output)["failures"] if f["name"] == "bad_plugin"]
     assert error in failure["error"] and f"{tmp_path / 'bad_plugin.py'}:3)" in failure["error"]
+
+
+@pytest.mark.parametrize("api, loads, error", [
+    (1, True, ""), (2, True, ""),
+    (3, False, "needs aerokit's plugin API 3; this aerokit ("),
+    ("2", False, "declares AEROKIT_PLUGIN_API = '2'; this aerokit (")])
+def test_a_plugin_declares_the_api_it_needs(tmp_path, api, loads, error):
+    """API 2 keeps everything of 1; a plugin that needs a newer one is not loaded, and says what to upgrade."""
+    source = f"AEROKIT_PLUGIN_API = {api!r}\n" + RAISES.replace(
+        '    raise RuntimeError("the second wing is not ready")\n', "")
+    with installed(tmp_path, {"aerokit-bad": {"bad_plugin": ("bad_plugin", source)}}):
+        res = CliRunner().invoke(cli, ["plugins", "--json"])
+    data = json.loads(res.output)
+    assert ("half_wing" in [c["name"] for c in data["components"]]) == loads
+    failed = [f["error"] for f in data["failures"] if f["name"] == "bad_plugin"]
+    if loads:
+        assert not failed
+    else:
+        assert error in failed[0] and "provides API 1 and 2" in failed[0], failed

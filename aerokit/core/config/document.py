@@ -226,6 +226,10 @@ def _resolve_data(data: dict, path: Path, label: str, problems: list[str], origi
             problems.append(f"{label}: extends: must be a file path or a list of file paths (got {ext!r})")
             return None
         for parent in parents:
+            if not (path.parent / parent).is_file() and not (path.parent / parent).is_dir():
+                problems.append(f"{label}: extends: {parent!r} not found (looked for {(path.parent / parent).resolve()}; "
+                                "a path relative to this file)")
+                return None
             sub = _resolve(path.parent / parent, problems, origins, chain + (path,), files)
             if sub is None:
                 return None

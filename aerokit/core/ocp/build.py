@@ -29,6 +29,14 @@ from .mesh import Mesh
 from .model import VehicleModel, chassis_names
 
 
+def _in_component(source, where: str, plugin: str, problem: str) -> str:
+    """``problem`` of component ``where`` located in ``source``, naming the plugin once."""
+    if problem.startswith(where):
+        key, sep, rest = problem.partition(": ")
+        return f"{source}: {key} ({plugin}){sep}{rest}"
+    return f"{source}: {where} ({plugin}): {problem}"
+
+
 def build_model(cfg: RunConfig) -> VehicleModel:
     """Instantiate the tyre, powertrain and devices of ``cfg`` and compose the vehicle model."""
     amap = PolynomialAeroMap.load(cfg.aero_map) if cfg.aero_map else None
@@ -40,8 +48,9 @@ def build_model(cfg: RunConfig) -> VehicleModel:
             return comp.cls(name=comp.name, config=comp.config, context=ctx)
         except (ValueError, TypeError) as exc:
             problems.append(f"{comp.source or cfg.source}: {where}: {exc}")
-        except ConfigError as exc:  # e.g. an element the aero map lacks: say which file asked for it
-            problems.extend(p if _names_a_file(p) else f"{comp.source or cfg.source}: {p}" for p in exc.problems)
+        except ConfigError as exc:  # e.g. an element the aero map lacks: say which file and component asked
+            problems.extend(p if _names_a_file(p) else _in_component(comp.source or cfg.source, where, comp.plugin, p)
+                            for p in exc.problems)
         except AerokitError:
             raise
         except Exception as exc:  # a bug of the plugin, not of the configuration
