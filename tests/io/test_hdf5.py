@@ -148,17 +148,28 @@ def test_checksum_covers_attributes_and_structure(tmp_path, quick_result, what, 
         aerokit.read_result(path)
 
 
-def test_reads_format_1_0_files_and_refuses_1_1_without_the_full_checksum(tmp_path, quick_result):
-    """A 1.0 file (before full-sha256) still reads, its datasets still checked; a 1.1 file must have both."""
+def test_reads_format_1_0_files_unverified_and_refuses_1_1_without_the_full_checksum(tmp_path, quick_result):
+    """A 1.0 file (before full-sha256) still reads, its datasets checked, marked unverified; a file
+    labelled 1.0 that holds what a later format added is damaged; a 1.1 file must have both sums."""
+    from tests.io.hostile_files import as_1_0, recompute
+
     path = write_result(quick_result, tmp_path / "old.h5")
-    with h5py.File(path, "r+") as f:  # exactly what 1.0 wrote: the same layout without full-sha256
-        del f.attrs["full-sha256"]
-        f.attrs["encoding-version"] = "1.0"
-    assert aerokit.read_result(path).laptime == quick_result.laptime
+    with h5py.File(path, "r+") as f:  # what 1.0 wrote: the groups and attributes 1.0 had, no full-sha256
+        as_1_0(f)
+        recompute(f)
+    old = aerokit.read_result(path)
+    assert old.laptime == quick_result.laptime and "no full checksum" in old.unverified
     with h5py.File(path, "r+") as f:
         f["solution/states/vx"][0] = 1.0
     with pytest.raises(ResultFileError, match="checksum mismatch"):
         aerokit.read_result(path)
+    relabelled = write_result(quick_result, tmp_path / "relabelled.h5")
+    with h5py.File(relabelled, "r+") as f:  # a current file relabelled 1.0: its attributes unchecked
+        f.attrs["encoding-version"] = "1.0"
+        del f.attrs["full-sha256"]
+        f.attrs["laptime_s"] = 1.0
+    with pytest.raises(ResultFileError, match="damaged result file: it says format 1.0 but holds"):
+        aerokit.read_result(relabelled)
     new = write_result(quick_result, tmp_path / "new.h5")
     with h5py.File(new, "r+") as f:
         del f.attrs["full-sha256"]

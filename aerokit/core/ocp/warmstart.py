@@ -17,14 +17,18 @@ from ..results.record import Result
 
 
 def warm_start_vector(prob: NLPProblem, init: Result):
-    """(w0 scaled, lam_x0 or None, lam_g0 or None) for ``prob`` from ``init``."""
+    """(w0 scaled, lam_x0 or None, lam_g0 or None) for ``prob`` from ``init``. A result whose
+    file cannot be verified (format 1.0: no checksum covers its attributes) is refused."""
+    if getattr(init, "unverified", ""):
+        raise ResultFileError(f"{init.source}: cannot be verified ({init.unverified}); --init needs a result "
+                              "file of format 1.1 or later: solve that run again with this aerokit")
     ws = init.warm_start
-    w = ws.get("w")
+    w, lam_x, lam_g = ws.get("w"), ws.get("lam_x"), ws.get("lam_g")
     mesh_old = np.asarray(init.mesh.get("s", ()), float)
     same_mesh = mesh_old.shape == prob.s_mesh.shape and np.allclose(mesh_old, prob.s_mesh, rtol=0, atol=1e-6)
-    if (w is not None and w.size == prob.n_w and same_mesh and ws.get("lam_g") is not None
-            and ws["lam_g"].size == prob.n_g):
-        return (np.clip(w / prob.scale, prob.lbx, prob.ubx), ws["lam_x"], ws["lam_g"])
+    if (w is not None and w.size == prob.n_w and same_mesh and lam_x is not None and lam_x.size == prob.n_w
+            and lam_g is not None and lam_g.size == prob.n_g):
+        return (np.clip(w / prob.scale, prob.lbx, prob.ubx), lam_x, lam_g)
     model, lay = prob.model, prob.layout
     L_old, L_new = init.track.length, prob.mesh.length
     s_old = init.s / L_old

@@ -6,13 +6,16 @@ half a file where a result should be; an existing file is never overwritten unle
 SHA-256 checksums are stored at the root and checked on reading, so truncation, corruption or an
 edit is reported as such: ``content-sha256`` over every dataset's bytes (format 1.0) and
 ``full-sha256`` over every group's and dataset's attributes and data (from format 1.1). Reading
-uses h5py only: nothing in a file is ever executed or unpickled.
+uses h5py only: nothing in a file is ever executed or unpickled. A file is untrusted: before its
+checksums, :mod:`.hdf5_guard` walks its links and bounds what it may read; after them,
+:mod:`.hdf5_read` checks every value of the layout ("Reading rules" in docs/results-format.md).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import re
 from pathlib import Path
 
 import h5py
@@ -20,7 +23,9 @@ import numpy as np
 
 from .atomic import atomic_file
 from ..contract.errors import ResultFileError
-from .record import LapSummary, Parameter, Result, Series, SolverStats, SolveStage, TrackData, ValueSensitivity
+from .hdf5_guard import Damaged, Inventory, check_attributes, read_attribute, survey
+from .hdf5_read import check_1_0_layout, read_layout, unverified
+from .record import Result
 
 ENCODING_TYPE = "aerokit-result"
 ENCODING_VERSION = "1.3"
@@ -42,12 +47,20 @@ def _ds(group: h5py.Group, name: str, data, unit: str | None = None, long_name: 
     return d
 
 
-def _checksum(f: h5py.File) -> str:
+def _names(f: h5py.File, inventory: Inventory | None) -> dict:
+    """Every object of ``f`` by its name (h5py's: no leading ``/``, the root ``""``)."""
+    if inventory is not None:
+        return inventory.objects
+    names = [""]
+    f.visit(names.append)
+    return {n: (f[n] if n else f) for n in names}
+
+
+def _checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
     h = hashlib.sha256()
-    names: list[str] = []
-    f.visit(lambda n: names.append(n) if isinstance(f[n], h5py.Dataset) else None)
-    for n in sorted(names):
-        d = f[n]
+    objects = _names(f, inventory)
+    for n in sorted(k for k, o in objects.items() if isinstance(o, h5py.Dataset)):
+        d = objects[n]
         h.update(n.encode())
         val = d[()]
         if isinstance(val, bytes):
@@ -83,26 +96,30 @@ def _canonical(v, ref_name) -> bytes:
     return head + np.ascontiguousarray(arr).tobytes()
 
 
-def _full_checksum(f: h5py.File) -> str:
+def _full_checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
     """SHA-256 over the root and every group and dataset, sorted by path: the path, then every
-    attribute (but the two checksums) sorted by name, then a dataset's data."""
-    names = [""]
-    f.visit(names.append)
-    objects = {n: (f[n] if n else f) for n in names}
+    attribute (but the two checksums) sorted by name, then a dataset's data. With the ``inventory``
+    of :func:`~.hdf5_guard.survey`, what the attributes read as is counted against its budget."""
+    objects = _names(f, inventory)
     paths = {h5py.h5o.get_info(o.id).addr: "/" + n for n, o in objects.items()}
+    value = ((lambda o, k: o.attrs[k]) if inventory is None
+             else (lambda o, k: read_attribute(o, k, inventory.budget)))
 
     def ref_name(ref) -> str:
-        return paths.get(h5py.h5o.get_info(h5py.h5r.dereference(ref, f.id)).addr, "?") if ref else ""
+        try:
+            return paths.get(h5py.h5o.get_info(h5py.h5r.dereference(ref, f.id)).addr, "?") if ref else ""
+        except (KeyError, OSError, ValueError) as exc:
+            raise Damaged(f"an object reference (of a dimension scale) points to no object ({exc})") from None
 
     h = hashlib.sha256()
-    for n in sorted(names):
+    for n in sorted(objects):
         obj = objects[n]
         kind = b"D" if isinstance(obj, h5py.Dataset) else b"G"
         h.update(kind + _canonical("/" + n, ref_name))
         for key in sorted(obj.attrs):
             if n == "" and key in (FULL_SUM, DATA_SUM):
                 continue
-            h.update(_canonical(key, ref_name) + _canonical(obj.attrs[key], ref_name))
+            h.update(_canonical(key, ref_name) + _canonical(value(obj, key), ref_name))
         if kind == b"D":
             h.update(_canonical(obj[()], ref_name))
     return h.hexdigest()
@@ -248,153 +265,59 @@ def _write(f: h5py.File, r: Result) -> None:
             _ds(wg, k, v)
 
 
-def _attr(obj, key, default=None):
-    v = obj.attrs.get(key, default)
-    if isinstance(v, bytes):
-        return v.decode()
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
-
-
-def _text(d) -> str:
-    v = d[()]
-    return v.decode() if isinstance(v, bytes) else str(v)
-
-
-def _strings(d) -> list[str]:
-    return [x.decode() if isinstance(x, bytes) else str(x) for x in np.asarray(d[()]).reshape(-1)]
-
-
 def read_result(path: str | Path) -> Result:
-    """Read a result file; refuse foreign, newer or corrupted files with a clear message."""
+    """Read a result file; refuse foreign, newer, damaged or hostile files with a clear message
+    (``FILE: damaged result file: WHAT``), never another exception (docs/results-format.md,
+    "Reading rules")."""
     path = Path(path)
     if not path.is_file():
         raise ResultFileError(f"{path}: no such result file")
     try:
         f = h5py.File(path, "r")
-    except OSError as exc:
-        raise ResultFileError(f"{path}: not a readable HDF5 file (truncated or corrupted?): {exc}") from None
-    with f:
-        kind = _attr(f, "encoding-type")
-        if kind != ENCODING_TYPE:
-            raise ResultFileError(f"{path}: not an aerokit result (encoding-type {kind!r})")
-        ver = str(_attr(f, "encoding-version", "?"))
-        major = ver.split(".")[0]
-        if major != ENCODING_VERSION.split(".")[0]:
-            raise ResultFileError(f"{path}: result format version {ver} is not supported by this aerokit "
-                                  f"(reads {ENCODING_VERSION.split('.')[0]}.x); upgrade aerokit")
-        try:
-            stored, full = _attr(f, DATA_SUM), _attr(f, FULL_SUM)
-            if full is None and ver != "1.0":  # from 1.1 on every file has both
-                raise ResultFileError(f"{path}: checksum {FULL_SUM} missing: the file is corrupted or was modified")
-            if stored is None or _checksum(f) != stored or (full is not None and _full_checksum(f) != full):
-                raise ResultFileError(f"{path}: checksum mismatch: the file is corrupted or was modified")
-            return _read(f)
-        except ResultFileError:
-            raise
-        except (KeyError, OSError, ValueError, TypeError) as exc:
-            raise ResultFileError(f"{path}: damaged result file ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # OSError, mostly: not HDF5, truncated, a superblock pointing nowhere
+        raise ResultFileError(f"{path}: damaged result file: not a readable HDF5 file (truncated or "
+                              f"corrupted?): {exc}") from None
+    try:
+        with f:
+            return _read_checked(f, path)
+    except ResultFileError:
+        raise
+    except Damaged as exc:
+        raise ResultFileError(f"{path}: damaged result file: {exc}") from None
+    except Exception as exc:  # HDF5 or h5py failing on damaged metadata: a message, never a traceback
+        raise ResultFileError(f"{path}: damaged result file: HDF5 cannot read it ({type(exc).__name__}: "
+                              f"{exc})") from None
 
 
-def _read(f: h5py.File) -> Result:
-    names, dists, vers = (_strings(f["plugins"][k]) for k in ("name", "distribution", "version"))
-    plugins = tuple({"name": n, "distribution": d, "version": v} for n, d, v in zip(names, dists, vers) if n)
-    kinds, cnames, cplug = (_strings(f["components"][k]) for k in ("kind", "name", "plugin"))
-    components = tuple({"kind": k, "name": n, "plugin": p} for k, n, p in zip(kinds, cnames, cplug) if k)
-    tg = f["track"]
-    track = TrackData(name=_attr(tg, "name"), origin=_attr(tg, "origin"), length=float(_attr(tg, "length")),
-                      s=tg["s"][()], x=tg["x"][()], y=tg["y"][()], heading=tg["heading"][()], kappa=tg["kappa"][()],
-                      width_left=tg["width_left"][()], width_right=tg["width_right"][()],
-                      sectors=tuple(float(x) for x in tg["sectors"][()]),
-                      **{k: tg[k][()] for k in ("elevation", "slope", "banking") if k in tg})
-    sg = f["solution"]
-    traj: dict[str, Series] = {}
-    groups: dict[str, tuple[str, ...]] = {}
-    for group in ("states", "controls", "algebraics", "outputs"):
-        if group not in sg:
-            continue
-        g = sg[group]
-        groups[group] = tuple(g.keys())
-        for name in g:
-            d = g[name]
-            traj[name] = Series(values=d[()], unit=_attr(d, "units", "-"), description=_attr(d, "long_name", ""))
-    mesh = {k: sg["mesh"][k][()] for k in sg["mesh"]}
-    rg = f["refinement"] if "refinement" in f else {}
-    interval_error = rg["error_estimate"][()] if "error_estimate" in rg else None
-    refinement: tuple[dict, ...] = ()
-    if "rounds" in rg:
-        keys = list(rg["rounds"].keys())
-        cols = {k: rg["rounds"][k][()] for k in keys}
-        refinement = tuple({k: cols[k][i].item() for k in keys} for i in range(len(cols[keys[0]])))
-    params = tuple(Parameter(name=k, value=float(d[()]), unit=_attr(d, "units", "-"), optimise=bool(_attr(d, "optimised")),
-                             lower=float(_attr(d, "lower")), upper=float(_attr(d, "upper")),
-                             description=_attr(d, "long_name", ""),
-                             sensitivity=float(_attr(d, "sensitivity_s_per_unit", float("nan"))))
-                   for k, d in f["parameters"].items())
-    vg = f["solver"]
-    stages = []
-    for key in sorted(vg["stages"]):
-        g = vg["stages"][key]
-        stages.append(SolveStage(name=_attr(g, "name"), return_status=_attr(g, "return_status"),
-                                 success=bool(_attr(g, "success")), iterations=int(_attr(g, "iterations")),
-                                 wall_time=float(_attr(g, "wall_time_s")), objective=float(_attr(g, "objective")),
-                                 function_time=float(_attr(g, "function_time_s", 0.0)),
-                                 options=json.loads(_attr(g, "options_json", "{}"))))
-    stats = SolverStats(return_status=_attr(vg, "return_status"), success=bool(_attr(vg, "success")),
-                        iterations=int(_attr(vg, "iterations")), wall_time=float(_attr(vg, "wall_time_s")),
-                        build_time=float(_attr(vg, "build_time_s")), solve_time=float(_attr(vg, "solve_time_s")),
-                        objective=float(_attr(vg, "objective")), regularisation=float(_attr(vg, "regularisation")),
-                        n_variables=int(_attr(vg, "n_variables")), n_constraints=int(_attr(vg, "n_constraints")),
-                        stages=tuple(stages), primal_infeasibility=float(_attr(vg, "primal_infeasibility")),
-                        linear_solver=_attr(vg, "linear_solver", "mumps"),
-                        history={k: vg["history"][k][()] for k in vg["history"]})
-    grid = {k: _attr(f["grid"], k) for k in f["grid"].attrs}
-    integrals = _integrals(f)
-    return Result(config_text=_text(f["config_toml"]), config_source=_attr(f, "config_source", ""),
-                  created_utc=_attr(f, "created_utc", ""), aerokit_version=_attr(f, "aerokit_version", ""),
-                  command=_attr(f, "command", ""), plugins=plugins, components=components, grid=grid,
-                  laptime=float(_attr(f, "laptime_s")), sector_times=tuple(float(x) for x in sg["sector_times"][()]),
-                  parameters=params, solver=stats, track=track, s=sg["s"][()], t=sg["t"][()], trajectory=traj,
-                  groups=groups, mesh=mesh,
-                  warm_start={k: f["warm_start"][k][()] for k in f["warm_start"]} if "warm_start" in f else {},
-                  checks={k: _attr(f["checks"], k) for k in f["checks"].attrs} if "checks" in f else {},
-                  value_sensitivities=_value_sensitivities(f),
-                  valid=bool(_attr(f, "physically_valid", True)), invalid_reason=_attr(f, "invalid_reason", ""),
-                  interval_error=interval_error, refinement=refinement, integrals=integrals,
-                  summaries=_summaries(f, integrals), component_states=_component_states(f))
-
-
-def _integrals(f: h5py.File) -> dict:
-    if "integrals" not in f:  # files written before 0.2.0
-        return {}
-    return {k: {"net": float(d[()]), "positive": float(_attr(d, "positive")), "negative": float(_attr(d, "negative")),
-                "unit": _attr(d, "units", "-"),
-                "description": str(_attr(d, "long_name", "")).split(": ", 1)[-1]}
-            for k, d in f["integrals"].items()}
-
-
-def _summaries(f: h5py.File, integrals: dict) -> tuple[LapSummary, ...]:
-    if "summaries" not in f:  # files written before 1.3: the net integral of each integrated output
-        return tuple(LapSummary(component="", name=f"{k}_integral", label=f"{k} over the lap", value=v["net"],
-                                unit=v["unit"], channel=k, take="net", description=v["description"])
-                     for k, v in integrals.items())
-    return tuple(LapSummary(component=c, name=k, label=str(_attr(d, "label", k)), value=float(d[()]),
-                            unit=str(_attr(d, "units", "")), channel=str(_attr(d, "channel", "")),
-                            take=str(_attr(d, "take", "")), description=str(_attr(d, "long_name", "")),
-                            scale=float(_attr(d, "scale", 1.0)))
-                 for c, g in f["summaries"].items() for k, d in g.items())
-
-
-def _component_states(f: h5py.File) -> tuple[dict, ...]:
-    if "component_states" not in f:  # files written before 1.3
-        return ()
-    return tuple({"name": k, **{a: _attr(g, a) for a in g.attrs}} for k, g in f["component_states"].items())
-
-
-def _value_sensitivities(f: h5py.File) -> tuple:
-    if "value_sensitivities" not in f:
-        return ()
-    return tuple(ValueSensitivity(key=k, value=float(_attr(d, "value")), sensitivity=float(d[()]),
-                                  step=float(_attr(d, "step")), error=str(_attr(d, "error", "")))
-                 for k, d in f["value_sensitivities"].items())
+def _read_checked(f: h5py.File, path: Path) -> Result:
+    check_attributes(f, "/")  # before the root's attributes are read
+    sums = DATA_SUM in f.attrs or FULL_SUM in f.attrs
+    kind = f.attrs.get("encoding-type")
+    kind = kind.decode("utf-8", "replace") if isinstance(kind, bytes) else kind
+    if not (isinstance(kind, str) and kind == ENCODING_TYPE):
+        if sums:  # aerokit's checksums, a damaged name
+            raise Damaged(f"encoding-type is {str(kind)!r:.40}, not {ENCODING_TYPE!r}")
+        raise ResultFileError(f"{path}: not an aerokit result (encoding-type {kind!r:.60})")
+    ver = f.attrs.get("encoding-version", "?")
+    ver = ver.decode("utf-8", "replace") if isinstance(ver, bytes) else str(ver)
+    m = re.fullmatch(r"([0-9]{1,4})\.([0-9]{1,4})", ver)
+    if m is None or m[1] == "0":
+        raise Damaged(f"encoding-version {ver!r:.40} is not a format version")
+    if m[1] != ENCODING_VERSION.split(".")[0]:
+        raise ResultFileError(f"{path}: result format version {ver} is not supported by this aerokit "
+                              f"(reads {ENCODING_VERSION.split('.')[0]}.x); upgrade aerokit")
+    inventory = survey(f, path.stat().st_size)
+    stored, full = (f.attrs.get(k) for k in (DATA_SUM, FULL_SUM))
+    old = m[2] == "0" and m[1] == "1"  # format 1.0: before full-sha256
+    if full is None and not old:  # from 1.1 on every file has both
+        raise Damaged(f"checksum {FULL_SUM} missing (every format {ver} file has it): the file is corrupted or "
+                      "was modified")
+    if old:
+        check_1_0_layout(f)
+    if not isinstance(stored, str) or (full is not None and not isinstance(full, str)):
+        raise Damaged(f"checksum {DATA_SUM} missing or not text")
+    full_now = _full_checksum(f, inventory)  # also for 1.0: what the attributes read as is counted
+    if _checksum(f, inventory) != stored or (full is not None and full_now != full):
+        raise Damaged("checksum mismatch: the file is corrupted or was modified")
+    result = read_layout(f)
+    return unverified(result, path) if old else result
