@@ -16,6 +16,7 @@ disabled, another cache size, nothing shared) makes a :class:`Session` and calls
 from __future__ import annotations
 
 import logging
+import operator
 import os
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -25,7 +26,10 @@ from typing import Any
 from aerokit.core.config.document import Document
 from aerokit.core.config.ipopt_options import LocalOptions
 from aerokit.core.config.load import RunConfig, validate
-from aerokit.core.contract.errors import SolveFailed
+from aerokit.core.config.schema import SolverConfig
+from aerokit.core.config.structure import shown, structure
+from aerokit.core.contract import datafiles
+from aerokit.core.contract.errors import ConfigError, SolveFailed
 from aerokit.core.host.plugins import PluginSet, make_plugin_manager
 from aerokit.core.ocp.structured import FunctionCache
 from aerokit.core.results.record import Result
@@ -41,6 +45,9 @@ _log = logging.getLogger("aerokit.session")
 def _key_paths(overrides: Mapping[str, Any] | None, key_paths: Mapping[str, Any], where: str) -> dict[str, Any]:
     """``overrides`` and then ``key_paths`` as one dict of dotted key paths; TypeError for a
     keyword that is not a key path (a misspelt option)."""
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise ConfigError(f"{where}(): overrides: must be a dict of key paths and values, e.g. "
+                          f"{{\"grid.step\": 20.0}} (got {shown(overrides)})", source=f"aerokit.{where}")
     out = dict(overrides or {})
     for key in key_paths:
         if "." not in key:
@@ -53,6 +60,30 @@ def _key_paths(overrides: Mapping[str, Any] | None, key_paths: Mapping[str, Any]
             raise TypeError(f"{where}(): {key!r} is not a key path; give dotted names such as \"vehicle.mass\" "
                             "or \"devices.rear_wing.angle\"")
     return out
+
+
+def _solve_arguments(max_iter: Any, max_wall_time: Any, init: Any) -> tuple[int | None, Result | None]:
+    """ConfigError naming the argument of :meth:`Session.solve` that is unusable (``max_iter`` and
+    ``max_wall_time`` are checked as ``[solver]`` checks them); else ``max_iter`` (a numpy
+    integer as an int) and the result ``init`` is or names."""
+    if not isinstance(max_iter, (bool, int)) and hasattr(max_iter, "__index__"):
+        max_iter = operator.index(max_iter)
+    problems: list[str] = []
+    given = {k: v for k, v in (("max_iter", max_iter), ("max_wall_time", max_wall_time)) if v is not None}
+    structure(SolverConfig, given, path="", problems=problems)
+    if init is not None and not isinstance(init, Result):
+        if not isinstance(init, (str, os.PathLike)):
+            problems.append(f"init: must be a Result or the path of a result file (got {shown(init)})")
+        elif (why := datafiles.refusal(init)) is not None:
+            problems.append(f"init: {os.fspath(init)} {why}; give a Result or the path of a result file that "
+                            "aerokit run wrote")
+    if problems:
+        raise ConfigError([f"solve(): {p}" for p in problems], source="aerokit.solve")
+    if isinstance(init, (str, os.PathLike)):
+        from aerokit.core.results.hdf5 import read_result
+
+        init = read_result(init)
+    return max_iter, init
 
 
 def _document(config: str | os.PathLike | Mapping) -> Document:
@@ -131,15 +162,16 @@ class Session:
         return cfg.with_values(values, origin=OVERRIDE) if values else cfg
 
     def solve(self, config: str | os.PathLike | Mapping | RunConfig, overrides: Mapping[str, Any] | None = None, *,
-              init: Result | None = None, sensitivities: Iterable[str] = (), max_iter: int | None = None,
+              init: Result | str | os.PathLike | None = None, sensitivities: Iterable[str] = (),
+              max_iter: int | None = None,
               max_wall_time: float | None = None, progress: bool | Callable | None = None, verbose: bool = False,
               raise_on_failure: bool = True, **key_paths: Any) -> Result:
         """Solve the minimum-lap-time problem of ``config`` (anything :meth:`load_config` takes,
         with the same ``overrides`` and key paths) and return its :class:`~aerokit.core.results.record.Result`.
 
-        ``init``: a result of the same (or a similar) problem to start from, primal and dual
-        (as ``aerokit run --init``). ``sensitivities``: config key paths whose d(lap time)/d(value)
-        is also computed (as ``--sensitivity``). ``max_iter``: IPOPT iterations per stage;
+        ``init``: a result of the same (or a similar) problem to start from, primal and dual,
+        or the path of its file (as ``aerokit run --init``). ``sensitivities``: config key paths
+        whose d(lap time)/d(value) is also computed (as ``--sensitivity``). ``max_iter``: IPOPT iterations per stage;
         ``max_wall_time``: seconds for the whole solve. ``progress``: True prints a line on stderr
         at each stage, every few iterations and at the end; a callable is called after every
         IPOPT iteration with an :class:`aerokit.core.solve.ipopt.Progress`. ``verbose``: IPOPT prints its own
@@ -150,6 +182,7 @@ class Session:
         Otherwise every stage is logged at INFO to ``aerokit.progress``, the outcome to
         ``aerokit.session`` (shown after ``logging.basicConfig(level=logging.INFO)``).
         """
+        max_iter, init = _solve_arguments(max_iter, max_wall_time, init)
         cfg = self.load_config(config, _key_paths(overrides, key_paths, "solve"))
         if sensitivities:
             cfg = cfg.with_sensitivities(list(sensitivities))

@@ -203,3 +203,37 @@ def test_repair_reaches_the_data_and_the_perturbed_configurations(plugins, monke
     assert plus.vehicle.rolling_resistance == pytest.approx(value + eps)
     assert minus.vehicle.rolling_resistance == pytest.approx(value - eps)
     assert not plus.sensitivities  # a perturbed configuration asks for no sensitivities of its own
+
+
+def test_a_file_extended_twice_is_read_once_and_merged_as_before(tmp_path, plugins, monkeypatch):
+    """Each file is read once per load, however often it is extended; the merge, the origins
+    and the list of files are what they were when each mention read the file again."""
+    from aerokit.core.contract import datafiles
+
+    write_config(tmp_path, '[track]\nname = "quickstart"\n' + wings(), "base.toml")
+    (tmp_path / "mid.toml").write_text('extends = ["base.toml", "base.toml"]\n[vehicle]\nmass = "heavy"\n')
+    (tmp_path / "run.toml").write_text('extends = ["base.toml", "mid.toml"]\n')
+    reads: list[str] = []
+    real = datafiles.read_text
+    monkeypatch.setattr(datafiles, "read_text", lambda path, **kw: reads.append(str(path)) or real(path, **kw))
+    problems, _ = _problems(tmp_path / "run.toml", plugins.registry)
+    assert sorted(set(reads)) == sorted(reads) and len(reads) == 4  # each file once (the car's too)
+    assert problems == [f"{tmp_path / 'mid.toml'}: vehicle.mass: must be a number (kg) (got 'heavy')"]
+
+
+def test_origins_forget_a_table_replaced_by_a_value():
+    from aerokit.core.config.origins import Origins
+
+    o = Origins()
+    o.set(("a",), "f1")
+    o.set(("a", "b"), "f1")
+    o.set(("a", "b", "c"), "f2")
+    o.set(("ab",), "f3")
+    assert sorted(o.under(("a",))) == ["f1", "f1", "f2"] and o.get(("a", "b", "c")) == "f2"
+    copy = o.copy()
+    o.drop(("a", "b"))
+    assert o.under(("a",)) == ["f1"] and o.get(("ab",)) == "f3" and o.get(("a", "b")) is None
+    assert copy.get(("a", "b", "c")) == "f2"  # a copy is its own
+    o.setdefault(("a",), "f9")
+    o.setdefault(("x",), "f9")
+    assert (o.get(("a",)), o.get(("x",))) == ("f1", "f9")

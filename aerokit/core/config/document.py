@@ -9,16 +9,28 @@ are made absolute relative to that file.
 from __future__ import annotations
 
 import copy
+import datetime
 import re
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import attrs
 
+from ..contract import datafiles
 from ..contract.errors import ConfigError
 from . import tomlwrite
+from .origins import Origins
+from .structure import shown
+
+#: ``extends`` chains at most this many files deep (the shipped ones are 3 deep): a file that
+#: extends a file that extends ... is read by recursion, and a chain is followed by a person
+MAX_EXTENDS_DEPTH = 32
+#: one configuration merges at most this many files, a file counted each time it is extended
+#: (30 files each extending the one before twice would merge 2**30 of them)
+MAX_MERGED_FILES = 64
+#: and at most this much text in all, counted the same way (the merge time grows with it)
+MAX_MERGED_BYTES = 2 * datafiles.CONFIG_MAX_BYTES
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -31,40 +43,39 @@ class Document:
 
     path: Path  # the file as it was named
     data: dict  # the merged configuration, as plain data
-    origins: dict  # key path parts -> the file that set that key
+    origins: Origins  # key path parts -> the file that set that key
     files: tuple[str, ...]  # the files merged, parents first
 
     @classmethod
     def read(cls, path: str | Path) -> "Document":
         """Read ``path`` and the files it extends; ConfigError lists every problem."""
         path = Path(path)
-        problems: list[str] = []
-        origins: dict = {}
-        files: list[str] = []
-        data = _resolve(path, problems, origins, files=files)
+        load = _Load()
+        data = _resolve(path, load, (), None)
         if data is None:
-            raise ConfigError(problems, source=str(path))
-        return cls(path=path, data=data, origins=origins, files=tuple(files))
+            raise ConfigError(load.problems, source=str(path))
+        return cls(path=path, data=data, origins=load.origins, files=tuple(load.files))
 
     @classmethod
     def parse(cls, config: str | Mapping, *, name: str) -> "Document":
         """A configuration that is not a file: TOML text, or its data (a dict, never changed).
         ``extends`` and the paths in it are relative to the current folder; messages name it
         ``name`` where they would name a file (e.g. ``<string>``)."""
-        problems: list[str] = []
         if isinstance(config, str):
             try:
-                data = tomllib.loads(config)
-            except tomllib.TOMLDecodeError as exc:
-                raise ConfigError(f"{name}: not valid TOML: {exc}", source=name) from None
+                data = datafiles.parse_toml(config)
+            except datafiles.Refused as exc:
+                raise ConfigError(f"{name}: {exc}", source=name) from None
         else:
+            if datafiles.too_deep(config):  # or holds itself
+                raise ConfigError(f"{name}: tables and lists nested more than {datafiles.MAX_NESTING} deep",
+                                  source=name)
             data = copy.deepcopy(dict(config))
-        origins: dict = {}
-        files: list[str] = []
-        merged = _resolve_data(data, Path(name), name, problems, origins, (), files)
+        load = _Load()
+        merged = _resolve_data(data, Path(name), name, load, ())
         if merged is None:
-            raise ConfigError(problems, source=name)
-        return cls(path=Path(name), data=merged, origins=origins, files=tuple(files))
+            raise ConfigError(load.problems, source=name)
+        return cls(path=Path(name), data=merged, origins=load.origins, files=tuple(load.files))
 
     @property
     def text(self) -> str:
@@ -79,22 +90,23 @@ class Document:
         """A copy with each dotted key of ``values`` set (see :func:`set_key`) and the top-level
         sections ``drop`` removed. KeyError names a device the configuration does not have.
         With ``origin``, messages about the keys set name it instead of the file that set them before."""
-        data = copy.deepcopy(self.data)
+        data = _copied(self.data)
         for key in drop:
             data.pop(key, None)
         for key, value in values.items():
+            if datafiles.too_deep(value, datafiles.MAX_NESTING - key.count(".")):  # or holds itself
+                raise KeyError(f"{key}: tables and lists nested more than {datafiles.MAX_NESTING} deep")
             set_key(data, key, value)
         if origin is None:
             return attrs.evolve(self, data=data)
-        origins = dict(self.origins)
+        origins = self.origins.copy()
         for key, value in values.items():
             parts = tuple(key.split("."))
-            for k in [k for k in origins if k[: len(parts)] == parts]:
-                del origins[k]
-            origins[parts] = origin
+            origins.drop(parts)
+            origins.set(parts, origin)
             if isinstance(value, Mapping):
                 for sub in _leaf_paths(value, parts):
-                    origins[sub] = origin
+                    origins.set(sub, origin)
         files = tuple(f for f in self.files if f != origin) + (origin,)  # set last: it wins
         return attrs.evolve(self, data=data, origins=origins, files=files)
 
@@ -107,27 +119,60 @@ class Document:
         return _last_origin(self.origins, _key_parts(key_path, self.data), list(self.files), default)
 
 
-def _read_toml(path: Path, problems: list[str]) -> dict | None:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        problems.append(f"{path}: file not found")
-        return None
-    except (OSError, UnicodeDecodeError) as exc:
-        problems.append(f"{path}: cannot read: {exc}")
-        return None
-    if not text.strip():
-        problems.append(f"{path}: the file is empty; a run config needs at least [vehicle], [tyre], [powertrain] "
-                        "and [track] (or extends = \"...\")")
-        return None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        problems.append(f"{path}: not valid TOML: {exc}")
-        return None
+class _Load:
+    """What one reading of a configuration collects: its problems, origins and files, and
+    the files read (each read once however often it is extended), within the caps above."""
+
+    def __init__(self) -> None:
+        self.problems: list[str] = []
+        self.origins = Origins()
+        self.files: list[str] = []
+        self.read: dict[Path, tuple[dict, int]] = {}
+        self.merged_files = 0
+        self.merged_bytes = 0
+
+    def data(self, path: Path, by: str | None) -> dict | None:
+        """The TOML data of ``path`` (never to be changed: it is shared by every use), which the
+        ``extends`` of file ``by`` names (None: the configuration itself)."""
+        if path not in self.read:
+            named = f" (named by extends in {by})" if by else ""
+            try:
+                text = datafiles.read_text(path, limit=datafiles.CONFIG_MAX_BYTES)
+            except datafiles.Refused as exc:
+                self.problems.append(f"{path}: {exc}{named}" if str(exc) == "file not found" else
+                                     f"{path}: {exc}{named}; a configuration is a TOML text file")
+                return None
+            if not text.strip():
+                self.problems.append(f"{path}: the file is empty; a run config needs at least [vehicle], [tyre], "
+                                     "[powertrain] and [track] (or extends = \"...\")")
+                return None
+            try:
+                self.read[path] = (datafiles.parse_toml(text), len(text))
+            except datafiles.Refused as exc:
+                self.problems.append(f"{path}: {exc}{named}")
+                return None
+        data, size = self.read[path]
+        self.merged_bytes += size
+        return data
 
 
-def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix: tuple = ()) -> dict:
+#: the values TOML gives besides tables and lists: immutable, so a copy may share them
+_ATOMS = frozenset({str, int, float, bool, type(None), datetime.date, datetime.time, datetime.datetime})
+
+
+def _copied(value):
+    """``copy.deepcopy(value)`` of configuration data, at a fraction of its time: tables and
+    lists are copied, TOML's values shared (they are immutable), anything else deep-copied."""
+    if type(value) is dict:
+        return {k: v if type(v) in _ATOMS else _copied(v) for k, v in value.items()}
+    if type(value) is list:
+        if set(map(type, value)) <= _ATOMS:  # a list of numbers at C speed
+            return value.copy()
+        return [v if type(v) in _ATOMS else _copied(v) for v in value]
+    return value if type(value) in _ATOMS else copy.deepcopy(value)
+
+
+def _merge(base: dict, over: Mapping, origins: Origins | None, origin: str, prefix: tuple = ()) -> dict:
     """Deep-merge ``over`` into ``base`` (tables merge, everything else replaces).
 
     A ``[tyre]`` or ``[powertrain]`` table naming another plugin replaces the inherited one. The
@@ -140,55 +185,57 @@ def _merge(base: dict, over: Mapping, origins: dict | None, origin: str, prefix:
     for key, val in over.items():
         path = prefix + (key,)
         if path == ("devices",) and _named_tables(val) and _named_tables(out.get(key, [])):
-            merged = [copy.deepcopy(d) for d in out.get(key, [])]
+            merged = [_copied(d) for d in out.get(key, [])]
+            first: dict[str, int] = {}  # each name's first device
+            for i, d in enumerate(merged):
+                first.setdefault(d["name"], i)
             for dev in val:
-                i = next((i for i, d in enumerate(merged) if d["name"] == dev["name"]), None)
+                i = first.get(dev["name"])
                 dev_path = path + (dev["name"],)  # a device's origins are kept by its name
                 if i is not None and dev.get("plugin", merged[i].get("plugin")) == merged[i].get("plugin"):
                     merged[i] = _merge(merged[i], dev, origins, origin, dev_path)
                     if origins is not None:
-                        origins[dev_path] = origin
+                        origins.set(dev_path, origin)
                     continue
                 if i is None:
-                    merged.append(copy.deepcopy(dev))
+                    first[dev["name"]] = len(merged)
+                    merged.append(_copied(dev))
                 else:
-                    merged[i] = copy.deepcopy(dev)
+                    merged[i] = _copied(dev)
                 _replaced(origins, dev_path, dev, origin)
             out[key] = merged
             if origins is not None:
-                origins[path] = origin
+                origins.set(path, origin)
             continue
         swapped = (path in (("tyre",), ("powertrain",)) and isinstance(val, Mapping)
                    and isinstance(out.get(key), Mapping) and "plugin" in val
                    and val["plugin"] != out[key].get("plugin"))
         if swapped:  # another plugin: its options replace the old plugin's, they do not merge with them
-            out[key] = copy.deepcopy(dict(val))
+            out[key] = _copied(dict(val))
             _replaced(origins, path, val, origin)
             continue
         if isinstance(val, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = _merge(dict(out[key]), val, origins, origin, path)
         else:
-            out[key] = copy.deepcopy(val)
+            out[key] = _copied(val)
             if origins is not None:
-                for k in [k for k in origins if k[: len(path)] == path]:
-                    del origins[k]
+                origins.drop(path)
         if origins is not None:
-            origins.setdefault(path, origin) if isinstance(val, Mapping) else origins.__setitem__(path, origin)
+            origins.setdefault(path, origin) if isinstance(val, Mapping) else origins.set(path, origin)
             if isinstance(val, Mapping):
                 for sub in _leaf_paths(val, path):
-                    origins[sub] = origin
+                    origins.set(sub, origin)
     return out
 
 
-def _replaced(origins: dict | None, path: tuple, table: Mapping, origin: str) -> None:
+def _replaced(origins: Origins | None, path: tuple, table: Mapping, origin: str) -> None:
     """Record that ``origin`` replaced the whole table at ``path`` with ``table``."""
     if origins is None:
         return
-    for k in [k for k in origins if k[: len(path)] == path]:
-        del origins[k]
-    origins[path] = origin
+    origins.drop(path)
+    origins.set(path, origin)
     for sub in _leaf_paths(table, path):
-        origins[sub] = origin
+        origins.set(sub, origin)
 
 
 def _named_tables(value) -> bool:
@@ -202,35 +249,55 @@ def _leaf_paths(table: Mapping, prefix: tuple):
             yield from _leaf_paths(v, prefix + (k,))
 
 
-def _resolve(path: Path, problems: list[str], origins: dict, chain: tuple[Path, ...] = (),
-             files: list[str] | None = None) -> dict | None:
-    """The merged data of ``path`` and the files it extends; ``files`` collects them, parents first."""
-    path = path.resolve()
+def _resolve(path: Path, load: _Load, chain: tuple[Path, ...], by: str | None) -> dict | None:
+    """The merged data of ``path`` and the files it extends (``by``: the file whose ``extends``
+    names it); ``load`` collects the files merged, parents first."""
+    path = datafiles.absolute(path)
     if path in chain:
-        problems.append(f"{path}: extends itself (cycle: {' -> '.join(map(str, chain + (path,)))})")
+        load.problems.append(f"{path}: extends itself (cycle: {' -> '.join(map(str, chain + (path,)))})")
         return None
-    data = _read_toml(path, problems)
+    load.merged_files += 1
+    if load.merged_files > MAX_MERGED_FILES:
+        load.problems.append(f"{by}: extends: more than {MAX_MERGED_FILES} files merged into one configuration, "
+                             "a file counted each time it is extended; extend each file once")
+        return None
+    data = load.data(path, by)
     if data is None:
         return None
-    return _resolve_data(data, path, str(path), problems, origins, chain, files)
+    if load.merged_bytes > MAX_MERGED_BYTES:
+        load.problems.append(f"{by}: extends: the files merged into one configuration hold more than "
+                             f"{datafiles.size_text(MAX_MERGED_BYTES)} in all, a file counted each time it is extended")
+        return None
+    return _resolve_data(data, path, str(path), load, chain)
 
 
-def _resolve_data(data: dict, path: Path, label: str, problems: list[str], origins: dict,
-                  chain: tuple[Path, ...], files: list[str] | None) -> dict | None:
-    """:func:`_resolve` of the data read from ``path`` (edited in place), recorded as ``label``."""
+def _resolve_data(data: Mapping, path: Path, label: str, load: _Load, chain: tuple[Path, ...]) -> dict | None:
+    """:func:`_resolve` of the data read from ``path`` (not changed), recorded as ``label``."""
+    data = dict(data)
     ext = data.pop("extends", None)
     merged: dict = {}
     if ext is not None:
         parents = [ext] if isinstance(ext, str) else ext
         if not isinstance(parents, list) or not all(isinstance(p, str) for p in parents):
-            problems.append(f"{label}: extends: must be a file path or a list of file paths (got {ext!r})")
+            load.problems.append(f"{label}: extends: must be a file path or a list of file paths (got {shown(ext)})")
+            return None
+        if parents and len(chain) + 1 >= MAX_EXTENDS_DEPTH:
+            load.problems.append(f"{label}: extends: a chain of more than {MAX_EXTENDS_DEPTH} files, each "
+                                 f"extending the next (this file is number {MAX_EXTENDS_DEPTH}); at most "
+                                 f"{MAX_EXTENDS_DEPTH}")
             return None
         for parent in parents:
-            if not (path.parent / parent).is_file() and not (path.parent / parent).is_dir():
-                problems.append(f"{label}: extends: {parent!r} not found (looked for {(path.parent / parent).resolve()}; "
-                                "a path relative to this file)")
+            target = path.parent / parent
+            why = datafiles.refusal(target, limit=datafiles.CONFIG_MAX_BYTES)
+            if why == "file not found":
+                load.problems.append(f"{label}: extends: {parent!r} not found (looked for "
+                                     f"{datafiles.absolute(target)}; a path relative to this file)")
                 return None
-            sub = _resolve(path.parent / parent, problems, origins, chain + (path,), files)
+            if why:
+                load.problems.append(f"{label}: extends: {parent!r} {why}; extends names configuration files "
+                                     f"(TOML text files of at most {datafiles.size_text(datafiles.CONFIG_MAX_BYTES)})")
+                return None
+            sub = _resolve(target, load, chain + (path,), label)
             if sub is None:
                 return None
             merged = _merge(merged, sub, None, "")  # origins were recorded while resolving the parent
@@ -238,13 +305,13 @@ def _resolve_data(data: dict, path: Path, label: str, problems: list[str], origi
     for sect, key in (("aero", "map"), ("track", "path")):
         tbl = data.get(sect)
         if isinstance(tbl, Mapping) and isinstance(tbl.get(key), str):
-            tbl[key] = str((path.parent / tbl[key]).resolve())
-    for dev in data.get("devices", []) if isinstance(data.get("devices"), list) else []:
-        if isinstance(dev, Mapping) and isinstance(dev.get("map"), str):
-            dev["map"] = str((path.parent / dev["map"]).resolve())
-    if files is not None:
-        files.append(label)
-    return _merge(merged, data, origins, label)
+            data[sect] = {**tbl, key: str(datafiles.absolute(path.parent / tbl[key]))}
+    if isinstance(data.get("devices"), list):
+        data["devices"] = [{**dev, "map": str(datafiles.absolute(path.parent / dev["map"]))}
+                           if isinstance(dev, Mapping) and isinstance(dev.get("map"), str) else dev
+                           for dev in data["devices"]]
+    load.files.append(label)
+    return _merge(merged, data, load.origins, label)
 
 
 def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:
@@ -263,20 +330,21 @@ def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _origin(origins: dict, parts: tuple[str, ...], default: str) -> str:
+def _origin(origins: Origins, parts: tuple[str, ...], default: str) -> str:
     for n in range(len(parts), 0, -1):
-        if parts[:n] in origins:
-            return origins[parts[:n]]
+        found = origins.get(parts[:n])
+        if found is not None:
+            return found
     return default
 
 
-def _last_origin(origins: dict, parts: tuple[str, ...], files: list[str], default: str) -> str:
+def _last_origin(origins: Origins, parts: tuple[str, ...], files: list[str], default: str) -> str:
     """The last file (in the order of ``files``) to set ``parts`` or a key inside it."""
-    found = [f for k, f in origins.items() if k[: len(parts)] == parts]
+    found = origins.under(parts)
     return max(found, key=lambda f: files.index(f) if f in files else -1) if found else _origin(origins, parts, default)
 
 
-def _attribute(problem: str, data: Mapping, origins: dict, files: list[str], default: str) -> str:
+def _attribute(problem: str, data: Mapping, origins: Origins, files: list[str], default: str) -> str:
     """``problem`` ("key.path: message") prefixed with the file that set the key.
 
     A problem of a whole table (it relates several of its keys, e.g. mass against the sprung and
@@ -289,8 +357,9 @@ def _attribute(problem: str, data: Mapping, origins: dict, files: list[str], def
     if isinstance(table, Mapping) and message:
         by_file: dict[str, list[str]] = {}
         for k in table:
-            if parts + (k,) in origins and re.search(rf"(?<!\w){re.escape(str(k))}(?!\w)", message):
-                by_file.setdefault(origins[parts + (k,)], []).append(str(k))
+            found = origins.get(parts + (k,))
+            if found is not None and re.search(rf"(?<!\w){re.escape(str(k))}(?!\w)", message):
+                by_file.setdefault(found, []).append(str(k))
         if by_file:
             last = max(by_file, key=lambda f: files.index(f) if f in files else -1)
             if len(by_file) > 1:
@@ -323,7 +392,10 @@ def set_key(data: dict, key: str, value) -> None:
     """Set ``key`` (dotted; ``devices.NAME.…`` addresses a device by name) in resolved config data."""
     parts = key.split(".")
     if parts[0] == "devices":
-        devices = data.get("devices", [])
+        if len(parts) < 3:
+            raise KeyError(f"{key}: a device's value is set by its key path devices.NAME.key (e.g. "
+                           "devices.rear_wing.angle); the list of devices is the configuration's own")
+        devices = data.get("devices") if isinstance(data.get("devices"), list) else []
         dev = next((d for d in devices if isinstance(d, Mapping) and d.get("name") == parts[1]), None)
         if dev is None:
             names = ", ".join(str(d.get("name")) for d in devices if isinstance(d, Mapping)) or "(none)"

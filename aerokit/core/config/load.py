@@ -11,7 +11,6 @@ data the same way.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -19,11 +18,12 @@ from typing import Any
 
 import attrs
 
+from ..contract import datafiles
 from ..contract.aero import COMPONENTS, PolynomialAeroMap
 from ..contract.errors import ConfigError, PluginError
 from .document import Document, lookup
 from .schema import ComponentConfig, GridConfig, SolverConfig, TrackConfig
-from .structure import structure
+from .structure import finite, shown, structure
 from .vehicle import VehicleConfig
 
 
@@ -88,6 +88,12 @@ class RunConfig:
 #: a device name that can stand in a key path (devices.NAME.key)
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 TOP_KEYS = ("extends", "vehicle", "tyre", "powertrain", "devices", "aero", "track", "grid", "solver", "sensitivities")
+
+
+#: problems listed at most in one message
+MAX_LISTED = 100
+#: sensitivity keys at most (each is checked by validating the configuration twice, changed both ways)
+MAX_SENSITIVITIES = 100
 
 
 def _keys(cls) -> str:
@@ -158,8 +164,8 @@ def validate(doc: Document, registry) -> RunConfig:
     for key, val in nominal.items():
         if key not in COMPONENTS:
             keyed.append(f"aero.nominal.{key}: unknown coefficient; allowed: {', '.join(COMPONENTS)}")
-        elif isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-            keyed.append(f"aero.nominal.{key}: must be a finite number (got {val!r})")
+        elif isinstance(val, bool) or not isinstance(val, (int, float)) or not finite(val):
+            keyed.append(f"aero.nominal.{key}: must be a finite number (got {shown(val)})")
         else:
             aero_nominal.append((key, float(val)))
     sens = tables["sensitivities"] or {}
@@ -171,6 +177,8 @@ def validate(doc: Document, registry) -> RunConfig:
                 keyed.append("sensitivities.values: a list of config key paths, e.g. [\"vehicle.rolling_resistance\", "
                              "\"tyre.mu0\", \"aero.nominal.CD\"]; join coupled values with +, e.g. "
                              "\"vehicle.mass+vehicle.sprung_mass\"")
+            elif len(set(val)) > MAX_SENSITIVITIES:  # each is checked by two validations of the configuration
+                keyed.append(f"sensitivities.values: at most {MAX_SENSITIVITIES} key paths (got {len(set(val))})")
             else:
                 sens_values = list(dict.fromkeys(val))
         elif key == "step":
@@ -183,8 +191,13 @@ def validate(doc: Document, registry) -> RunConfig:
     aero_map = Path(aero["map"]) if isinstance(aero.get("map"), str) else None
     if "map" in aero and not isinstance(aero.get("map"), str):
         keyed.append(f"aero.map: must be a file path (got {aero['map']!r})")
-    elif aero_map is not None and not aero_map.exists():
-        keyed.append(f"aero.map: file not found: {aero_map}")
+    elif aero_map is not None:
+        keyed += _data_file_problems("aero.map", aero_map)
+    for dev in data.get("devices", []) if isinstance(data.get("devices"), list) else []:
+        if isinstance(dev, Mapping) and isinstance(dev.get("map"), str) and isinstance(dev.get("name"), str):
+            keyed += _data_file_problems(f"devices.{dev['name']}.map", Path(dev["map"]), missing=False)
+    if isinstance(tables["track"], Mapping) and isinstance(tables["track"].get("path"), str):
+        keyed += _data_file_problems("track.path", Path(tables["track"]["path"]), missing=False, track=True)
     keyed += sensitivity_key_problems(data, sens_values, aero_map)
 
     def component(kind: str, tbl: Mapping, where: str, default_name: str) -> ComponentConfig | None:
@@ -241,7 +254,10 @@ def validate(doc: Document, registry) -> RunConfig:
         devices.append(comp)
 
     if keyed:
-        raise ConfigError([doc.attribute(k, src) for k in keyed], source=src)
+        listed = [doc.attribute(k, src) for k in keyed[:MAX_LISTED]]
+        if len(keyed) > MAX_LISTED:  # a message of every one of 20,000 problems would itself take minutes
+            listed.append(f"... and {len(keyed) - MAX_LISTED} more problems (the first {MAX_LISTED} are listed)")
+        raise ConfigError(listed, source=src)
     cfg = RunConfig(document=doc, registry=registry, source=src, base_dir=path.resolve().parent,
                     vehicle=vehicle, tyre=tyre, powertrain=powertrain, devices=tuple(devices), aero_map=aero_map,
                     track=track, grid=grid, solver=solver, aero_nominal=tuple(aero_nominal),
@@ -249,6 +265,20 @@ def validate(doc: Document, registry) -> RunConfig:
     for key in cfg.sensitivities:  # each requested change must itself be a valid configuration
         perturbed_configs(cfg, key)
     return cfg
+
+
+def _data_file_problems(key: str, path: Path, *, missing: bool = True, track: bool = False) -> list[str]:
+    """Why the file ``path`` named by ``key`` is not read (an aero map, or with ``track`` a track
+    file, which a track source reads, so only its type is checked); a missing file is reported
+    here only if ``missing``, else by what reads it (the same message as before)."""
+    why = datafiles.refusal(path, limit=None if track else datafiles.AERO_MAP_MAX_BYTES, directories=track)
+    if why is None or (why == "file not found" and not missing):
+        return []
+    if why == "file not found":
+        return [f"{key}: file not found: {path}"]
+    what = "a track file (or a track source's folder)" if track else \
+        f"an aero map, a TOML text file of at most {datafiles.size_text(datafiles.AERO_MAP_MAX_BYTES)}"
+    return [f"{key}: {path} {why}; {key} names {what}"]
 
 
 def sensitivity_key_problems(data: Mapping, keys, aero_map: Path | None) -> list[str]:

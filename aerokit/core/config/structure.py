@@ -18,13 +18,33 @@ import attrs
 from ..contract.errors import ConfigError
 from ..contract.fields import KeyProblems, Param, format_value
 
+#: the largest integer a configuration may give: integers reach C code (IPOPT, the BLAS) as a C int
+C_INT_MAX = 2**31 - 1
+
+
+def shown(value: Any, limit: int = 200) -> str:
+    """``repr(value)`` for a message, at most ``limit`` characters (a long list is cut short)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an integer of more digits than Python converts to text
+        return f"an integer of {value.bit_length()} bits" if isinstance(value, int) else "a value that cannot be shown"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def finite(x: int | float) -> bool:
+    """``math.isfinite(x)``, False for an integer too large for a float (not OverflowError)."""
+    try:
+        return math.isfinite(x)
+    except OverflowError:
+        return False
+
 
 def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: list[str]) -> Param | None:
     allowed = meta.get("range", (-math.inf, math.inf))
     unit = meta.get("unit", "-")
     if isinstance(data, bool) or not isinstance(data, (int, float, Mapping)):
         problems.append(f"{path}: must be a number ({unit}) or a table {{value, optimise, min, max}} "
-                        f"(got {data!r})")
+                        f"(got {shown(data)})")
         return None
     if not isinstance(data, Mapping):
         data = {"value": data}
@@ -38,14 +58,14 @@ def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: li
     for key in ("value", "min", "max"):
         if key in data:
             x = data[key]
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                problems.append(f"{path}.{key}: must be a finite number in {unit} (got {x!r})")
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not finite(x):
+                problems.append(f"{path}.{key}: must be a finite number in {unit} (got {shown(x)})")
                 ok = False
             else:
                 vals[key] = float(x)
     if "optimise" in data:
         if not isinstance(data["optimise"], bool):
-            problems.append(f"{path}.optimise: must be true or false (got {data['optimise']!r})")
+            problems.append(f"{path}.optimise: must be true or false (got {shown(data['optimise'])})")
             ok = False
         else:
             vals["optimise"] = data["optimise"]
@@ -62,9 +82,9 @@ def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: li
     good = True
     for key, x in (("min", p.lower), ("max", p.upper), ("value", p.value)):
         if x is not None and not allowed[0] <= x <= allowed[1]:
-            shown = f" {unit}" if unit and unit != "-" else ""
-            problems.append(f"{path}.{key}: must be between {format_value(allowed[0])} and {format_value(allowed[1])}{shown} "
-                            f"(got {format_value(x)})")
+            in_unit = f" {unit}" if unit and unit != "-" else ""
+            problems.append(f"{path}.{key}: must be between {format_value(allowed[0])} and "
+                            f"{format_value(allowed[1])}{in_unit} (got {format_value(x)})")
             good = False
     if good and not lo <= hi:
         problems.append(f"{path}: bounds are inverted: min {format_value(lo)} > max {format_value(hi)}")
@@ -74,6 +94,16 @@ def _structure_param(data: Any, path: str, meta: Mapping[str, Any], problems: li
                         f"[{format_value(lo)}, {format_value(hi)}]")
         good = False
     return p if good else None
+
+
+_NUMBERS = frozenset({int, float})
+
+
+def _all_finite(values) -> bool:
+    try:
+        return all(map(math.isfinite, values))
+    except OverflowError:
+        return False
 
 
 # --- structuring -----------------------------------------------------------------------------
@@ -94,40 +124,47 @@ def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: 
     if attrs.has(tp):
         if not isinstance(value, Mapping):
             keys = ", ".join(f.name for f in attrs.fields(tp) if f.init)
-            problems.append(f"{path}: must be a table of {keys} (got {value!r})")
+            problems.append(f"{path}: must be a table of {keys} (got {shown(value)})")
             return attrs.NOTHING
         return structure(tp, value, path=path, problems=problems)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            problems.append(f"{path}: must be a number{unit_s} (got {value!r})")
+            problems.append(f"{path}: must be a number{unit_s} (got {shown(value)})")
             return attrs.NOTHING
-        if not math.isfinite(value):
-            problems.append(f"{path}: must be finite{unit_s} (got {value!r})")
+        if not finite(value):
+            problems.append(f"{path}: must be finite{unit_s} (got {shown(value)})")
             return attrs.NOTHING
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            problems.append(f"{path}: must be an integer{unit_s} (got {value!r})")
+            problems.append(f"{path}: must be an integer{unit_s} (got {shown(value)})")
+            return attrs.NOTHING
+        if not -C_INT_MAX - 1 <= value <= C_INT_MAX:
+            bound = f"at most {C_INT_MAX}" if value > 0 else f"at least {-C_INT_MAX - 1}"
+            problems.append(f"{path}: must be {bound}, a 32-bit integer as the solver takes it (got {shown(value)})")
             return attrs.NOTHING
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            problems.append(f"{path}: must be true or false (got {value!r})")
+            problems.append(f"{path}: must be true or false (got {shown(value)})")
             return attrs.NOTHING
         return value
     if tp is str:
         if not isinstance(value, str):
-            problems.append(f"{path}: must be a string (got {value!r})")
+            problems.append(f"{path}: must be a string (got {shown(value)})")
             return attrs.NOTHING
         return value
     if origin in (tuple, list):
         if isinstance(value, (int, float)) and not isinstance(value, bool) and meta.get("scalar_ok"):
             value = [value]
         if not isinstance(value, (list, tuple)):
-            problems.append(f"{path}: must be a list (got {value!r})")
+            problems.append(f"{path}: must be a list (got {shown(value)})")
             return attrs.NOTHING
         args = typing.get_args(tp)
         item_t = args[0] if args else Any
+        if item_t is float and set(map(type, value)) <= _NUMBERS and _all_finite(value):
+            out = list(map(float, value))  # the common case at once (a list of 60,000 sectors)
+            return tuple(out) if origin is tuple else out
         out = []
         bad = False
         for i, item in enumerate(value):
@@ -138,7 +175,7 @@ def _convert(value: Any, tp: Any, path: str, meta: Mapping[str, Any], problems: 
             return attrs.NOTHING
         return tuple(out) if origin is tuple else out
     if (tp is dict or origin is dict) and not isinstance(value, Mapping):
-        problems.append(f"{path}: must be a table (got {value!r})")
+        problems.append(f"{path}: must be a table (got {shown(value)})")
         return attrs.NOTHING
     if tp is Any or tp is dict or origin is dict:
         return value

@@ -9,13 +9,13 @@ polynomials of Eq. (25) from a TOML file, so a user's own CFD fit replaces Table
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import attrs
 
+from . import datafiles
 from .errors import ConfigError
 
 #: The force components of Eq. (25)/(26): lift per axle and per side, drag, side force per axle.
@@ -46,6 +46,18 @@ class AeroCoefficients:
         for item in items:
             out = out + item
         return out
+
+
+def _finite(x: int | float) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
+def _fits(x: int | float) -> bool:
+    """Whether ``float(x)`` can be taken (not an integer too large for a float)."""
+    return isinstance(x, float) or _finite(x)
 
 
 def polynomial(coefficients: tuple[float, ...], angle: Any) -> Any:
@@ -88,13 +100,16 @@ class PolynomialAeroMap:
 
     @classmethod
     def load(cls, path: str | Path) -> "PolynomialAeroMap":
+        """The map of TOML file ``path``: a regular text file of at most
+        :data:`~.datafiles.AERO_MAP_MAX_BYTES` (ConfigError naming the file, never quoting it)."""
         path = Path(path)
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError(f"aero map file not found: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+            data = datafiles.parse_toml(datafiles.read_text(path, limit=datafiles.AERO_MAP_MAX_BYTES))
+        except datafiles.Refused as exc:
+            if str(exc) == "file not found":
+                raise ConfigError(f"aero map file not found: {path}") from None
+            raise ConfigError(f"aero map {path}: {exc}" + ("" if str(exc).startswith("not valid TOML") else
+                                                           "; an aero map is a TOML text file")) from None
         return cls.from_mapping(data, source=str(path))
 
     @classmethod
@@ -115,7 +130,7 @@ class PolynomialAeroMap:
         for key, val in nominal.items():
             if key not in COMPONENTS:
                 problems.append(f"{source}: nominal.{key}: unknown component; allowed: {', '.join(COMPONENTS)}")
-            elif not isinstance(val, (int, float)) or isinstance(val, bool) or not math.isfinite(val):
+            elif not isinstance(val, (int, float)) or isinstance(val, bool) or not _finite(val):
                 problems.append(f"{source}: nominal.{key}: must be a finite number (got {val!r})")
             else:
                 nom[key] = float(val)
@@ -134,14 +149,15 @@ class PolynomialAeroMap:
                                         f"(got {val!r})")
                     unit = str(val)
                 elif key == "range":
-                    if (not isinstance(val, list) or len(val) != 2 or not all(isinstance(x, (int, float)) for x in val)
+                    if (not isinstance(val, list) or len(val) != 2
+                            or not all(isinstance(x, (int, float)) and _fits(x) for x in val)
                             or not val[0] < val[1]):
                         problems.append(f"{where}.range: must be [low, high] with low < high (got {val!r})")
                     else:
                         rng = (float(val[0]), float(val[1]))
                 elif key in COMPONENTS:
                     if not isinstance(val, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                            for x in val):
+                                                            and _fits(x) for x in val):
                         problems.append(f"{where}.{key}: must be a list of polynomial coefficients "
                                         f"P(1), P(2), ... (got {val!r})")
                     else:
