@@ -7,46 +7,53 @@ The file's frame has z down and y to the south; aerokit's has z up (docs/modelli
 and slope (the file's pitch, positive uphill) and banking (its roll, positive with the right edge
 lower) keep their sign.
 
-Parsed with the standard library's XML parser after refusing any DOCTYPE or ENTITY declaration:
-without them the parser expands no entities and fetches nothing, so a hostile file can neither
-inflate itself nor read other files.
+Parsed by ``defusedxml``, whose parser refuses a DOCTYPE, an ENTITY declaration and an external
+reference as it meets them, in any encoding (a check of the raw bytes misses a UTF-16 file): a
+hostile file can neither inflate itself nor read other files. Read as :mod:`.track_files` says
+(a regular file within its caps). Before a ribbon is built, its heading, slope and distance are
+checked against its x, y, z points (:func:`check_geometry`), and its crossings as a CSV line's.
 """
 
 from __future__ import annotations
 
 import math
-import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 
+import defusedxml.ElementTree as SafeET
 import numpy as np
+from defusedxml import DefusedXmlException
 
 from aerokit import RibbonTrack, Track, TrackError, TrackInfo, TrackSource, hookimpl
 
-from .csv_track import MAX_SPACING, check_crossings, searched_for, track_file, track_files
+from .crossings import bridge_warning, check_crossings
+from .csv_track import MAX_SPACING
+from .track_files import MAX_BYTES, check_size, described, read_bytes, searched_for, track_file, track_files
 
-MAX_BYTES = 64_000_000  # bytes; larger files are not track files
+__all__ = ["MAX_BYTES", "MAX_ANGLE", "RibbonXMLSource", "check_geometry", "read_ribbon"]
+
 MAX_ANGLE = 0.5  # rad (29 deg): steeper slope or banking is not a road
+#: the file's heading may differ from the direction of its x-y points by this much (deg), both averaged
+#: over HEADING_WINDOW: 0.12 deg on the four real files, 0.84 on the generated quickstart-3d
+HEADING_TOLERANCE = 3.0
+HEADING_WINDOW = 40.0  # m
+#: its slope from that of its z points (deg, over the neighbouring points): 0.20 deg on the real files
+SLOPE_TOLERANCE = 1.0
+#: its distance from the 3-D distance along its points, as a share of the lap: 0.13 % on the real files
+DISTANCE_TOLERANCE = 0.01
 FORMAT = ('a 3-D track file is XML: <circuit format="discrete" type="closed" dimensions="3"> with '
           '<data number_of_points="N"> holding comma-separated arrays of N values: arclength, '
           'centerline/x, centerline/y, centerline/z, nl, nr, yaw, pitch, roll')
 
 
 def _root(path: Path) -> ET.Element:
+    raw = read_bytes(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise TrackError(f"{path}: {size / 1e6:.0f} MB is too large for a track file (at most "
-                             f"{MAX_BYTES / 1e6:.0f} MB)")
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise TrackError(f"{path}: cannot read the track file: {exc}") from None
-    if re.search(rb"<!\s*(DOCTYPE|ENTITY)", raw, re.IGNORECASE):
-        raise TrackError(f"{path}: DOCTYPE and ENTITY declarations are not allowed in a track file (they "
-                         "can expand or fetch content); remove them")
-    try:
-        return ET.fromstring(raw)
+        return SafeET.fromstring(raw, forbid_dtd=True)
+    except DefusedXmlException:
+        raise TrackError(f"{path}: DOCTYPE and ENTITY declarations and external references are not allowed in a "
+                         "track file (they can expand or fetch content); remove them") from None
     except ET.ParseError as exc:
         raise TrackError(f"{path}: not well-formed XML: {exc}; {FORMAT}") from None
 
@@ -59,7 +66,8 @@ def _array(path: Path, data: ET.Element, field: str, n: int) -> np.ndarray:
         vals = np.array([float(v) for v in el.text.split(",")])
     except ValueError:
         bad = next(v for v in el.text.split(",") if not _is_number(v))
-        raise TrackError(f"{path}: field data/{field}: {bad.strip()[:40]!r} is not a number") from None
+        raise TrackError(f"{path}: field data/{field}: value {el.text.split(',').index(bad) + 1} "
+                         f"({described(bad)}) is not a number") from None
     if vals.size != n:
         raise TrackError(f"{path}: field data/{field} has {vals.size} values; number_of_points says {n}")
     if not np.isfinite(vals).all():
@@ -76,11 +84,16 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def read_ribbon(path: Path) -> dict[str, np.ndarray | float | int]:
-    """Read and check a 3-D track file; the arrays in aerokit's frame (z up), and its length."""
+def read_ribbon(path: Path, *, bridges: int | None = None,
+                warnings: list[str] | None = None) -> dict[str, np.ndarray | float | int]:
+    """Read and check a 3-D track file; the arrays in aerokit's frame (z up), and its length.
+
+    ``bridges``: the bridges the run config declares, instead of the file's ``header/bridges``;
+    with neither, crossings that are bridges are accepted and a warning is appended to ``warnings``.
+    """
     root = _root(path)
     if root.tag != "circuit" or root.get("dimensions") != "3" or root.get("type", "closed") != "closed":
-        found = f"<{root.tag} " + " ".join(f'{k}="{v}"' for k, v in root.attrib.items()) + ">"
+        found = " ".join([described(root.tag)] + [f"{described(k)}={described(v)}" for k, v in root.attrib.items()])
         raise TrackError(f"{path}: the root element is {found}; expected <circuit type=\"closed\" "
                          f"dimensions=\"3\">; {FORMAT}")
     data = root.find("data")
@@ -90,9 +103,10 @@ def read_ribbon(path: Path) -> dict[str, np.ndarray | float | int]:
         n = int(data.get("number_of_points", ""))
     except ValueError:
         raise TrackError(f"{path}: data/number_of_points must be a whole number (got "
-                         f"{data.get('number_of_points')!r})") from None
+                         f"{described(data.get('number_of_points', ''))})") from None
     if n < 10:
         raise TrackError(f"{path}: data/number_of_points is {n}; a closed track needs at least 10 points")
+    check_size(path, points=n)
     a = {f: _array(path, data, f, n) for f in ("arclength", "centerline/x", "centerline/y", "centerline/z",
                                                 "nl", "nr", "yaw", "pitch", "roll")}
     s = a["arclength"]
@@ -106,12 +120,13 @@ def read_ribbon(path: Path) -> dict[str, np.ndarray | float | int]:
         try:
             length = float(header.text)
         except ValueError:
-            raise TrackError(f"{path}: header/track_length: {header.text.strip()[:40]!r} is not a number") from None
+            raise TrackError(f"{path}: header/track_length: {described(header.text)} is not a number") from None
         if not (math.isfinite(length) and length > s[-1]):
             raise TrackError(f"{path}: header/track_length ({length:g} m) must be finite and beyond the last "
                              f"arclength ({s[-1]:g} m): the last point connects back to the first")
     else:
         length = float(s[-1] + np.median(ds))
+    check_size(path, length=length)
     gaps = np.append(ds, length - s[-1])
     if gaps.max() > MAX_SPACING:
         i = int(np.argmax(gaps))
@@ -126,17 +141,73 @@ def read_ribbon(path: Path) -> dict[str, np.ndarray | float | int]:
             i = int(np.argmax(np.abs(a[f])))
             raise TrackError(f"{path}: field data/{f}: value {i + 1} is {a[f][i]:g} rad; at most {MAX_ANGLE} rad "
                              f"({math.degrees(MAX_ANGLE):.0f} deg) either way is allowed (values in radians)")
-    bridges = 0
+    declared = "the run config (track.bridges)" if bridges is not None else "the file"
     decl = root.find("header/bridges")
-    if decl is not None and decl.text:
+    if bridges is None and decl is not None and decl.text and decl.text.strip():
         try:
             bridges = int(decl.text)
         except ValueError:
-            raise TrackError(f"{path}: header/bridges must be a whole number (got {decl.text.strip()!r})") from None
-    x, y = a["centerline/x"], -a["centerline/y"]  # the file's y points south, z down
-    check_crossings(path, np.column_stack([x, y]), bridges)
-    return {"s": s, "length": length, "x": x, "y": y, "elevation": -a["centerline/z"], "heading": -a["yaw"],
+            bridges = -1
+        if bridges < 0:
+            raise TrackError(f"{path}: header/bridges must be a whole number >= 0 (got {described(decl.text)})")
+    x, y, z = a["centerline/x"], -a["centerline/y"], -a["centerline/z"]  # the file's y points south, z down
+    heading = -a["yaw"]
+    check_geometry(path, s, length, x, y, z, heading, a["pitch"])
+    xy = np.column_stack([x, y])
+    found = check_crossings(path, xy, bridges, declared=declared)
+    if found and bridges is None and warnings is not None:
+        warnings.append(bridge_warning(path, xy, found, f"<bridges>{len(found)}</bridges> in the file's header, or "
+                                                        f"bridges = {len(found)} in [track] of the run config"))
+    return {"s": s, "length": length, "x": x, "y": y, "elevation": z, "heading": heading,
             "slope": a["pitch"], "banking": a["roll"], "width_left": a["nl"], "width_right": a["nr"]}
+
+
+def check_geometry(path, s: np.ndarray, length: float, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+                   heading: np.ndarray, slope: np.ndarray) -> dict[str, float]:
+    """Refuse a ribbon whose distance, heading or slope disagree with its points; return the largest
+    deviations (``distance`` as a share of the lap, ``heading`` and ``slope`` in deg).
+
+    Arrays in aerokit's frame (z up, heading from x towards y), the points of a closed lap at
+    distances ``s``. The distance is compared with the 3-D distance along the points (at every
+    point and round the lap; the first point beyond the tolerance is named); the heading's unit
+    vector, averaged over HEADING_WINDOW, with the chord over that window; the slope with that of
+    the chord from the point before to the one after. Tolerances: DISTANCE_TOLERANCE,
+    HEADING_TOLERANCE, SLOPE_TOLERANCE.
+    """
+    n = s.size
+    p = np.column_stack([x, y, z])
+    step = np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(step)])
+    off = np.abs(np.append(s, length) - along) / length
+    i = int(np.argmax(off > DISTANCE_TOLERANCE))  # the first point beyond it (they add up along the lap)
+    if off[i] > DISTANCE_TOLERANCE:
+        where = (f"field data/arclength: at point {i + 1} it is {s[i]:.1f} m" if i < n
+                 else f"header/track_length: the lap is {length:.1f} m")
+        raise TrackError(f"{path}: {where}, but the 3-D distance along the centre line's x, y, z points is "
+                         f"{along[i]:.1f} m, {100 * off[i]:.1f} % of the lap apart (at most "
+                         f"{100 * DISTANCE_TOLERANCE:g} % is allowed)")
+    k = min(max(int(round(HEADING_WINDOW / 2 / (length / n))), 1), n // 4)
+    chord = np.roll(p[:, :2], -k, axis=0) - np.roll(p[:, :2], k, axis=0)
+    u = np.exp(1j * heading)
+    ext = np.concatenate([u[n - k:], u, u[:k]])
+    total = np.concatenate([[0.0], np.cumsum(ext)])
+    mean = total[2 * k + 1:2 * k + 1 + n] - total[:n] - 0.5 * (ext[:n] + ext[2 * k:2 * k + n])  # trapezoid
+    turn = np.degrees(np.abs(np.angle((chord[:, 0] + 1j * chord[:, 1]) * np.conj(mean))))
+    i = int(np.argmax(turn))
+    if turn[i] > HEADING_TOLERANCE:
+        raise TrackError(f"{path}: field data/yaw: at point {i + 1} (s = {s[i]:.0f} m) the heading is {turn[i]:.1f} "
+                         f"deg off the direction of the centre line's x-y points (both over {2 * k * length / n:.0f} "
+                         f"m); at most {HEADING_TOLERANCE:g} deg is allowed (yaw is the heading, in radians)")
+    rise = np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)
+    grade = np.degrees(np.arctan2(rise[:, 2], np.hypot(rise[:, 0], rise[:, 1])))
+    apart = np.abs(grade - np.degrees(slope))
+    i = int(np.argmax(apart))
+    if apart[i] > SLOPE_TOLERANCE:
+        raise TrackError(f"{path}: field data/pitch: at point {i + 1} (s = {s[i]:.0f} m) the slope is "
+                         f"{math.degrees(slope[i]):.1f} deg, but the centre line's z points climb {grade[i]:.1f} deg "
+                         f"there ({apart[i]:.1f} deg apart); at most {SLOPE_TOLERANCE:g} deg is allowed (pitch is "
+                         "positive uphill, in radians; z points down)")
+    return {"distance": float(off.max()), "heading": float(turn.max()), "slope": float(apart.max())}
 
 
 class RibbonXMLSource(TrackSource):
@@ -145,12 +216,16 @@ class RibbonXMLSource(TrackSource):
     def available(self, search_path: Sequence[Path]) -> list[TrackInfo]:
         return [TrackInfo(name=f.stem, source="ribbon_xml", location=str(f)) for f in track_files(search_path, ".xml")]
 
-    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float) -> Track | None:
+    def open(self, ref: str, search_path: Sequence[Path], *, smoothing: float,
+             bridges: int | None = None) -> Track | None:
         path = track_file(ref, search_path, ".xml")
         if path is None:
             return None
-        d = read_ribbon(path)
-        return RibbonTrack(name=path.stem, smoothing=smoothing, origin=str(path.resolve()), **d)
+        warnings: list[str] = []
+        d = read_ribbon(path, bridges=bridges, warnings=warnings)
+        track = RibbonTrack(name=path.stem, smoothing=smoothing, origin=str(path.resolve()), **d)
+        track.warnings = tuple(w.replace(str(path), path.name, 1) for w in warnings)
+        return track
 
     def searched(self, ref: str, search_path: Sequence[Path]) -> list[str]:
         return searched_for(ref, search_path, ".xml")

@@ -1,8 +1,11 @@
 """The CSV track reader: the self-crossing check against a test of every pair, and large files."""
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -14,8 +17,8 @@ def every_pair(xy):
     n = len(xy)
     b = np.roll(xy, -1, axis=0)
 
-    def orient(p, q, r):
-        return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+    def orient(p, q, r):  # a point on the line counts as on its left
+        return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])) or 1.0
 
     for i in range(n):
         for j in range(i + 2, n):
@@ -70,3 +73,52 @@ def test_a_large_clean_file_is_read_whole(tmp_path):
     assert xy.shape == (n, 2) and not notes
     np.testing.assert_allclose(xy, data[:, :2], rtol=1e-12)
     np.testing.assert_allclose(wl, data[:, 3], rtol=1e-12)
+
+
+def test_the_series_evaluates_as_the_direct_sum_on_a_real_track():
+    """FourierSeries.__call__ (grid and Taylor series, O(K log K + m)) against the direct sum over
+    every coefficient, O(K m): Catalunya's curvature, heading and widths, at and off the lap."""
+    from aerokit import CentrelineTrack
+    from aerokit.core.contract.centreline import DIRECT_TERMS
+
+    from tests.conftest import ROOT
+
+    folders = os.environ.get("AEROKIT_TRACK_PATH", "").split(os.pathsep) + [str(ROOT.parent / "shared" / "tracks")]
+    path = next((Path(f) / "Catalunya.csv" for f in folders if f and (Path(f) / "Catalunya.csv").is_file()), None)
+    if path is None:
+        pytest.skip("the TUM tracks (../shared/tracks) are not here")
+    xy, wr, wl, _ = read_centreline(path)
+    for smoothing in (5.0, 0.0):
+        track = CentrelineTrack(name="c", xy=xy, width_right=wr, width_left=wl, smoothing=smoothing)
+        s = np.r_[np.arange(0.0, track.length, 1.37), [-3.0, track.length + 2.5]]
+        assert s.size * track.line.theta.coeffs.size > DIRECT_TERMS  # the fast path
+        for series, derivative in ((track.line.theta, 1), (track.line.theta, 0), (track.line.width_left, 0)):
+            w = 2 * np.pi * np.arange(series.coeffs.size) / series.period
+            c = series.coeffs * (1j * w) ** derivative
+            direct = np.concatenate([np.real(np.exp(1j * np.multiply.outer(part, w)) @ c)
+                                     for part in np.array_split(s, 64)])
+            fast = series(s, derivative)
+            assert np.abs(fast - direct).max() <= 1e-12 * np.abs(direct).max()
+
+
+def test_the_lap_length_cap_is_one_number():
+    from aerokit.core.host.tracks import MAX_LAP_LENGTH
+    from aerokit.plugins.track_files import MAX_LENGTH
+
+    assert MAX_LAP_LENGTH == MAX_LENGTH == 50_000.0
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda d: Path("/proc/self/environ"), "not a regular file on disk"),
+    (lambda d: Path("/dev/zero"), "a character device"),
+    (lambda d: (os.mkfifo(d / "pipe.csv"), d / "pipe.csv")[1], "a FIFO"),
+])
+def test_the_reader_itself_refuses_what_is_not_a_regular_file_without_blocking_or_quoting(tmp_path, make, fragment):
+    from aerokit import TrackError
+
+    path = make(tmp_path)
+    if not os.path.exists(path):
+        pytest.skip(f"{path} is not on this system")
+    with pytest.raises(TrackError) as err:
+        read_centreline(path)
+    assert fragment in str(err.value) and "=" not in str(err.value)

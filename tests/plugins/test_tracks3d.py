@@ -118,16 +118,28 @@ def _csv(xy, bridges=None):
     return head + "\n".join(f"{x},{y},5.0,5.0" for x, y in xy) + "\n"
 
 
-def test_a_figure_of_eight_imports_where_its_bridge_is_declared(tmp_path):
+def test_a_figure_of_eight_imports_with_a_warning_unless_its_bridge_is_declared(tmp_path):
     pts = figure_eight(50.0)
     path = tmp_path / "eight.csv"
     path.write_text(_csv(pts))
-    with pytest.raises(TrackError, match="crosses itself.*declare it in the file"):
-        read_centreline(path)
+    warnings = []
+    xy, _, _, _ = read_centreline(path, warnings=warnings)
+    assert len(xy) == len(pts) and len(warnings) == 1
+    for frag in ("crosses itself once", "taken as a bridge", "near x = ", "apart along the lap", "at 60 deg",
+                 "'# bridges = 1'", "bridges = 1 in [track]"):
+        assert frag in warnings[0], (frag, warnings[0])
     path.write_text(_csv(pts, bridges=1))
-    xy, _, _, _ = read_centreline(path)
-    assert len(xy) == len(pts)
+    warnings = []
+    xy, _, _, _ = read_centreline(path, warnings=warnings)
+    assert len(xy) == len(pts) and not warnings
     assert check_crossings(path, xy, 1) and len(check_crossings(path, xy, 1)) == 1
+    # bridges = 0, in the file or in the run config (which wins), refuses it
+    with pytest.raises(TrackError, match=r"crosses itself.*like a bridge.*run config \(track.bridges\) declares no"):
+        read_centreline(path, bridges=0)
+    path.write_text(_csv(pts, bridges=0))
+    with pytest.raises(TrackError, match="crosses itself.*like a bridge.*the file declares no bridges"):
+        read_centreline(path)
+    read_centreline(path, bridges=1)
 
 
 def test_a_folded_line_is_refused_with_todays_message_even_with_a_bridge_declared(tmp_path):
@@ -159,3 +171,51 @@ def test_the_generated_figure_of_eight_solves(tmp_path, plugins):
     # two loops of 50 m: turned through at a steady-state speed, the lap is symmetric
     vx = res["vx"]
     assert 15.0 < vx.min() < 30.0 and res.laptime < 639.0 / vx.min()
+
+
+def _geometry_of_quickstart_3d():
+    """The arrays generated_tracks.hillside builds quickstart-3d from (its x-y line, elevation, slope)."""
+    from aerokit.plugins.generated_tracks import GeneratedTracks
+
+    base = GeneratedTracks().open("quickstart", [], smoothing=5.0)
+    n = max(int(base.length / 2.0), 64)
+    s = np.arange(n) * base.length / n
+    x, y = base.position(s)
+    w = 2 * np.pi / base.length
+    z = 6.0 * (1 - np.cos(w * s)) + 2.0 * np.sin(2 * w * s)
+    slope = np.arctan(6.0 * w * np.sin(w * s) + 4.0 * w * np.cos(2 * w * s))
+    return s, base.length, x, y, z, base.heading(s), slope
+
+
+@pytest.mark.parametrize("name", ["catalunya_3d", "catalunya_2022_3d", "laguna_seca_3d", "mugello_3d", "quickstart-3d"])
+def test_real_ribbons_and_quickstart_3d_pass_the_geometry_checks_comfortably(name):
+    """Measured: distance 0.13 % (catalunya_3d), heading 0.12 deg (laguna_seca_3d; quickstart-3d 0.84),
+    slope 0.20 deg (laguna_seca_3d): each at most a third of its tolerance."""
+    from aerokit.plugins import ribbon_xml
+
+    if name == "quickstart-3d":
+        args = _geometry_of_quickstart_3d()
+    else:
+        if tracks_3d() is None:
+            pytest.skip("the 3-D tracks (../shared/tracks-3d) are not here")
+        d = read_ribbon(tracks_3d() / f"{name}.xml")
+        args = d["s"], d["length"], d["x"], d["y"], d["elevation"], d["heading"], d["slope"]
+    dev = ribbon_xml.check_geometry(name, *args)
+    assert dev["distance"] < ribbon_xml.DISTANCE_TOLERANCE / 3
+    assert dev["heading"] < ribbon_xml.HEADING_TOLERANCE / 3
+    assert dev["slope"] < ribbon_xml.SLOPE_TOLERANCE / 3
+
+
+def test_a_ribbon_whose_heading_contradicts_its_points_is_refused_naming_field_point_and_angle(tmp_path):
+    path = tmp_path / "ring.xml"
+    path.write_text(_ribbon_xml(yaw=np.full(60, -math.pi / 2)))  # straight ahead on a circle
+    with pytest.raises(TrackError, match=r"data/yaw: at point \d+ \(s = \d+ m\) the heading is [\d.]+ deg off"):
+        read_ribbon(path)
+
+
+def test_an_xml_doctype_is_refused_by_the_parser_in_any_encoding(tmp_path):
+    path = tmp_path / "ring.xml"
+    text = _ribbon_xml(prologue='<?xml version="1.0" encoding="UTF-16"?><!DOCTYPE c [<!ENTITY a "aaaa">]>')
+    path.write_bytes(text.encode("utf-16"))
+    with pytest.raises(TrackError, match="DOCTYPE and ENTITY declarations.*not allowed"):
+        read_ribbon(path)

@@ -11,6 +11,8 @@ exp(-sigma^2 / 2R^2).
 
 from __future__ import annotations
 
+import math
+
 import attrs
 import numpy as np
 
@@ -37,15 +39,58 @@ class FourierSeries:
         return cls(period=period, coeffs=c * weights)
 
     def __call__(self, s: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """The series' ``derivative``-th derivative at distances ``s`` (any shape, any real values).
+
+        In O(K log K + m) for K coefficients and m distances, not O(K m): from a grid of M >= 4K
+        points the values of the derivatives ``derivative`` .. ``derivative + T - 1`` come from
+        inverse FFTs, exact up to rounding, and each distance takes the Taylor series of its
+        nearest grid point, whose remainder, below ``rho^T / T!`` of the sum of the terms'
+        magnitudes (rho = pi/4 at most), is beneath double precision (:data:`TAYLOR_REMAINDER`).
+        A few distances are summed directly (the same values to about 1e-13).
+        """
         s = np.asarray(s, dtype=float)
         flat = s.reshape(-1)
-        out = np.empty(flat.size)
-        w = 2 * np.pi * np.arange(self.coeffs.size) / self.period
+        size = self.coeffs.size
+        w = 2 * np.pi * np.arange(size) / self.period
         c = self.coeffs * (1j * w) ** derivative
-        for i in range(0, flat.size, 1024):  # chunks bound the size of the basis matrix
-            part = flat[i : i + 1024]
-            out[i : i + 1024] = np.real(np.exp(1j * np.multiply.outer(part, w)) @ c)
+        if flat.size * size <= DIRECT_TERMS:
+            out = np.real(np.exp(1j * np.multiply.outer(flat, w)) @ c) if flat.size else np.empty(0)
+            return out.reshape(s.shape)
+        m = _grid_size(size)
+        h = self.period / m
+        rho = np.pi * (size - 1) / m  # the largest w * h / 2
+        terms = 1
+        while rho ** terms / math.factorial(terms) > TAYLOR_REMAINDER:
+            terms += 1
+        pos = flat / h
+        node = np.rint(pos)
+        t = pos - node  # in [-1/2, 1/2]: the distance to the nearest grid point, in steps
+        j = np.mod(node, m).astype(np.int64)
+        step = 1j * w * h
+        out = np.zeros(flat.size)
+        power = np.ones(flat.size)
+        spectrum = np.zeros(m // 2 + 1, complex)
+        for p in range(terms):
+            # Re sum_k c_k e^{2 pi i k j / m} for every j: irfft halves all but the first term
+            spectrum[:size] = c
+            spectrum[1:size] *= 0.5
+            values = np.fft.irfft(spectrum, m) * m
+            out += values[j] * power
+            power = power * t / (p + 1)
+            c = c * step
         return out.reshape(s.shape)
+
+
+#: below this many products of distances and coefficients a series is summed directly
+DIRECT_TERMS = 1 << 16
+#: the Taylor remainder bound of :meth:`FourierSeries.__call__`, relative to the sum of the terms' magnitudes
+TAYLOR_REMAINDER = 1e-18
+
+
+def _grid_size(size: int) -> int:
+    """The grid of a series of ``size`` coefficients: an even power of two, at least 4 (size - 1) and
+    2 size (so that irfft's Nyquist term, halved and of no coefficient, stays zero)."""
+    return 1 << max(int(math.ceil(math.log2(max(4 * (size - 1), 2 * size + 2, 16)))), 4)
 
 
 def _closed_arclength(xy: np.ndarray) -> tuple[np.ndarray, float]:
