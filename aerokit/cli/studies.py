@@ -130,17 +130,20 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
 @many_solves_options("print the index rows as JSON")
 @click.option("--ipopt-logs", is_flag=True, help="write IPOPT's log of each point beside its result "
               "(OUTPUT/points/<id>.ipopt.log)")
-@reports_errors()
+@click.option("--max-points", type=click.IntRange(min=1), metavar="N",
+              help="solve up to N points (default 10,000); a larger sweep is refused before anything is written")
+@reports_errors(interrupted="the index keeps every point finished before it; run the sweep again to resume")
 def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, disabled, quiet, verbose, hsl_library,
-          ipopt_logs):
+          ipopt_logs, max_points):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
 
     SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
     key path; every combination is a point. Each point writes OUTPUT/points/<id>.h5 (and the
     <id>.toml it was solved from); OUTPUT/index.csv lists inputs, status and lap time and is
-    rewritten after every point. A rerun skips points already done; a failed point is recorded
-    with its error and the others carry on. Each point starts from the nearest solved point of
-    the same configuration and track (warm start); docs/sweeps.md has the details.
+    rewritten after every point (a sweep replaces only an index it wrote itself). A rerun skips
+    points already done; a failed point is recorded with its error and the others carry on.
+    Each point starts from the nearest solved point of the same configuration and track (warm
+    start); docs/sweeps.md has the details. More than 10,000 points need --max-points.
 
     \b
     SWEEP.toml:
@@ -169,14 +172,14 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, di
                                TimeRemainingColumn)
 
     from aerokit.core.studies.sweep.runner import require_dask, run_sweep
-    from aerokit.core.studies.sweep.spec import load_sweep
+    from aerokit.core.studies.sweep.spec import MAX_POINTS, load_sweep
     from aerokit.progress import PlainProgress
     from aerokit.presentation.console import sweep_table
 
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     if not serial:
         require_dask()
-    spec = load_sweep(sweep_file, output=out_dir)
+    spec = load_sweep(sweep_file, output=out_dir, max_points=max_points or MAX_POINTS)
     ps = load_plugins(disabled, err)
     if hsl_library is not None:
         hsl_library = local_options(hsl_library).hsl_library  # checked (and made absolute) here
@@ -204,6 +207,8 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, di
                 if shown:
                     err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(row['status'])}: "
                               f"{escape(str(row.get('error'))[:300])}")
+            elif row.get("error"):  # e.g. IPOPT's log of the point could not be written
+                err.print(f"[yellow]point {escape(row['point'])}:[/] {escape(str(row['error'])[:300])}")
             if plain is not None:
                 lap = f", lap {row['laptime_s']:.3f} s" if row["status"] == "ok" else ""
                 plain.line(f"point {row['point']} ({state['done']} of {state['todo']}): {row['status']}{lap}, "

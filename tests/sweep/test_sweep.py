@@ -41,7 +41,7 @@ def test_four_points_on_a_local_cluster_then_a_rerun_does_nothing(tmp_path, plug
     from aerokit import read_result
 
     for r in rows:
-        res = read_result(r["result"])
+        res = read_result(outcome.index.parent / r["result"])  # relative to the index: points/<id>.h5
         assert res.parameter("rear_wing.angle").value == pytest.approx(r["devices.rear_wing.angle"])
         assert res.parameter("brake_balance").value == pytest.approx(r["powertrain.brake_balance"])
         assert res.laptime == pytest.approx(r["laptime_s"])
@@ -145,3 +145,58 @@ def test_a_point_cannot_name_a_library_and_logs_come_from_the_command_line(tmp_p
     assert not (points / f"{bad['point']}.ipopt.log").exists()
     res = CliRunner().invoke(cli, ["sweep", str(path), "--serial", "-q", "--hsl-library", str(tmp_path / "no.so")])
     assert res.exit_code == 2 and "--hsl-library" in res.output and "no such file" in res.output
+
+
+def test_index_cells_are_one_line_and_read_back(tmp_path):
+    from aerokit.core.results.sweep_index import write_index
+
+    msg = 'invalid configuration a.toml (1 problem):\n  - a\tb "c", d\\e \x1b[31m\u2028'
+    write_index(tmp_path / "index.csv", ["vehicle.mass"],
+                [{"point": "p1", "config": "/c\nx.toml", "vehicle.mass": 1.5, "status": "failed", "error": msg}],
+                sweep=tmp_path / "sw.toml")
+    raw = (tmp_path / "index.csv").read_text()
+    assert len(raw.splitlines()) == 2 and "\x1b" not in raw and "\\x1b" in raw
+    (row,) = read_index(tmp_path / "index.csv")
+    assert row["error"] == msg and row["config"] == "/c\nx.toml" and row["vehicle.mass"] == 1.5
+    assert row["sweep"] == str(tmp_path / "sw.toml")
+
+
+def test_a_sweep_claims_only_its_own_index(tmp_path):
+    import csv
+
+    from aerokit.core.contract.errors import OutputError
+    from aerokit.core.results.sweep_index import claim_index, write_index
+
+    index, me = tmp_path / "index.csv", tmp_path / "sw.toml"
+    assert claim_index(index, me, {"p1"}) == []  # none yet
+    write_index(index, [], [{"point": "p1", "status": "ok", "laptime_s": 33.0}], sweep=me)
+    assert [r["point"] for r in claim_index(index, me, {"p1"})] == ["p1"]
+    with pytest.raises(OutputError, match="is the index of another sweep"):
+        claim_index(index, tmp_path / "other.toml", {"p1"})
+    with index.open("w", newline="") as fh:  # an index of an aerokit from before the sweep column
+        csv.writer(fh).writerows([["point", "config", "track", "status", "laptime_s"], ["p1", "c", "", "ok", "33.0"]])
+    assert [r["point"] for r in claim_index(index, me, {"p1", "p2"})] == ["p1"]  # its points are ours
+    with pytest.raises(OutputError, match="points this sweep does not have"):
+        claim_index(index, me, {"p2"})
+
+
+def test_the_planner_keeps_the_nearest_solved_point_as_a_full_scan_finds_it(tmp_path):
+    from pathlib import Path
+
+    from aerokit.core.studies.sweep.planner import Planner
+    from aerokit.core.studies.sweep.spec import SweepPoint, SweepSpec
+
+    vals = (1.0, 2.0, 4.0, 8.0, 9.0)
+    spec = SweepSpec(source=Path("/s"), configs=(Path("/c"),), tracks=(), parameters=(("vehicle.mass", vals),),
+                     output=tmp_path)
+    pts = [SweepPoint(id=f"p{i}", config=Path("/c"), track=None, values=(("vehicle.mass", v),), toml=Path("/t"),
+                      result=Path("/r"), group="g") for i, v in enumerate(vals)]
+    rows = {p.id: {"point": p.id, "status": "ok" if p.id == "p2" else "pending"} for p in pts}
+    planner, order = Planner(spec, pts, rows), []
+    while (nxt := planner.next()) is not None:
+        p, seed = nxt
+        order.append((p.id, seed["point"]))
+        rows[p.id] = {**rows[p.id], "status": "ok"}
+        planner.done(p)
+    # the pending point nearest to a solved one first, each from its nearest solved point
+    assert order == [("p1", "p2"), ("p0", "p1"), ("p3", "p2"), ("p4", "p3")]

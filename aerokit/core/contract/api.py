@@ -3,9 +3,9 @@ marker, the version of the plugin interface and the package version."""
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
-
 import pluggy
+
+from .distribution import own_distribution
 
 #: Marker for hook implementations in plugins: ``@aerokit.hookimpl``.
 hookimpl = pluggy.HookimplMarker("aerokit")
@@ -18,7 +18,5 @@ PLUGIN_API_VERSION = 2
 #: the versions of the interface this aerokit provides (a plugin written for any of them works)
 PLUGIN_API_VERSIONS = (1, 2)
 
-try:
-    __version__ = version("aerokit")
-except PackageNotFoundError:  # pragma: no cover - running from a checkout that was never installed
-    __version__ = "0.0.0+unknown"
+_own = own_distribution()  # not the first distribution named aerokit on the path: the one imported
+__version__ = _own.version if _own is not None else "0.0.0+unknown"  # a checkout never installed

@@ -9,20 +9,28 @@ declared by two distributions is an error naming both, until the user picks one,
 the other as ``DIST:NAME`` (``--disable-plugin`` / ``AEROKIT_DISABLE_PLUGINS``) or by
 preferring distributions in order (``AEROKIT_PLUGIN_PREFER=aerokit``). Built-ins have no
 precedence of their own, so an installed package cannot displace one unnoticed.
+
+The built-ins are the entry points of the distribution that is this aerokit (:func:`discover`):
+another distribution named ``aerokit`` on the path is reported by name and location, and none of
+its code is imported. Plugin code that raises, or calls ``sys.exit``, while it is imported or
+registers is a load failure naming the plugin and its distribution; Ctrl-C still interrupts.
 """
 
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterable
-from importlib.metadata import EntryPoint, entry_points
+from importlib.metadata import Distribution, EntryPoint, distributions
+from pathlib import Path
 
 import attrs
 import pluggy
 
 from ..contract.api import PLUGIN_API_VERSION, PLUGIN_API_VERSIONS, __version__
+from ..contract.distribution import PACKAGE as _PACKAGE, is_this_aerokit
 from . import hookspecs
-from ..contract.errors import PluginError
+from ..contract.errors import Interrupted, PluginError
 from .registry import DISABLE_ENV, PREFER_ENV, Registry, pick, resolve_hint
 from .plugin_errors import formatted_traceback, module_file, raised_at
 
@@ -66,6 +74,64 @@ def _dist_of(ep: EntryPoint) -> tuple[str, str]:
     if dist is None:
         return "?", "?"
     return dist.metadata["Name"], dist.version
+
+
+def _failed(exc: BaseException) -> str:
+    """What plugin code did instead of loading: the exception, or the exit it asked for."""
+    if isinstance(exc, SystemExit):
+        return f"called sys.exit({exc.code!r}), which a plugin may not do"
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _normal(name: object) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower() if isinstance(name, str) else ""
+
+
+def _location(dist: Distribution) -> str:
+    return str(getattr(dist, "_path", None) or dist.locate_file(""))
+
+
+def discover(group: str = ENTRY_POINT_GROUP, package: Path = _PACKAGE) -> tuple[list[EntryPoint], list[str]]:
+    """The entry points of ``group`` and what was left out, as warnings.
+
+    One distribution per name, the first on the path (as :func:`importlib.metadata.entry_points`),
+    except ``aerokit``: its entry points are those of the distribution(s) that installed the
+    imported package (:func:`is_this_aerokit`), and each must be a module of that package. Any
+    other distribution named aerokit is a conflict, reported by name and location; its entry
+    points are never loaded."""
+    seen: set[str] = set()
+    eps: list[EntryPoint] = []
+    own: set[str] = set()
+    notes: list[str] = []
+    for dist in distributions():
+        name = _normal(dist.metadata["Name"])
+        if not name or (name in seen and name != "aerokit"):
+            continue
+        seen.add(name)
+        try:
+            found = list(dist.entry_points.select(group=group))
+        except Exception as exc:  # unreadable metadata: skipped, said
+            notes.append(f"the entry points of {dist.metadata['Name']} ({_location(dist)}) cannot be read: {exc}")
+            continue
+        if name != "aerokit":
+            eps += found
+            continue
+        if not is_this_aerokit(dist, package):
+            notes.append(f"another distribution named aerokit ({dist.version}, at {_location(dist)}) is on the path; "
+                         f"it is not this aerokit (the package at {package}), so its entry points "
+                         f"({', '.join(sorted(e.name for e in found)) or 'none'}) are not loaded and none of its code "
+                         "is imported: remove it, or take its folder off the Python path")
+            continue
+        for ep in found:
+            if ep.name in own:
+                continue  # a second record of this aerokit (e.g. an egg-info beside an editable install)
+            if ep.module.split(".")[0] != "aerokit":
+                notes.append(f"aerokit's entry point {ep.name} = {ep.value} ({_location(dist)}) is not a module of "
+                             "aerokit, so it is not loaded: reinstall aerokit")
+                continue
+            own.add(ep.name)
+            eps.append(ep)
+    return eps, notes
 
 
 def _env_list(var: str) -> tuple[str, ...]:
@@ -121,11 +187,11 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
             pm.set_blocked(name)
     dists: dict[str, tuple[str, str, str]] = {}
     failures: list[PluginFailure] = []
-    eps = sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda e: (_dist_of(e)[0], e.name)) \
-        if use_entry_points else []
+    found, notes = discover() if use_entry_points else ([], [])
+    eps = sorted(found, key=lambda e: (_dist_of(e)[0], e.name))
     plain = {e.name for e in eps} | {n for n, _ in extra}
     qualified = {f"{_dist_of(e)[0]}:{e.name}" for e in eps}
-    warnings = [f"{name!r} is disabled ({how[name]}) but no installed plugin is called that; installed: "
+    warnings = notes + [f"{name!r} is disabled ({how[name]}) but no installed plugin is called that; installed: "
                 f"{', '.join(sorted(qualified if ':' in name else plain)) or '(none)'}"
                 for name in blocked if name not in plain | qualified]
     eps = [e for e in eps if e.name not in blocked and f"{_dist_of(e)[0]}:{e.name}" not in blocked]
@@ -152,22 +218,26 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
             continue
         try:
             obj = ep.load()
-        except Exception as exc:  # a broken plugin must not take aerokit down
+            api = getattr(obj, "AEROKIT_PLUGIN_API", PLUGIN_API_VERSION)
+        except (KeyboardInterrupt, Interrupted):
+            raise
+        except BaseException as exc:  # a broken plugin must not take aerokit down, nor end it (sys.exit)
             at = raised_at(exc, module_file(ep.module))
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
-                                          error=f"failed to import {ep.value}: {type(exc).__name__}: {exc} (at {at})",
+                                          error=f"failed to import {ep.value}: {_failed(exc)} (at {at})",
                                           traceback=formatted_traceback(exc)))
             continue
-        api = getattr(obj, "AEROKIT_PLUGIN_API", PLUGIN_API_VERSION)
         if api not in PLUGIN_API_VERSIONS:
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
                                           error=api_mismatch(api)))
             continue
         try:
             pm.register(obj, name=ep.name)
-        except Exception as exc:
+        except (KeyboardInterrupt, Interrupted):
+            raise
+        except BaseException as exc:
             failures.append(PluginFailure(name=ep.name, distribution=dist, version=ver,
-                                          error=f"could not be registered: {exc}"))
+                                          error=f"could not be registered: {_failed(exc) if isinstance(exc, SystemExit) else exc}"))
             continue
         dists[ep.name] = (dist, ver, ep.value)
     for name, obj in extra:
@@ -192,15 +262,15 @@ def make_plugin_manager(*, disabled: Iterable[str] = (), extra: Iterable[tuple[s
         for hook_name, impl in impls[plugin_name]:
             try:
                 impl.function(registry=registry)
-            except PluginError:
+            except (PluginError, KeyboardInterrupt, Interrupted):
                 raise
-            except Exception as exc:
+            except BaseException as exc:  # also sys.exit: the plugin is not loaded, aerokit goes on
                 registry._restore(saved)
                 pm.unregister(name=plugin_name)
                 dists.pop(plugin_name, None)
                 failures.append(PluginFailure(
                     name=plugin_name, distribution=dist, version=ver,
-                    error=f"{hook_name} failed: {type(exc).__name__}: {exc} (at {raised_at(exc, impl.plugin)}); "
+                    error=f"{hook_name} failed: {_failed(exc)} (at {raised_at(exc, impl.plugin)}); "
                           "nothing the plugin registered is kept", traceback=formatted_traceback(exc)))
                 break
     registry.note_failed([f"{f.name} from {f.distribution} {f.version}" for f in failures])
@@ -229,8 +299,10 @@ def add_commands(plugin_set: PluginSet, cli) -> list[PluginFailure]:
             replaced = sorted(n for n, c in before.items() if cli.commands.get(n) is not c)
             error = (f"aerokit_add_commands replaced the command{'s' if len(replaced) > 1 else ''} "
                      f"{', '.join(replaced)}; a plugin may only add commands of new names") if replaced else None
-        except Exception as exc:  # a broken plugin must not break the command line
-            error = f"aerokit_add_commands failed: {type(exc).__name__}: {exc} (at {raised_at(exc, impl.plugin)})"
+        except (KeyboardInterrupt, Interrupted):
+            raise
+        except BaseException as exc:  # a broken plugin must not break the command line, nor end it
+            error = f"aerokit_add_commands failed: {_failed(exc)} (at {raised_at(exc, impl.plugin)})"
         if error is not None:
             cli.commands.clear()
             cli.commands.update(before)

@@ -15,6 +15,10 @@ class Planner:
     distance being the swept values' differences over each value's range; a group with no solved
     point starts cold (a second cold start only when a worker would otherwise wait), from the
     point farthest from those already running.
+
+    Each pending point keeps its nearest solved point so far, updated with the points solved
+    since the last call, so a sweep of n points costs O(n^2) distances, not O(n^3). Ties go to
+    the pending point, then the solved point, that comes first in the sweep's order.
     """
 
     def __init__(self, spec: SweepSpec, points: Sequence[SweepPoint], rows: dict[str, dict]):
@@ -23,6 +27,9 @@ class Planner:
         self.points = list(points)
         self.pending = [p for p in points if rows[p.id]["status"] == "pending"]
         self.running: list[SweepPoint] = []
+        self._order = {p.id: i for i, p in enumerate(self.points)}
+        self._seen: set[str] = set()  # solved points taken into account in _best
+        self._best: dict[str, tuple[float, int]] = {}  # pending id -> (distance, order of the nearest solved)
         self.spans = {}  # per axis: the range of each component (keys joined by '+' have several)
         for key, vals in spec.parameters:
             cols = list(zip(*vals)) if "+" in key else [vals]
@@ -48,15 +55,19 @@ class Planner:
             return None
         choice, seed = self.pending[0], None
         if self.warm:
-            solved = [p for p in self.points if self.rows[p.id].get("status") == "ok"]
-            best = (math.inf, None, None)
+            new = [q for q in self.points if q.id not in self._seen and self.rows[q.id].get("status") == "ok"]
+            self._seen.update(q.id for q in new)
             for p in self.pending:
-                for q in solved:
-                    dist = self.distance(p, q)
-                    if dist < best[0]:
-                        best = (dist, p, q)
-            if best[1] is not None:
-                choice, seed = best[1], dict(self.rows[best[2].id])
+                best = self._best.get(p.id, (math.inf, -1))
+                for q in new:
+                    cand = (self.distance(p, q), self._order[q.id])
+                    if cand[0] < math.inf and (best[1] < 0 or cand < best):
+                        best = cand
+                self._best[p.id] = best
+            near = min(self.pending, key=lambda p: (self._best[p.id][0], self._order[p.id]))
+            dist, at = self._best[near.id]
+            if at >= 0 and dist < math.inf:
+                choice, seed = near, dict(self.rows[self.points[at].id])
             else:  # cold: the pending point farthest from the running ones of its group
                 choice = max(self.pending, key=lambda p: min((self.distance(p, r) for r in self.running),
                                                              default=math.inf))

@@ -13,6 +13,7 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -22,11 +23,17 @@ import attrs
 from ...config.document import set_key
 from ...config.load import load_config
 from ...config.tomlwrite import dumps
-from ...contract.errors import ConfigError
+from ...contract.errors import ConfigError, OutputError
 from ...results.atomic import ensure_folder, write_text
+from ...results.sweep_index import one_line
 
 SWEEP_KEYS = ("config", "configs", "tracks", "parameters", "output", "warm_start", "warm_mu_init")
 WARM_MU_INIT = 1e-4  # barrier start of a warm-started point (docs/sweeps.md: measured against 1e-6 and 1e-5)
+#: the most points a sweep solves without --max-points (docs/sweeps.md: a point is a solve of seconds
+#: to minutes and leaves two files, and the index rewrites and the warm-start planning grow with the
+#: square of the count: 10,000 points are days of solving and gigabytes of files; a larger count is
+#: far more often a value list too long than a plan)
+MAX_POINTS = 10_000
 
 
 class SweepError(ConfigError):
@@ -63,15 +70,17 @@ class SweepPoint:
     toml: Path  # the point's own resolved configuration
     result: Path
     group: str  # points of one group share a warm start
+    text: str = attrs.field(default="", repr=False, eq=False)  # the content of ``toml``
 
     def row(self) -> dict:
         return {"point": self.id, "config": str(self.config), "track": self.track or "",
                 **{k: v for k, v in self.values}}
 
 
-def load_sweep(path: str | Path, *, output: str | Path | None = None) -> SweepSpec:
+def load_sweep(path: str | Path, *, output: str | Path | None = None, max_points: int = MAX_POINTS) -> SweepSpec:
     """Read and check a sweep file; every problem names the file and the field. ``output``
-    (relative to the current folder, as ``aerokit sweep -o``) replaces the file's ``output``."""
+    (relative to the current folder, as ``aerokit sweep -o``) replaces the file's ``output``.
+    A sweep of more than ``max_points`` points (counted, not listed) is refused."""
     path = Path(path)
     src = str(path)
     try:
@@ -144,11 +153,28 @@ def load_sweep(path: str | Path, *, output: str | Path | None = None) -> SweepSp
     if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not 0 < mu < 1:
         problems.append(f"warm_mu_init: a barrier parameter between 0 and 1, e.g. 1e-4 (got {mu!r})")
         mu = WARM_MU_INIT
+    if not problems:
+        problems += _size_problems(len(configs), len(tracks), [len(v) for _, v in items], max_points)
     if problems:
         raise SweepError([f"{src}: {p}" for p in problems], source=src)
     return SweepSpec(source=path.resolve(), configs=tuple(configs), tracks=tuple(tracks), parameters=tuple(items),
                      output=Path(output).resolve() if output is not None else (path.parent / out).resolve(),
                      warm_start=warm, warm_mu_init=float(mu))
+
+
+def count_points(spec: SweepSpec) -> int:
+    """How many points ``spec`` has: configurations x tracks x the length of every value list."""
+    return math.prod([len(spec.configs), max(len(spec.tracks), 1), *(len(v) for _, v in spec.parameters)])
+
+
+def _size_problems(n_configs: int, n_tracks: int, lengths: Sequence[int], max_points: int) -> list[str]:
+    factors = [n_configs, max(n_tracks, 1), *lengths]
+    n = math.prod(factors)
+    if n <= max_points:
+        return []
+    how = " x ".join(f"{f:,}" for f in factors)
+    return [f"{n:,} points ({how}: configs x tracks x the values of each parameter) is more than the limit of "
+            f"{max_points:,}; sweep fewer values, or pass --max-points {n} to solve them all"]
 
 
 def _key_problem(parts: Sequence[str]) -> str | None:
@@ -170,29 +196,43 @@ def _canonical(v) -> str:
     return json.dumps(v, sort_keys=True)
 
 
-def expand(spec: SweepSpec, registry) -> list[SweepPoint]:
-    """Every point of the sweep with its own configuration file written (base configs checked first)."""
+def expand(spec: SweepSpec, registry, *, write: bool = True) -> list[SweepPoint]:
+    """Every point of the sweep (base configs checked first), each with its own configuration
+    file written unless ``write`` is False (then :func:`write_points` writes them)."""
     bases = {c: load_config(c, registry) for c in spec.configs}  # ConfigError names the base file
     points_dir = spec.output / "points"
-    ensure_folder(points_dir)
     tracks: Sequence[str | None] = spec.tracks or (None,)
-    combos = list(itertools.product(*[vals for _, vals in spec.parameters])) or [()]
     points = []
     for cpath, track in itertools.product(spec.configs, tracks):
         base = bases[cpath]
         group = hashlib.sha1(_canonical([str(cpath), track]).encode()).hexdigest()[:8]
-        for combo in combos:
+        for combo in itertools.product(*[vals for _, vals in spec.parameters]):
             values = tuple(zip(spec.keys, combo))
             ident = "p" + hashlib.sha1(_canonical([str(cpath), track, [[k, v] for k, v in values]]).encode()).hexdigest()[:10]
             data = _point_data(spec, base, cpath, track, values)
             toml_path = points_dir / f"{ident}.toml"
-            head = [f"# point {ident} of the sweep {spec.source}", f"# base configuration: {cpath}"]
-            head += [f"# track: {track}"] if track else []
+            # comments of one line each: a name with a newline in it cannot add a line to the TOML
+            head = [f"# point {ident} of the sweep {one_line(str(spec.source))}",
+                    f"# base configuration: {one_line(str(cpath))}"]
+            head += [f"# track: {one_line(track)}"] if track else []
             head += [f"# {k} = {_canonical(v)}" for k, v in values]
-            write_text(toml_path, "\n".join(head) + "\n\n" + dumps(data), overwrite=True)
             points.append(SweepPoint(id=ident, config=cpath, track=track, values=values, toml=toml_path,
-                                     result=points_dir / f"{ident}.h5", group=group))
+                                     result=points_dir / f"{ident}.h5", group=group,
+                                     text="\n".join(head) + "\n\n" + dumps(data)))
+    if write:
+        write_points(spec, points)
     return points
+
+
+def write_points(spec: SweepSpec, points: Sequence[SweepPoint]) -> None:
+    """Write each point's configuration file into OUTPUT/points, a real folder of the output."""
+    points_dir = spec.output / "points"
+    if points_dir.is_symlink():
+        raise OutputError(f"{points_dir} is a symbolic link; a sweep writes its points only into a folder of its "
+                          f"output {spec.output}: remove the link")
+    ensure_folder(points_dir)
+    for p in points:
+        write_text(p.toml, p.text, overwrite=True)
 
 
 def _point_data(spec: SweepSpec, base, cpath: Path, track: str | None, values) -> dict:
