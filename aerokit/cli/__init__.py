@@ -84,7 +84,7 @@ def main():
     try:
         _main()
     except (Interrupted, KeyboardInterrupt) as exc:  # outside `aerokit run` (which says what it kept)
-        exit_interrupted(Console(stderr=True, soft_wrap=True), exc,
+        exit_interrupted(Console(stderr=True, soft_wrap=True, emoji=False), exc,
                          "files finished before it are kept, none is left half-written")
 
 
@@ -94,7 +94,7 @@ def _asked_command(args: list[str]) -> str | None:
 
 
 def _main():
-    err = Console(stderr=True, soft_wrap=True)
+    err = Console(stderr=True, soft_wrap=True, emoji=False)
     try:
         try:
             ps = make_plugin_manager()

@@ -16,11 +16,14 @@ from rich.console import Console
 
 from aerokit.core.config.ipopt_options import LocalOptions
 from aerokit.core.contract.errors import AerokitError, Interrupted
+from aerokit.core.results.atomic import check_name
 from aerokit.core.host.plugins import make_plugin_manager
 from aerokit.presentation.safetext import escape
 
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended
+#: what a stopped command leaves, unless it says more (aerokit.core.results.atomic: no half-written file)
+KEPT = "files finished before it are kept, none is left half-written"
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -28,7 +31,7 @@ CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 def consoles() -> tuple[Console, Console]:
     # stderr is bound now: while the native solvers' messages are collected (sys.stderr redirected,
     # aerokit.core.ocp.native_output), the progress display still reaches the terminal
-    return Console(), Console(file=sys.stderr, soft_wrap=True)
+    return Console(emoji=False), Console(file=sys.stderr, soft_wrap=True, emoji=False)
 
 
 def fail(err: Console, exc: Exception) -> None:
@@ -46,11 +49,11 @@ def exit_interrupted(err: Console, exc: BaseException, outcome: str) -> None:
     sys.exit(EXIT_TERMINATED if term else EXIT_INTERRUPTED)
 
 
-def reports_errors(*, interrupted: str | None = None):
+def reports_errors(*, interrupted: str = KEPT):
     """A command's error handling, in one place: the command is called with the consoles
-    ``(out, err)`` first; an AerokitError becomes its message and exit code. With ``interrupted``
-    (what is left after a stop), Ctrl-C and SIGTERM are reported here with 130 or 143; otherwise
-    they reach :func:`aerokit.cli.main`, which says that finished files are kept."""
+    ``(out, err)`` first; an AerokitError becomes its message and exit code. Ctrl-C and SIGTERM
+    are reported here, saying ``interrupted`` (what is left after the stop), with 130 or 143:
+    click would turn a KeyboardInterrupt that left the command into "Aborted!" and exit 1."""
     def decorate(command):
         @functools.wraps(command)
         def wrapper(*args, **kwargs):
@@ -58,8 +61,6 @@ def reports_errors(*, interrupted: str | None = None):
             try:
                 return command(out, err, *args, **kwargs)
             except (Interrupted, KeyboardInterrupt) as exc:
-                if interrupted is None:
-                    raise
                 exit_interrupted(err, exc, interrupted)
             except AerokitError as exc:
                 fail(err, exc)
@@ -205,6 +206,7 @@ class SolveProgress:
 
 
 def refuse_existing(path: Path, overwrite: bool) -> None:
-    """A usage error (exit 2) if ``path`` exists and --overwrite was not given."""
-    if path.exists() and not overwrite:
+    """A usage error (exit 2) if ``path`` exists and --overwrite was not given, or cannot be a file name."""
+    check_name(path)
+    if os.path.lexists(path) and not overwrite:
         raise click.UsageError(f"{path} already exists; choose another name with -o or pass --overwrite")

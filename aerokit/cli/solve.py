@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from aerokit.presentation.safetext import escape
+from aerokit.presentation.safetext import escape, escape_line
 
 from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
                      refuse_existing, reports_errors, start_logging)
@@ -32,7 +32,7 @@ def _load(config: Path, ps, repair: bool):
               help="result file (default: results/<config name>.h5)")
 @click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
 @disable_plugin_option
-@click.option("--max-iter", type=click.IntRange(min=0), help="IPOPT iteration limit per stage")
+@click.option("--max-iter", type=click.IntRange(min=0, max=2**31 - 1), help="IPOPT iteration limit per stage")
 @click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
               help="stop the run after this long")
 @click.option("--init", "init", type=click.Path(path_type=Path, dir_okay=False, exists=True), metavar="RESULT.h5",
@@ -48,7 +48,8 @@ def _load(config: Path, ps, repair: bool):
                    "vehicle.mass+vehicle.sprung_mass (repeatable; adds to [sensitivities] values)")
 @hsl_option
 @click.option("--ipopt-log", type=click.Path(path_type=Path, dir_okay=False), metavar="FILE",
-              help="write IPOPT's own log of every stage to FILE (replaced; a configuration cannot set it)")
+              help="write IPOPT's own log of every stage to FILE (a new file, mode 0600, in place of a file there; "
+                   "never through a symbolic link; a configuration cannot set it)")
 @reports_errors(interrupted="no result was written")
 def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, as_json,
         repair, sens_keys, hsl_library, ipopt_log):
@@ -75,17 +76,22 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     from aerokit.core.contract.errors import SolveFailed
     from aerokit.core.results.atomic import claim_output
     from aerokit.core.results.hdf5 import read_result, write_result
+    from aerokit.core.solve.ipopt import IpoptLog, check_log_path
     from aerokit.core.studies.run import run as run_problem
     from aerokit.presentation.console import summary
 
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
+    log_path = check_log_path(ipopt_log) if ipopt_log is not None else None  # a link is refused before solving
     local = local_options(hsl_library, ipopt_log)
     cfg = _load(config, ps, repair).with_sensitivities(sens_keys)
     output = output or Path("results") / f"{config.stem}.h5"
     refuse_existing(output, overwrite)
     with claim_output(output, overwrite=overwrite):  # writable, and no other run writes it, before solving
         init_result = read_result(init) if init else None
+        log = IpoptLog.create(log_path) if log_path is not None else None  # created here, never followed
+        if log is not None:
+            local = log.options(local)
         command = "aerokit " + " ".join(shlex.quote(a) for a in sys.argv[1:])
         with SolveProgress(err, quiet or as_json, verbose=verbose) as prog:
             try:
@@ -97,6 +103,9 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
                 result, failed = exc.result, exc
         if result is not None:
             write_result(result, output, overwrite=overwrite)
+    lost = log.lost() if log is not None and result is not None else None  # IPOPT ran: its log should be there
+    if lost:  # e.g. the device filled up: IPOPT does not say so
+        err.print(f"[yellow]warning:[/] {escape(lost)}")
     if result is not None and as_json:
         click.echo(json.dumps({**result.summary(), "result_file": str(output)}, indent=2))
     elif result is not None:
@@ -141,7 +150,8 @@ def check(out, err, config, disabled, repair, show_defaults, as_json):
     if as_json:
         data = {"config": str(config), "valid": True, "track": prob.track.name, "track_length_m": prob.track.length,
                 "intervals": prob.layout.N, "step_m": prob.mesh.step, "n_variables": prob.n_w,
-                "n_constraints": prob.n_g, "repairs": repairs, "resolved": cfg.data}
+                "n_constraints": prob.n_g, "repairs": repairs,
+                "warnings": list(getattr(prob.track, "warnings", ())), "resolved": cfg.data}
         if defaults is not None:
             data["defaults"] = defaults
         click.echo(json.dumps(data, indent=2, default=str))
@@ -151,13 +161,15 @@ def check(out, err, config, disabled, repair, show_defaults, as_json):
         out.print(defaults_table(defaults, title=f"defaults filled in (set by no file of {escape(str(config))})"))
     for note in repairs:
         out.print(f"[yellow]repaired[/] {escape(note)}")
+    for warning in getattr(prob.track, "warnings", ()):
+        err.print(f"[yellow]warning:[/] {escape(warning)}")
     g = cfg.grid
     if g.mesh == "adaptive":  # the mesh is placed when the run starts; the size shown is grid.step's
         solves = f"at most {g.max_rounds} solve" + ("s" if g.max_rounds > 1 else "")
         until = f", until the lap changes by less than {g.tolerance:g}" if g.max_rounds > 1 else ""
-        out.print(f"[green]ok[/]: adaptive mesh on {escape(prob.track.name)} ({prob.track.length:.0f} m): intervals "
+        out.print(f"[green]ok[/]: adaptive mesh on {escape_line(prob.track.name)} ({prob.track.length:.0f} m): intervals "
                   f"of {g.min_step:g} to {g.max_step:g} m, {solves}{until}; at a uniform {prob.mesh.step:.2f} m it "
                   f"would be {prob.n_w} variables, {prob.n_g} constraints")
         return
-    out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape(prob.track.name)} "
+    out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape_line(prob.track.name)} "
               f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")

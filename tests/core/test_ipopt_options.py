@@ -6,7 +6,7 @@ import re
 import casadi as ca
 import pytest
 
-from aerokit.core.config.ipopt_options import CONFIG_OPTIONS, REFUSED, SOLVER_KEYS, LocalOptions, for_ipopt, problems
+from aerokit.core.config.ipopt_options import CONFIG_OPTIONS, INT_MAX, REFUSED, SOLVER_KEYS, LocalOptions, for_ipopt, problems
 from tests.conftest import ROOT
 
 
@@ -15,6 +15,8 @@ def _inside(opt):
     if opt.kind == "string":
         return opt.choices[0]
     lo, hi = opt.low, opt.high
+    if opt.kind == "integer" and hi == INT_MAX:  # a C int's largest, no range of IPOPT's own
+        hi = math.inf
     if math.isfinite(lo) and math.isfinite(hi):
         x = 0.5 * (lo + hi)
     elif math.isfinite(lo):

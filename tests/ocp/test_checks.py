@@ -98,10 +98,15 @@ def test_what_makes_a_solution_invalid():
                       "grip_usage": -0.007, "min_grip_usage": -0.99, "integration_failures": 121,
                       "dynamics_defect": float("nan")})
     reasons = heavy.invalid_reasons()
-    assert len(reasons) == 4
-    assert "friction coefficient falls to -5.6" in reasons[0] and "61.9 kN" in reasons[1]
-    assert "grip usage is negative (-0.99)" in reasons[2] and "121 of 121 intervals" in reasons[3]
+    assert len(reasons) == 3
+    assert "friction coefficient falls to -5.6" in reasons[0] and "61.9 kN" in reasons[0]
+    assert "grip usage is negative (-0.99)" in reasons[1] and "121 of 121 intervals" in reasons[2]
+    # loads beyond the tyre's fitted range are a warning with where and by how much, not a reason
+    assert any("61.9 kN at s = 0 m, 53.7 kN" in w and "extrapolated" in w for w in heavy.warnings())
     assert "a wheel load is negative (-20 N)" in Checks(**{**ok, "min_wheel_load_N": -20.0}).invalid_reasons()[0]
+    # the grip limit of Eq. (40) broken at a collocation point by more than 0.1 % is not a lap
+    assert Checks(**{**ok, "grip_usage": 1.0009}).valid
+    assert "grip usage reaches 1.002" in Checks(**{**ok, "grip_usage": 1.002}).invalid_reasons()[0]
     # twelve of 121 intervals (just under a tenth) failing is a warning, thirteen make it invalid
     assert Checks(**{**ok, "integration_failures": 12}).valid
     assert not Checks(**{**ok, "integration_failures": 13}).valid

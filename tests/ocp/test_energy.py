@@ -148,8 +148,8 @@ def test_a_budget_no_lap_can_meet_is_refused_before_the_solve(tmp_path, session_
     path.write_text(f'extends = "{(CONFIGS / "quickstart.toml").as_posix()}"\n{REGEN}energy_budget = 0.01\n')
     out = tmp_path / "none.h5"
     res = CliRunner().invoke(cli, ["run", str(path), "-o", str(out)])
-    assert res.exit_code == 3, res.output
-    assert "no lap can meet the end bound of battery_energy_used" in res.output
+    assert res.exit_code == 2, res.output  # bad input found before the solve
+    assert "none-cli.toml: no lap can meet the end bound of battery_energy_used" in res.output
     assert "0.01 kWh (powertrain.energy_budget)" in res.output
     assert "Traceback" not in res.output
     assert not out.exists()

@@ -15,13 +15,11 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Mapping
-from pathlib import Path
 
 import attrs
 
-from ..contract.errors import LocalOptionError
+from .local_options import HSL_LIBRARY_ENV, LocalOptions, hsl_folders, system_hsl_library  # noqa: F401
 
-HSL_LIBRARY_ENV = "AEROKIT_HSL_LIBRARY"
 
 
 @attrs.frozen
@@ -40,10 +38,11 @@ class Option:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         what = "a number" if self.kind == "real" else "an integer"
         parts = []
-        if self.low > -math.inf:
-            parts.append(f"{'>' if self.low_open else '>='} {self.low:g}")
-        if self.high < math.inf:
-            parts.append(f"{'<' if self.high_open else '<='} {self.high:g}")
+        show = (lambda v: f"{v:g}") if self.kind == "real" else (lambda v: f"{int(v)}")
+        if self.low > -math.inf and not (self.kind == "integer" and self.low <= -INT_MAX - 1):
+            parts.append(f"{'>' if self.low_open else '>='} {show(self.low)}")
+        if self.high < math.inf and not (self.kind == "integer" and self.high >= INT_MAX):
+            parts.append(f"{'<' if self.high_open else '<='} {show(self.high)}")
         return what + (" " + " and ".join(parts) if parts else "")
 
     def problem(self, value) -> str | None:
@@ -58,6 +57,8 @@ class Option:
             ok = (math.isfinite(value) or self.kind == "real" and value in (-math.inf, math.inf)) and (
                 (value > self.low if self.low_open else value >= self.low)
                 and (value < self.high if self.high_open else value <= self.high))
+        if not ok and self.kind == "integer" and isinstance(value, int) and not -INT_MAX - 1 <= value <= INT_MAX:
+            return f"must be {self.allowed()} and within IPOPT's integers, -2^31 to 2^31 - 1 (got {value!r})"
         return None if ok else f"must be {self.allowed()} (got {value!r})"
 
     def convert(self, value):
@@ -68,8 +69,11 @@ def _real(low=-math.inf, high=math.inf, *, open_low=False, open_high=False) -> O
     return Option("real", low, high, open_low, open_high)
 
 
-def _int(low=-math.inf, high=math.inf) -> Option:
-    return Option("integer", low, high)
+INT_MAX = 2**31 - 1  # IPOPT's integers are C ints
+
+
+def _int(low=-math.inf, high=INT_MAX) -> Option:
+    return Option("integer", max(low, -INT_MAX - 1), high)
 
 
 def _str(*choices: str) -> Option:
@@ -87,31 +91,30 @@ _COUNT = _int(0)
 CONFIG_OPTIONS: dict[str, Option] = {
     # termination
     "max_cpu_time": _POS,
-    "dual_inf_tol": _POS,
-    "compl_inf_tol": _POS,
-    "acceptable_tol": _POS,
+    "dual_inf_tol": _real(0.0, 1.0, open_low=True),
+    "compl_inf_tol": _real(0.0, 1e-2, open_low=True),
+    "acceptable_tol": _real(0.0, 1e-4, open_low=True),
     "acceptable_iter": _COUNT,
     "acceptable_dual_inf_tol": _POS,
-    "acceptable_constr_viol_tol": _POS,
-    "acceptable_compl_inf_tol": _POS,
+    "acceptable_constr_viol_tol": _real(0.0, 1e-2, open_low=True),
+    "acceptable_compl_inf_tol": _real(0.0, 1e-2, open_low=True),
     "acceptable_obj_change_tol": _NONNEG,
     "diverging_iterates_tol": _POS,
-    "mu_target": _NONNEG,
+    "mu_target": _real(0.0, 1e-6),  # a barrier solution above this is not the optimum
     # the NLP
-    "nlp_lower_bound_inf": _real(),
-    "nlp_upper_bound_inf": _real(),
+    # a bound beyond these counts as none: closer ones would drop real bounds (track edges, limits)
+    "nlp_lower_bound_inf": _real(high=-1e19),
+    "nlp_upper_bound_inf": _real(1e19),
     "fixed_variable_treatment": _str("make_parameter", "make_parameter_nodual", "make_constraint", "relax_bounds"),
-    "bound_relax_factor": _NONNEG,
+    "bound_relax_factor": _real(0.0, 1e-6),  # IPOPT relaxes every bound by this share
     "honor_original_bounds": _YES_NO,
     "check_derivatives_for_naninf": _YES_NO,
     "kappa_d": _NONNEG,
     "s_max": _POS,
     # NLP scaling
     "nlp_scaling_method": _str("none", "gradient-based", "equilibration-based"),
-    "obj_scaling_factor": _real(),
-    "nlp_scaling_max_gradient": _POS,
+    "nlp_scaling_max_gradient": _real(1.0),  # below 1 it shrinks the objective like obj_scaling_factor
     "nlp_scaling_min_value": _NONNEG,
-    "nlp_scaling_obj_target_gradient": _NONNEG,
     "nlp_scaling_constr_target_gradient": _NONNEG,
     # initialisation
     "bound_push": _POS,
@@ -158,7 +161,6 @@ CONFIG_OPTIONS: dict[str, Option] = {
     # line search
     "line_search_method": _str("filter", "cg-penalty", "penalty"),
     "alpha_red_factor": _FRAC,
-    "accept_every_trial_step": _YES_NO,
     "accept_after_max_steps": _int(-1),
     "alpha_for_y": _str("primal", "bound-mult", "min", "max", "full", "min-dual-infeas", "safer-min-dual-infeas",
                         "primal-and-full", "dual-and-full", "acceptor"),
@@ -232,7 +234,7 @@ CONFIG_OPTIONS: dict[str, Option] = {
     # Hessian approximation
     "hessian_approximation": _str("exact", "limited-memory"),
     "hessian_approximation_space": _str("nonlinear-variables", "all-variables"),
-    "limited_memory_max_history": _COUNT,
+    "limited_memory_max_history": _int(0, 1000),  # each holds two vectors of the NLP's size
     "limited_memory_update_type": _str("bfgs", "sr1"),
     "limited_memory_initialization": _str("scalar1", "scalar2", "scalar3", "scalar4", "constant"),
     "limited_memory_init_val": _POS,
@@ -243,7 +245,7 @@ CONFIG_OPTIONS: dict[str, Option] = {
     # MUMPS (the default linear solver)
     "mumps_pivtol": _real(0.0, 1.0),
     "mumps_pivtolmax": _real(0.0, 1.0),
-    "mumps_mem_percent": _COUNT,
+    "mumps_mem_percent": _int(0, 10_000),  # % more working memory for MUMPS
     "mumps_permuting_scaling": _int(0, 7),
     "mumps_pivot_order": _int(0, 7),
     "mumps_scaling": _int(-2, 77),
@@ -296,6 +298,9 @@ _LIBRARY = ("loads a shared library, so a configuration cannot set it; give the 
             f"(aerokit run --hsl-library PATH) or in {HSL_LIBRARY_ENV} (docs/security.md)")
 _LOG = ("writes a file, so a configuration cannot set it; write IPOPT's log with aerokit run --ipopt-log PATH "
         "(docs/security.md)")
+_CONVERGED = ("scales the objective, and IPOPT's convergence tests apply to the scaled problem, so it changes what "
+              "\"converged\" means (a small factor lets a slow lap pass as converged, a negative one maximises the "
+              "lap time); aerokit scales the lap time itself (docs/security.md)")
 _OUTPUT = "changes what IPOPT prints, which aerokit controls (aerokit run -v shows IPOPT's output)"
 #: options refused with a specific reason (anything else not in CONFIG_OPTIONS is refused too)
 REFUSED: dict[str, str] = {
@@ -318,6 +323,10 @@ REFUSED: dict[str, str] = {
     "sb": _OUTPUT,
     "timing_statistics": _OUTPUT,
     "warm_start_init_point": "aerokit decides when a solve is warm-started (aerokit run --init)",
+    "obj_scaling_factor": _CONVERGED,
+    "nlp_scaling_obj_target_gradient": _CONVERGED,
+    "accept_every_trial_step": "accepts steps that make the lap worse and the constraints more violated, so a "
+                               "converged status would not mean an optimal lap",
 }
 
 
@@ -348,52 +357,3 @@ def for_ipopt(options: Mapping) -> dict:
     if bad:
         raise ValueError("; ".join(f"{k}: {v}" for k, v in bad.items()))
     return {k: CONFIG_OPTIONS[k].convert(v) for k, v in options.items()}
-
-
-@attrs.frozen(kw_only=True)
-class LocalOptions:
-    """IPOPT options that load code or write a file: from this machine, never from a configuration.
-
-    ``hsl_library``: the HSL library IPOPT loads for ma27/ma57/ma86 (IPOPT's ``hsllib``; default:
-    IPOPT looks for libhsl on the library search path). ``ipopt_log``: IPOPT's own log, every
-    stage of the run appended (``output_file``, ``file_print_level`` 5).
-    """
-
-    hsl_library: Path | None = None
-    ipopt_log: Path | None = None
-
-    @classmethod
-    def create(cls, *, hsl_library: str | Path | None = None, ipopt_log: str | Path | None = None,
-               environ: Mapping[str, str] | None = None) -> "LocalOptions":
-        """Check and resolve the paths; ``hsl_library`` falls back to $AEROKIT_HSL_LIBRARY of ``environ``."""
-        where = "--hsl-library"
-        if hsl_library is None and environ is not None and environ.get(HSL_LIBRARY_ENV):
-            hsl_library, where = environ[HSL_LIBRARY_ENV], HSL_LIBRARY_ENV
-        lib = None
-        if hsl_library is not None:
-            lib = Path(hsl_library).expanduser().resolve()
-            if not lib.is_file():
-                raise LocalOptionError(f"{where}: {hsl_library}: no such file (the HSL shared library, e.g. "
-                                       "libcoinhsl.so)")
-        log = None
-        if ipopt_log is not None:
-            log = Path(ipopt_log).expanduser().resolve()
-            if not log.parent.is_dir():
-                raise LocalOptionError(f"--ipopt-log: {ipopt_log}: the folder {log.parent} does not exist")
-            if log.is_dir():
-                raise LocalOptionError(f"--ipopt-log: {ipopt_log} is a folder; give a file name")
-        return cls(hsl_library=lib, ipopt_log=log)
-
-    def ipopt(self) -> dict:
-        """The IPOPT options these stand for."""
-        out: dict = {}
-        if self.hsl_library is not None:
-            out["hsllib"] = str(self.hsl_library)
-        if self.ipopt_log is not None:
-            out.update({"output_file": str(self.ipopt_log), "file_print_level": 5, "file_append": "yes"})
-        return out
-
-    def start_log(self) -> None:
-        """Empty the IPOPT log (each stage of the run is appended to it)."""
-        if self.ipopt_log is not None:
-            self.ipopt_log.write_text("", encoding="utf-8")

@@ -12,6 +12,7 @@ import attrs
 
 from ..contract.fields import KeyProblems, between, field, ge, gt, one_of, optional
 from . import ipopt_options
+from .structure import C_INT_MAX
 
 
 @attrs.frozen(kw_only=True)
@@ -27,6 +28,10 @@ class TrackConfig:
                                           "distances, widths and heading (for comparisons)")
     repair: bool = field(default=False, doc="fix a few bad rows of the track file (dropped or replaced; each "
                                             "change is reported); `aerokit run --repair` sets it")
+    bridges: int | None = field(unit="-", default=None, validator=optional(ge(0)),
+                                doc="bridges the centre line crosses itself over, for a file that cannot be edited "
+                                    "(instead of its own declaration); 0 refuses every crossing (default: the file's, "
+                                    "else each crossing that is a bridge is accepted with a warning)")
 
     def __attrs_post_init__(self):
         if (self.name is None) == (self.path is None):
@@ -35,6 +40,11 @@ class TrackConfig:
     @property
     def ref(self) -> str:
         return self.name if self.name is not None else self.path  # type: ignore[return-value]
+
+    @property
+    def source_options(self) -> dict[str, Any]:
+        """The options set for the track source, as keywords of its ``open()`` (host.tracks.open_track)."""
+        return {k: v for k, v in (("repair", self.repair or None), ("bridges", self.bridges)) if v is not None}
 
 
 @attrs.frozen(kw_only=True)
@@ -88,9 +98,13 @@ def _check_ipopt_options(_inst, _attr, options) -> None:
 
 @attrs.frozen(kw_only=True)
 class SolverConfig:
-    tol: float = field(unit="-", default=1e-6, validator=gt(0.0), doc="IPOPT optimality tolerance")
-    constr_viol_tol: float = field(unit="-", default=1e-4, validator=gt(0.0), doc="IPOPT constraint violation tolerance")
-    max_iter: int = field(unit="-", default=3000, validator=ge(0), doc="iteration limit per IPOPT solve")
+    # bounded above: a looser "converged" would not mean an optimal lap (docs/security.md)
+    tol: float = field(unit="-", default=1e-6, validator=[gt(0.0), between(0.0, 1e-3)],
+                       doc="IPOPT optimality tolerance (at most 1e-3)")
+    constr_viol_tol: float = field(unit="-", default=1e-4, validator=[gt(0.0), between(0.0, 1e-2)],
+                                   doc="IPOPT constraint violation tolerance (at most 1e-2)")
+    max_iter: int = field(unit="-", default=3000, validator=between(0, C_INT_MAX),
+                          doc="iteration limit per IPOPT solve")
     max_wall_time: float | None = field(unit="s", default=None, validator=optional(gt(0.0)),
                                         doc="wall-time limit for the whole run (none: unlimited)")
     linear_solver: str = field(unit="-", default="mumps", validator=one_of("mumps", "spral", "ma27", "ma57", "ma86"),
@@ -107,7 +121,7 @@ class SolverConfig:
                            doc="'retain': freed memory stays in the heap, so the linear solver's workspace "
                                "is not faulted in again at every iteration (glibc); 'system': leave the C "
                                "library's settings as they are (BENCHMARKS.md, allocator)")
-    blas_threads: int = field(unit="-", default=1, validator=ge(0),
+    blas_threads: int = field(unit="-", default=1, validator=between(0, C_INT_MAX),
                               doc="threads of the BLAS under the linear solver (0: its own choice, one per core "
                                   "unless OMP_NUM_THREADS says otherwise); more only spin on this problem's small "
                                   "dense blocks")

@@ -95,7 +95,10 @@ class SolveFailed(AerokitError):
 
 class InfeasibleProblem(SolveFailed):
     """No lap can satisfy the problem's bounds (e.g. an energy budget below what any lap uses),
-    found before the solve: nothing is solved and nothing is written. Exit code 3, as a failed solve."""
+    found before the solve: nothing is solved and nothing is written. Exit code 2, as any bad input
+    found before the solve (3 is for a solve that failed and wrote its result)."""
+
+    exit_code = 2
 
 
 class Interrupted(BaseException):

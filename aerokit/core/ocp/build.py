@@ -17,7 +17,7 @@ import numpy as np
 
 from ..config.load import RunConfig
 from ..contract.aero import AeroCoefficients, PolynomialAeroMap
-from ..contract.errors import AerokitError, ConfigError, TrackError
+from ..contract.errors import AerokitError, ConfigError, InfeasibleProblem, TrackError
 from ..contract.interfaces import BuildContext, Track
 from ..host.plugins import PluginSet
 from ..host.tracks import open_track
@@ -81,10 +81,16 @@ def build_model(cfg: RunConfig) -> VehicleModel:
     nominal = amap.nominal if amap is not None else AeroCoefficients()
     if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
         nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))
+    if not float(nominal.CD) > 0.0:  # a body without drag, or pushed forward by the air, is no car
+        where = (f"{cfg.source}: aero.nominal.CD" if "CD" in dict(cfg.aero_nominal) else
+                 f"{amap.source}: nominal.CD" if amap is not None else f"{cfg.source}: aero.map")
+        raise ConfigError(f"{where}: the body's drag coefficient must be positive (got {float(nominal.CD):g}): "
+                          "a car without drag, or one the air pushes forward, has no meaningful lap", source=cfg.source)
     try:
-        return VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
+        model = VehicleModel(vehicle=cfg.vehicle, tyre=tyre, powertrain=powertrain, devices=devices, nominal=nominal)
     except ValueError as exc:
         raise ConfigError(f"{cfg.source}: {exc}", source=cfg.source) from None
+    return model
 
 
 def shared_elements(cfg: RunConfig, devices) -> list[str]:
@@ -125,7 +131,7 @@ def _names_a_file(problem: str) -> bool:
 def load_track(cfg: RunConfig, plugins: PluginSet) -> Track:
     t = cfg.track
     track = open_track(plugins.registry, t.ref, source=t.source, smoothing=t.smoothing, sectors=t.sectors,
-                       repair=t.repair, flat=t.flat)
+                       flat=t.flat, options=t.source_options)
     key, step = ("max_step", cfg.grid.max_step) if cfg.grid.mesh == "adaptive" else ("step", cfg.grid.step)
     if step > track.length / 10:
         raise ConfigError(f"{cfg.source}: grid.{key}: {step:g} m is longer than a tenth of the track "
@@ -164,8 +170,8 @@ def check_drivable(track: Track, vehicle) -> None:
 
 def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
     """Refuse a car whose tyres are outside their model at rest: static wheel loads (the first term
-    of Eq. 10) outside the tyre's valid load range, or a friction coefficient there that is not
-    positive. A solve of such a car has no meaning (the solution's own loads are checked after it)."""
+    of Eq. 10) outside the tyre's valid load range or not above ``vehicle.min_wheel_load``, or a
+    friction coefficient there that is not positive. A solve of such a car has no meaning (the solution's own loads are checked after it)."""
     tyre = model.tyre
     lo, hi = tyre.load_range()
     loads = dict(zip(("front", "rear"), model.static_wheel_loads()))
@@ -178,6 +184,11 @@ def check_tyre_loads(model: VehicleModel, cfg: RunConfig) -> None:
     if not all(lo <= fz <= hi for fz in loads.values()):
         problems.append(f"{cfg.source}: vehicle.mass: the static wheel loads ({shown}) lie outside the valid load "
                         f"range of {name}, {lo / 1e3:g} to {hi / 1e3:.2f} kN; {fix}")
+    axle, load = min(loads.items(), key=lambda kv: kv[1])
+    if load <= cfg.vehicle.min_wheel_load:  # the NLP's wheel-load bound cannot hold at rest
+        problems.append(f"{cfg.source}: vehicle.min_wheel_load: a {axle} wheel carries {load:.0f} N at rest, not "
+                        f"more than min_wheel_load ({cfg.vehicle.min_wheel_load:g} N), so no lap keeps its wheels "
+                        "loaded; check the masses, vehicle.lf and vehicle.lr")
     if not all(mu > 0 for mu in mus.values()):
         problems.append(f"{cfg.source}: tyre: the friction coefficient of {name} at the static wheel loads "
                         f"({shown}) is " + ", ".join(f"{mu:.3g} ({axle})" for axle, mu in mus.items())
@@ -195,3 +206,5 @@ def build_problem(cfg: RunConfig, plugins: PluginSet, mesh: Mesh | None = None) 
         return assemble(model, track, cfg.grid, mesh)
     except ValueError as exc:
         raise TrackError(str(exc)) from None
+    except InfeasibleProblem as exc:  # an end bound no lap can meet: say which file set it
+        raise InfeasibleProblem(f"{cfg.source}: {exc}") from None

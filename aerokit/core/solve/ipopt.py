@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import re
 import signal
+import stat
 import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import attrs
 import casadi as ca
@@ -17,7 +20,7 @@ import numpy as np
 from ..config import ipopt_options
 from ..config.ipopt_options import LocalOptions
 from ..config.schema import SolverConfig
-from ..contract.errors import Interrupted, SolverStartFailed
+from ..contract.errors import Interrupted, LocalOptionError, SolverStartFailed
 from ..ocp.assembler import NLPProblem
 from ..ocp.native_output import to_log
 from ..ocp.structured import FunctionCache, mx_functions
@@ -124,7 +127,7 @@ class Solver:
         if self.deadline is not None:
             ip["max_wall_time"] = max(self.deadline - time.time(), 1.0)
         ip.update(ipopt_options.for_ipopt(c.options))
-        ip.update(self.local.ipopt())
+        ip.update(self.local.ipopt(c.linear_solver))
         ip["option_file_name"] = ""  # never read an ipopt.opt from the working directory
         return ip
 
@@ -198,8 +201,8 @@ class Solver:
         lib = self.cfg.linear_solver
         if status == "Invalid_Option" and lib.startswith("ma"):
             where = (f"{self.local.hsl_library}" if self.local.hsl_library is not None else
-                     "libhsl.so on the library search path (none given with --hsl-library or "
-                     f"{ipopt_options.HSL_LIBRARY_ENV})")
+                     f"{ipopt_options.system_hsl_library()} (found in the system's library folders; none given "
+                     f"with --hsl-library or {ipopt_options.HSL_LIBRARY_ENV})")
             return (f"{msg}: solver.linear_solver = {lib!r} needs the HSL library, and IPOPT could not load it "
                     f"from {where}. Give the path of a library that provides {lib.upper()} (docs/security.md), "
                     "or use linear_solver = \"mumps\"")
@@ -210,6 +213,103 @@ class Solver:
     def primal_infeasibility(self, w: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> float:
         _, g = self.evaluator.f_g(w)
         return float(np.max(np.maximum(lbg - g, 0) + np.maximum(g - ubg, 0), initial=0.0))
+
+
+# --- IPOPT's own log (--ipopt-log, sweep --ipopt-logs) --------------------------------------------
+
+_LOG_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
+_TAIL = 4096  # the end of the log read back: its last line is IPOPT's EXIT line
+
+
+def check_log_path(path: str | Path) -> Path:
+    """``path`` made absolute (its last part not resolved); LocalOptionError if it is a symbolic
+    link or not a regular file: IPOPT's log is never written through a link."""
+    path = Path(path).expanduser().absolute()
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return path
+    except OSError as exc:
+        raise LocalOptionError(f"--ipopt-log: {path}: {exc.strerror}") from None
+    if stat.S_ISLNK(st.st_mode):
+        raise LocalOptionError(f"--ipopt-log: {path} is a symbolic link; aerokit never writes IPOPT's log through "
+                               "one: remove it or give another file name")
+    if stat.S_ISDIR(st.st_mode):
+        raise LocalOptionError(f"--ipopt-log: {path} is a folder; give a file name")
+    if not stat.S_ISREG(st.st_mode):
+        raise LocalOptionError(f"--ipopt-log: {path} is not a regular file; give another file name")
+    return path
+
+
+@attrs.frozen
+class IpoptLog:
+    """IPOPT's log file as aerokit created it: ``path`` (absolute, not resolved) and the file's
+    identity, to tell afterwards whether IPOPT wrote it (:meth:`lost`)."""
+
+    path: Path
+    identity: tuple[int, int]
+
+    @classmethod
+    def create(cls, path: str | Path) -> "IpoptLog":
+        """A new, empty log at ``path``, mode 0600, created exclusively without following a link
+        (``O_CREAT | O_EXCL | O_NOFOLLOW``): a regular file already there is removed first (its
+        name only: a hard link's other names keep their content), anything else is refused."""
+        path = check_log_path(path)
+        for _ in range(2):
+            try:
+                fd = os.open(path, _LOG_FLAGS, 0o600)
+            except FileExistsError:
+                check_log_path(path)  # a link put there meanwhile is refused
+                try:
+                    os.unlink(path)
+                except FileNotFoundError:
+                    pass
+                except OSError as exc:
+                    raise LocalOptionError(f"--ipopt-log: cannot replace {path}: {exc.strerror}") from None
+                continue
+            except FileNotFoundError:
+                raise LocalOptionError(f"--ipopt-log: {path}: the folder {path.parent} does not exist") from None
+            except OSError as exc:
+                raise LocalOptionError(f"--ipopt-log: cannot create {path}: {exc.strerror}") from None
+            st = os.fstat(fd)
+            os.close(fd)
+            return cls(path, (st.st_dev, st.st_ino))
+        raise LocalOptionError(f"--ipopt-log: {path} keeps being created by someone else; give another file name")
+
+    def options(self, local: LocalOptions) -> LocalOptions:
+        """``local`` writing IPOPT's log to this file."""
+        return attrs.evolve(local, ipopt_log=self.path)
+
+    def lost(self) -> str | None:
+        """Why the file is not IPOPT's whole log of the solves since :meth:`create`, or None:
+        gone or replaced, empty, or ending before IPOPT's last ``EXIT:`` line (a full device or
+        another write error loses the end of a log without IPOPT saying so)."""
+        try:
+            st = os.lstat(self.path)
+        except OSError:
+            return f"IPOPT's log {self.path} is gone: it was removed during the run"
+        if stat.S_ISLNK(st.st_mode) or (st.st_dev, st.st_ino) != self.identity:
+            return f"IPOPT's log {self.path} was replaced during the run: what is there now is not IPOPT's log"
+        if st.st_size == 0:
+            return f"IPOPT's log {self.path} is empty: IPOPT could not write it (a full device or a write error)"
+        try:
+            fd = os.open(self.path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+            with os.fdopen(fd, "rb") as fh:
+                fh.seek(max(st.st_size - _TAIL, 0))
+                tail = fh.read()
+        except OSError as exc:
+            return f"IPOPT's log {self.path} cannot be read back: {exc.strerror}"
+        if not tail.rstrip().rsplit(b"\n", 1)[-1].startswith(b"EXIT:"):  # IPOPT's last line
+            return (f"IPOPT's log {self.path} ends before IPOPT's last EXIT line: its end was lost (a full device or "
+                    "a write error)")
+        return None
+
+
+def ensure_log(path: Path | None) -> None:
+    """Before a run writes IPOPT's log to ``path``: create it (as :meth:`IpoptLog.create`) if it
+    is not there, refuse a link; a log already created is appended to, stage after stage."""
+    if path is not None and not check_log_path(path).exists():
+        IpoptLog.create(path)
 
 
 def is_finite(x: float) -> bool:

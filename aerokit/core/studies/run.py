@@ -25,7 +25,7 @@ from ..ocp.sample import sample_solution
 from ..ocp.states import end_bound_violations
 from ..ocp.warmstart import warm_start_vector
 from ..results.record import Provenance, Result, SolverStats, TrackData
-from ..solve.ipopt import Progress, Solver
+from ..solve.ipopt import Progress, Solver, ensure_log
 from ..solve.strategy import solve_stages
 from .sensitivity import value_sensitivities
 
@@ -42,7 +42,10 @@ def run(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose: bool 
     structure (differing only in bounds) reuses them instead of building its own.
     ``local``: this machine's HSL library and IPOPT log (command line or environment, never ``cfg``).
     With ``grid.mesh = "adaptive"`` the run is several solves on refined meshes (:func:`run_adaptive`).
+    IPOPT's log (``local.ipopt_log``) gets every stage of every solve appended; it is created here
+    (never through a symbolic link) unless the caller created it (:class:`~..solve.ipopt.IpoptLog`).
     """
+    ensure_log(local.ipopt_log if local is not None else None)
     kw = dict(command=command, verbose=verbose, progress=progress, on_stage=on_stage, max_iter=max_iter,
               max_wall_time=max_wall_time, cache=cache, local=local)
     if cfg.grid.mesh == "adaptive":
@@ -67,7 +70,6 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
     local = local or LocalOptions()
     solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
-    local.start_log()
     if on_stage:
         on_stage("initial guess")
     lam_x = lam_g = None
@@ -100,6 +102,8 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
     checks = checked.as_dict()
     if getattr(prob.track, "repairs", ()):
         checks["track_repairs"] = "; ".join(prob.track.repairs)
+    if getattr(prob.track, "warnings", ()):  # e.g. a crossing taken as a bridge
+        checks["track_warnings"] = "; ".join(prob.track.warnings)
     sol = attrs.evolve(sol, checks=checks, valid=not invalid, invalid_reason="; ".join(invalid),
                        interval_error=interval_error)
     value_sens = ()
