@@ -40,6 +40,9 @@ def _filled(template: str, fill: dict[str, str]) -> str:
     return Template(text).substitute(fill)
 
 
+MAX_NAME = 40  # characters of a plugin's name: its folder aerokit-NAME and module stay short file names
+
+
 def new_plugin(kind: str, name: str, directory: Path, *, summary: str | None = None, state: bool = False) -> list[Path]:
     """Write a plugin package skeleton for ``kind`` named ``name`` into ``directory``/aerokit-NAME.
 
@@ -49,8 +52,11 @@ def new_plugin(kind: str, name: str, directory: Path, *, summary: str | None = N
     if kind not in KINDS:
         raise AerokitError(f"plugin kind {kind!r} has no template; choose one of: {', '.join(KINDS)}")
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name) or keyword.iskeyword(name):
-        raise AerokitError(f"plugin name {name!r}: use lower-case letters, digits and underscores, "
+        raise AerokitError(f"plugin name {name[:60]!r}: use lower-case letters, digits and underscores, "
                            "starting with a letter (it becomes the TOML plugin name and a Python identifier)")
+    if len(name) > MAX_NAME:
+        raise AerokitError(f"plugin name {name[:20]!r}... is {len(name)} characters long; at most {MAX_NAME} (it "
+                           "names the package folder, its module and its classes)")
     dist = "aerokit-" + name.replace("_", "-")
     module = "aerokit_" + name
     cls = "".join(part.capitalize() for part in name.split("_"))

@@ -13,7 +13,7 @@ from aerokit.core.results.record import Result
 
 from . import analysis_tables, lap_tables, run_tables
 from .render import to_rich
-from .safetext import escape, visible
+from .safetext import escape, escape_line, visible
 
 
 def summary(result: Result, title: str | None = None) -> Group:
@@ -26,13 +26,15 @@ def summary(result: Result, title: str | None = None) -> Group:
     ok = "[green]converged[/]" if st.success else "[bold red]NOT converged[/]"
     if st.success and not result.valid:
         ok = "[bold red]converged, but NOT physically valid[/]"
-    head = Table(title=title or f"aerokit result: {escape(result.track.name)}", show_header=False, box=None,
+    head = Table(title=title or f"aerokit result: {escape_line(result.track.name)}", show_header=False, box=None,
                  pad_edge=False)
     head.add_column(style="bold")
     head.add_column()
     why = "" if result.success else "solve failed" if not st.success else "solution not physically valid"
     lap = f"{result.laptime:.3f} s" + (f"  [red](not a valid lap time: {why})[/]" if why else "")
     head.add_row("lap time", lap)
+    if getattr(result, "unverified", ""):  # a format 1.0 file: no checksum covers the lines below
+        head.add_row("unverified", f"[bold red]{escape(result.unverified)}[/]")
     if len(result.sector_times) > 1:
         head.add_row("sectors", "  ".join(f"{t:.3f}" for t in result.sector_times) + " s")
     head.add_row("status", f"{ok} ({escape(st.return_status)})")
@@ -46,13 +48,13 @@ def summary(result: Result, title: str | None = None) -> Group:
     if g.get("mesh") == "adaptive":
         rounds = result.refinement
         laps = ", ".join(f"{r['laptime_s']:.3f}" for r in rounds)
-        head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m)"
+        head.add_row("track", f"{escape_line(result.track.name)} ({result.track.length:.0f} m)"
                      + (f", {escape(g['controls'])} controls" if g.get('controls') else ""))
         head.add_row("mesh", f"adaptive: {g.get('intervals')} intervals of {g.get('min_step', 0):.2f} to "
                      f"{g.get('max_step', 0):.2f} m, {g.get('rounds')} rounds"
                      + (f" (laps {laps} s; tolerance {g['tolerance']:.2g})" if rounds and 'tolerance' in g else ""))
     else:
-        head.add_row("track", f"{escape(result.track.name)} ({result.track.length:.0f} m), step "
+        head.add_row("track", f"{escape_line(result.track.name)} ({result.track.length:.0f} m), step "
                      f"{g.get('step', 0):.2f} m"
                      + (f", {escape(g['controls'])} controls" if g.get('controls') else ""))
     tr = result.track

@@ -14,8 +14,11 @@ from html import escape as _escape_html
 
 from rich.markup import escape as _escape_markup
 
-#: C0 controls but tab and newline, DEL, C1 controls, and the bidirectional marks and overrides
-_HIDDEN = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+#: C0 controls but tab and newline, DEL, C1 controls, the bidirectional marks and overrides, and
+#: the invisible ones (zero-width space, joiners, word joiner, byte-order mark, soft hyphen)
+_HIDDEN = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u00ad\u200b-\u200f\u202a-\u202e\u2060-\u2069\ufeff]")
+#: what a one-line value may not hold either: a newline would start a line of its own
+_LINE_BREAKS = re.compile("[\n\t\u2028\u2029]")
 
 
 def visible(text: object) -> str:
@@ -24,8 +27,14 @@ def visible(text: object) -> str:
 
 
 def escape(text: object) -> str:
-    """``str(text)`` as rich markup that prints literally, control characters made visible."""
+    """``str(text)`` as rich markup that prints literally, control characters made visible
+    (aerokit's consoles render no emoji codes such as ``:x:`` either)."""
     return _escape_markup(visible(text))
+
+
+def escape_line(text: object) -> str:
+    """A name as rich markup on one line: :func:`escape` with line breaks and tabs made visible too."""
+    return _escape_markup(_LINE_BREAKS.sub(lambda m: repr(m.group())[1:-1], visible(text)))
 
 
 def escape_html(text: object) -> str:

@@ -95,3 +95,17 @@ def test_without_pandas_the_message_names_the_extra(quick_result, tmp_path, monk
     res = CliRunner().invoke(cli, ["export", str(h5)])
     assert res.exit_code == 2 and "pip install 'aerokit[export]'" in res.output
     assert "Traceback" not in res.output and not (tmp_path / "quick.csv").exists()
+
+
+def test_csv_header_rows_quote_a_name_or_unit_holding_a_comma(quick_result, tmp_path, monkeypatch):
+    import csv
+
+    import pandas as pd
+
+    frame = pd.DataFrame({"s": [0.0, 1.0], 'torque, "rear"': [2.0, 3.0]}).set_index("s")
+    frame.attrs["units"] = {"s": "m", 'torque, "rear"': "N,m"}
+    monkeypatch.setattr(type(quick_result), "to_pandas", lambda self: frame)
+    path = write_table(quick_result, tmp_path / "c.csv", "csv")
+    rows = list(csv.reader(path.open(encoding="utf-8")))
+    assert rows[0] == ["s", 'torque, "rear"'] and rows[1] == ["m", "N,m"]  # two columns, as many as the data
+    assert rows[2] == ["0.0", "2.0"] and all(len(r) == 2 for r in rows)

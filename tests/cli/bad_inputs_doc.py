@@ -26,8 +26,8 @@ valid (the result is still written, marked `success = false`), 130 interrupted b
 terminated by SIGTERM (the solve stops, no result file, nothing half-written), 1 internal error
 (set `AEROKIT_DEBUG=1` for the traceback). A track with a few bad rows is fixed only when asked
 (`--repair`), and each change is listed (the table "With --repair"). Some inputs are met only by
-solving (the table "Runs"): a car whose solution leaves its tyre's valid load range (exit 3, the
-result written with `success = false`), a solver library that cannot be loaded (exit 2, nothing
+solving (the table "Runs"): a car whose solution leaves the load range its tyre model was fitted
+on (exit 0 with a warning: the tyre's forces there are extrapolated), a solver library that cannot be loaded (exit 2, nothing
 written), an `ipopt.opt` in the working directory (ignored). Output locations are checked by the
 commands that solve and then write, before they solve (the table "Output locations"). Messages
 as printed (temporary folders removed); regenerate with

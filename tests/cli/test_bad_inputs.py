@@ -23,6 +23,7 @@ from rich.console import Console
 
 from aerokit.cli import cli
 from aerokit.core.results.atomic import claim_output
+from aerokit.core.results.checks import Checks
 from aerokit.presentation.console import summary
 from tests.conftest import CAR, CONFIGS, ROOT, wings
 
@@ -61,11 +62,8 @@ def _set(i, j, value):
     return f
 
 
-def _eight(rows):  # a figure-eight: the centre line crosses itself
-    n = len(rows)
-    for i in range(n):
-        t = 2 * math.pi * i / n
-        rows[i][0], rows[i][1] = 300 * math.sin(t), 150 * math.sin(2 * t)
+def _fold(rows):  # two points out of order: the centre line folds back and crosses itself (not a bridge)
+    rows[200], rows[203] = rows[203], rows[200]
 
 
 def _device(name, elements, plugin="static_wing"):
@@ -148,7 +146,7 @@ TRACK_CASES = [
     ("only text", "name,kind,colour,owner\nmonza,fast,red,aci\nimola,hilly,red,aci\n",
      ["no numeric rows", "rows of text", "x_m, y_m, w_tr_right_m, w_tr_left_m"]),
     ("too coarse", _circle_csv(n=12), ["apart", "resample"]),
-    ("self-intersecting", _circle_csv(n=400, mutate=_eight), ["crosses itself"]),
+    ("self-intersecting", _circle_csv(n=400, mutate=_fold), ["crosses itself", "simple closed loop"]),
     ("tighter than the car can turn", _stadium_csv(radius=3.0, width=1.5), ["tightest turn", "max_angle"]),
     ("inner edge folds over", _stadium_csv(radius=4.0, width=6.0), ["folds over", "s = "]),
 ]
@@ -157,8 +155,8 @@ TRACK_CASES = [
 RUN_CASES = [
     # (id, config body after `extends = car`, extra `aerokit run` arguments, files written in the
     # working directory first, exit code, expected fragments)
-    ("loads beyond the tyre's range in the solution", "[vehicle]\nmass = 2817.0\nsprung_mass = 2627.0\n" + CIRCLE
-     + wings(), [], {}, 3, ["converged", "not physically valid", "above the tyre's valid load range", "9.8 kN"]),
+    ("loads beyond the tyre's range in the solution (a warning)", "[vehicle]\nmass = 2817.0\nsprung_mass = 2627.0\n"
+     + CIRCLE + wings(), [], {}, 0, ["WARNING", "a wheel load reaches", "extrapolated"]),
     ("HSL solver without a usable library", '[solver]\nlinear_solver = "ma27"\n' + CIRCLE + wings(),
      ["--hsl-library", "not-a-library.so"], {"not-a-library.so": "text, not a shared library\n"}, 2,
      ["before its first iteration", "Invalid_Option", "'ma27' needs the HSL library", "not-a-library.so"]),
@@ -409,9 +407,9 @@ def test_bad_run(tmp_path, case, body, args, files, code, expected):
         return
     r = read_result(out)
     assert r.success == (code == 0) and r.solver.success
-    if code == 3:  # converged, but the file says why the lap is not one
-        assert not r.valid and "valid load range" in r.invalid_reason
-        assert r.checks["max_wheel_load_N"] > r.checks["tyre_load_max_N"]
+    if r.checks["max_wheel_load_N"] > r.checks["tyre_load_max_N"]:  # valid, with a warning the file keeps
+        assert r.valid and not r.invalid_reason
+        assert any("extrapolated" in w for w in Checks.from_dict(r.checks).warnings())
     else:  # the ipopt.opt asked IPOPT to write a file: it was not read
         assert not (tmp_path / "written-by-ipopt.txt").exists()
         assert all(st.options["option_file_name"] == "" for st in r.solver.stages)

@@ -28,6 +28,10 @@ class ComponentFit:
     r2: float
 
 
+MAX_ANGLE_DEG = 180.0  # |angle| of a sample
+MAX_COEFFICIENT = 100.0  # |coefficient| of a sample: aero coefficients are of order 1
+
+
 def read_samples(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     try:
         text = path.read_text(encoding="utf-8")
@@ -55,6 +59,12 @@ def read_samples(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         raise ConfigError(f"{path}: need at least two samples")
     if not np.all(np.isfinite(arr)):
         raise ConfigError(f"{path}: NaN or infinite values")
+    for j, (name, limit, unit, what) in enumerate([("angle", MAX_ANGLE_DEG, " deg", "a wing angle")]
+                                                   + [(h, MAX_COEFFICIENT, "", "an aero coefficient") for h in header[1:]]):
+        far = np.flatnonzero(np.abs(arr[:, j]) > limit)
+        if far.size:
+            raise ConfigError(f"{path}: row {far[0] + 2}, column {name}: {arr[far[0], j]:g}{unit} is not {what} "
+                              f"(at most {limit:g}{unit} either way)")
     return arr[:, 0], {h: arr[:, j + 1] for j, h in enumerate(header[1:])}
 
 

@@ -93,6 +93,23 @@ def ensure_folder(folder: str | Path, *, writing: Path | None = None) -> Path:
     return folder
 
 
+def check_name(path: Path) -> None:
+    """Refuse a file name or path longer than the file system takes (OutputError, not an OSError later)."""
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        name_max, path_max = os.pathconf(folder, "PC_NAME_MAX"), os.pathconf(folder, "PC_PATH_MAX")
+    except (OSError, ValueError):
+        name_max, path_max = 255, 4096
+    name = len(os.fsencode(path.name))
+    if name > name_max:
+        raise OutputError(f"cannot write {str(path)[:80]}...: its file name is {name} bytes long, and this file "
+                          f"system takes at most {name_max}; choose a shorter name")
+    whole = len(os.fsencode(os.path.abspath(path)))
+    if whole >= path_max:
+        raise OutputError(f"cannot write {str(path)[:80]}...: its path is {whole} bytes long, and this file system "
+                          f"takes less than {path_max}; choose a shorter path")
+
+
 def _create_temporary(path: Path) -> tuple[int, Path]:
     """A new, empty temporary file beside ``path``, created exclusively: (descriptor, its path)."""
     flags = os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
@@ -132,6 +149,7 @@ def atomic_file(path: str | Path, *, overwrite: bool = False) -> Iterator[Binary
     as ``path``, on failure (or interruption) removed. Refuses an existing ``path`` (OutputError)
     unless ``overwrite``; the refusal is checked again, atomically, when the file is put in place."""
     path = Path(path)
+    check_name(path)
     if not overwrite and os.path.lexists(path):
         raise OutputError(f"{path} already exists; choose another name or pass --overwrite")
     ensure_folder(path.parent, writing=path)
@@ -223,6 +241,7 @@ def claim_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path]
     solve and held until its result is written. Raises OutputError (exit code 2) naming the path.
     """
     path = Path(path)
+    check_name(path)
     folder = ensure_folder(path.parent, writing=path)
     if path.is_dir():
         raise OutputError(f"{path} is a folder; give a file name")

@@ -10,6 +10,7 @@ Both are written through :func:`~.atomic.atomic_file`.
 
 from __future__ import annotations
 
+import csv
 import io
 import json
 from pathlib import Path
@@ -30,7 +31,8 @@ def write_table(result: Result, path: str | Path, fmt: str, *, overwrite: bool =
     if fmt == "csv":
         buf = io.StringIO()
         units = [df.attrs["units"].get(c, "") for c in df.columns]
-        buf.write(",".join(df.columns) + "\n" + ",".join(units) + "\n")
+        # the two header rows are CSV rows too: a name or unit holding a comma or quote is quoted
+        csv.writer(buf, lineterminator="\n").writerows([list(map(str, df.columns)), units])
         df.to_csv(buf, index=False, header=False, lineterminator="\n")  # shortest exact decimals
         data = buf.getvalue().encode("utf-8")
     else:
