@@ -105,6 +105,15 @@ def checked_number(problems: list[str], what: str, value: Any, expected: str, ok
 
 # --- specs and records ------------------------------------------------------------------------------
 
+def _has_unit(problems: list[str], what: str, spec, examples: str) -> bool:
+    """Whether ``spec`` (a VarSpec, ParamSpec or StateSpec of ``what``) has a unit; if not, say so."""
+    if isinstance(spec.unit, str) and spec.unit.strip():
+        return True
+    problems.append(f"{what}: {spec.name!r} has no unit; expected its unit, e.g. {examples} (the result file "
+                    "records it)")
+    return False
+
+
 def _specs(problems: list[str], obj, method: str, kind: type) -> list | None:
     label = "VarSpec" if kind is VarSpec else "ParamSpec"
     what = f"{method}()"
@@ -115,10 +124,7 @@ def _specs(problems: list[str], obj, method: str, kind: type) -> list | None:
         return None
     good = True
     for s in specs:
-        if not isinstance(s.unit, str) or not s.unit.strip():
-            problems.append(f"{what}: {s.name!r} has no unit; expected its unit, e.g. \"deg\", \"N m\", or \"-\" "
-                            "for a dimensionless value (the result file records it)")
-            good = False
+        good &= _has_unit(problems, what, s, '"deg", "N m", or "-" for a dimensionless value')
         optimised = kind is VarSpec or s.optimise
         if optimised and not (math.isfinite(s.lower) and math.isfinite(s.upper)):
             role = "a control" if kind is VarSpec else "optimised"
@@ -291,10 +297,7 @@ def state_specs(problems: list[str], obj) -> list[StateSpec] | None:
         return None
     bad = False
     for x in states:
-        if not isinstance(x.unit, str) or not x.unit.strip():
-            problems.append(f"states(): {x.name!r} has no unit; expected its unit, e.g. \"J\", \"K\" (the result "
-                            "file records it)")
-            bad = True
+        bad |= not _has_unit(problems, "states()", x, '"J", "K"')
         if "." in x.name:
             problems.append(f"states(): {x.name!r} has a dot in its name; expected a local name without dots "
                             "(aerokit names a device's states <device>.<state> itself)")
