@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from datetime import datetime, timezone
 from pathlib import Path
 
-from aerokit.core.contract.errors import AerokitError
+from aerokit.core.contract.errors import MissingPart
 from aerokit.core.results.atomic import write_text
 from aerokit.core.results.compare import comparison
 from aerokit.core.results.record import Result
@@ -26,8 +26,8 @@ from .render import to_html
 from .safetext import escape_html as escape
 
 
-class ReportUnavailable(AerokitError):
-    """The optional part that writes the report (Bokeh) is not installed."""
+class ReportUnavailable(MissingPart):
+    """The optional part that writes the report (Bokeh) is not installed (exit 2, as every missing part)."""
 
 
 def require_bokeh() -> None:
@@ -120,9 +120,10 @@ _TEMPLATE = """
 {{ head }}
 <h2>Figures</h2>
 <p class="note">{{ figure_note }}</p>
-{{ figure("baseline_toggle") }}
+{{ figure("run_toggles") }}
+{{ figure("channel_picker") }}
 <div class="linked">
-<div class="side">{{ figure("track_map") }}{{ figure("gg") }}</div>
+<div class="side">{{ figure("readout") }}{{ figure("map_controls") }}{{ figure("track_map") }}{{ figure("gg") }}</div>
 <div>{{ figure("traces") }}</div>
 </div>
 {{ middle }}
@@ -185,10 +186,14 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
         "<h2>Solver</h2>", to_html(run_tables.solver(runs)),
         *[f"<p class=\"note\">Not drawn: {escape(s)}</p>" for s in skipped]])
     tail = "<h2>Resolved configurations</h2>" + _config_section(runs)
-    note = ("Drag across a trace to zoom into that stretch of the lap (all traces follow), use the toolbar to pan "
-            "or wheel-zoom, double-click or ↻ to reset. Hovering a trace shows every run's value at that distance "
-            "and marks it on the track map and in the GG diagram. Click a legend entry to hide its line"
-            + ("; the check box shows or hides the baseline everywhere" if base else "") + ".")
+    note = ("Pick the channels to stack in the box (type to find one) or tick them in the tabs below it: a channel "
+            "ticked is added at the bottom of the stack, unticked it is dropped. Drag across a trace to zoom into that "
+            "stretch of the lap (all traces follow, each y axis fits what is shown), use the toolbar to pan or "
+            "wheel-zoom, double-click or ↻ to reset. Hovering a trace lists every shown channel's value of every run "
+            "at that distance beside the track map and marks it on the map and in the GG diagram; the map is "
+            "coloured by the channel chosen above it" + (", Δtime and Δspeed against the baseline among them"
+                                                          if base else "")
+            + ". The tick box of a run shows or hides it everywhere; clicking a legend entry hides that line.")
     return file_html(list(models.values()), INLINE, title, template=_TEMPLATE,
                      template_variables={"css": _CSS, "head": head, "middle": middle, "tail": tail,
                                          "figure_note": escape(note), "captions": _CAPTIONS})

@@ -1,5 +1,6 @@
-"""The data the interactive figures share: each run as drawn (name, colour, baseline or not), every
-run interpolated onto one distance grid in one Bokeh data source, the sources of the cursor on the
+"""The data the interactive figures share: each run as drawn (name, colour of its own, baseline or
+not), every channel of every run interpolated onto one distance grid in one Bokeh data source
+(float32 columns ``<channel>_<run>``), the channels' catalogue, the sources of the cursor on the
 track map and in the GG diagram, and the legend every figure uses."""
 
 from __future__ import annotations
@@ -8,32 +9,36 @@ from collections.abc import Sequence
 
 import attrs
 import numpy as np
-from bokeh.models import ColumnDataSource, CustomJS, Range1d, Span
-from bokeh.palettes import Category10_10
+from bokeh.models import ColumnDataSource, Range1d, Span
+from bokeh.palettes import Category10_10, Turbo256
 
 from aerokit import analysis as an
-from aerokit.analysis.integrals import shown_state, states
-from aerokit.analysis.traces import device_controls, racing_line, static_angles, static_counterpart, wheel_torque
+from aerokit.analysis.traces import device_controls, racing_line
 from aerokit.core.results.record import Result
 
-BASE_COLOUR = "#555555"
+from .interactive_channels import Channel, catalogue, column_key, ordered_groups
+from .safetext import escape_html
+
+BASE_COLOUR = "#333333"
+#: the runs' colours: Category10 without its grey (the baseline's is darker still), then Turbo256
+#: steps for more runs than that, so that no two runs share a colour
+RUN_COLOURS = tuple(c for c in Category10_10 if c != "#7f7f7f")
 TOOLS = "xpan,xwheel_zoom,xbox_zoom,reset,save"
-TRACE_HEIGHT = 170
-#: the callback that puts the cursor's distance on the map and in the GG diagram: the point of
-#: the common distance grid nearest to the mouse, for each run (a binary search of the grid)
-_CURSOR_JS = """
-const x = cb_obj.x;
-if (x == null) return;
-const s = grid.data.s;
-let lo = 0, hi = s.length - 1;
-while (hi - lo > 1) { const m = (lo + hi) >> 1; if (s[m] <= x) lo = m; else hi = m; }
-const k = (Math.abs(s[hi] - x) < Math.abs(x - s[lo])) ? hi : lo;
-for (let i = 0; i < keys.length; i++) {
-  const key = keys[i];
-  maps[i].data = {x: [grid.data['x_' + key][k]], y: [grid.data['y_' + key][k]], s: [s[k]]};
-  ggs[i].data = {x: [grid.data['ay_' + key][k]], y: [grid.data['ax_' + key][k]], s: [s[k]]};
-}
-"""
+TRACE_HEIGHT = 150
+
+
+def run_colours(n: int) -> list[str]:
+    """``n`` distinct colours, none the baseline's."""
+    if n <= len(RUN_COLOURS):
+        return list(RUN_COLOURS[:n])
+    extra = n - len(RUN_COLOURS)
+    steps = np.linspace(20, 235, extra + 2)[1:-1].round().astype(int)
+    out = list(RUN_COLOURS) + [Turbo256[i] for i in steps]
+    for i, c in enumerate(out):  # Turbo256 holds no colour of Category10, but be sure
+        while c in out[:i] or c == BASE_COLOUR:
+            c = f"#{(int(c[1:], 16) + 0x010101) % 0xFFFFFF:06x}"
+        out[i] = c
+    return out
 
 
 @attrs.frozen
@@ -48,25 +53,30 @@ class Run:
 
     @property
     def style(self) -> dict:
-        return {"line_color": self.colour, "line_width": 1.2 if self.baseline else 1.6,
+        return {"line_color": self.colour, "line_width": 1.3 if self.baseline else 1.6,
                 "line_dash": "dashed" if self.baseline else "solid"}
 
     @property
     def legend(self) -> str:
         return f"{self.name} (baseline)" if self.baseline else self.name
 
+    @property
+    def tag(self) -> str:
+        """The tag of every renderer of this run (its visibility toggle finds them by it)."""
+        return f"run:{self.key}"
+
 
 def runs_of(results: Sequence[tuple[str, Result]], baseline: tuple[str, Result] | None) -> list[Run]:
-    """The baseline (if any) first, then each result in its colour."""
+    """The baseline (if any) first, then each result in a colour of its own."""
     out = [Run("b", baseline[0], baseline[1], BASE_COLOUR, True)] if baseline else []
-    out += [Run(f"r{i}", n, r, Category10_10[i % 10]) for i, (n, r) in enumerate(results)]
+    out += [Run(f"r{i}", n, r, c) for i, ((n, r), c) in enumerate(zip(results, run_colours(len(results))))]
     return out
 
 
 class ReportData:
-    """What the figures of one report share: every run over one distance grid (one Bokeh data
-    source), the distance range, the cursor's sources on the map and in the GG diagram, the corners
-    and sectors, and the renderers the baseline check box switches."""
+    """What the figures of one report share: every channel of every run over one distance grid (one
+    Bokeh data source), the channels (the union over the runs, in order), the distance range, the
+    cursor's sources on the map and in the GG diagram, the corners and sectors."""
 
     def __init__(self, runs: list[Run]):
         self.runs = runs
@@ -75,9 +85,9 @@ class ReportData:
         self.length = self.ref.track.length
         self.corners = an.detect_corners(self.ref)
         self.s = np.asarray(self.ref.s, float)
-        self.baseline_renderers: list = []
         self.x_range = Range1d(0.0, self.length, bounds=(0.0, self.length), name="distance")
         self.cursor_line = Span(dimension="height", line_color="#000000", line_alpha=0.5, line_width=1)
+        self.channels: dict[str, Channel] = {}
         self.source = ColumnDataSource(self._columns(), name="trace_data")
         self.map_cursors = {r.key: ColumnDataSource({"x": [], "y": [], "s": []}, name=f"map_cursor_{r.key}")
                             for r in runs}
@@ -93,88 +103,69 @@ class ReportData:
         return np.interp(self.s, r.s, np.asarray(values, float), period=r.track.length).astype(np.float32)
 
     def _columns(self) -> dict:
-        cols = {"s": self.s.astype(np.float32)}
-        tr = self.ref.track
-        if tr.three_dimensional:  # the road under the speed trace (first result's track)
-            at = lambda v: np.interp(self.s, tr.s, v, period=tr.length).astype(np.float32)  # noqa: E731
-            cols.update({"road_elevation": at(tr.elevation - np.min(tr.elevation)),
-                         "road_banking": at(np.degrees(tr.banking)), "road_slope": at(np.degrees(tr.slope))})
+        cols = {"s": self.s.astype(np.float32), "_nan": np.full(self.s.size, np.nan, np.float32)}
+        if self.base is not None:
+            others = [r for r in self.runs if not r.baseline]
+            who = others[0].name if len(others) == 1 else "run"
+            for key, what, unit, digits in (("delta_time", "time", "s", 3), ("delta_speed", "speed", "km/h", 2)):
+                self.channels[key] = Channel(key=key, label=f"Δ{what}: {who} − {self.base.name}",
+                                             name=f"Δ{what}", unit=unit, group="differences", digits=digits,
+                                             delta=True, description=f"run − baseline ({self.base.name})")
         for run in self.runs:
             r, k = run.result, run.key
+            for ch, values in catalogue(r):
+                self.channels.setdefault(ch.key, ch)
+                cols[f"{ch.key}_{k}"] = self._at(r, values)
             x, y = racing_line(r)
             g = 1.0 / an.gravity(r)
-            lt = an.load_transfer(r)
-            cols.update({f"speed_{k}": self._at(r, an.speed(r) * 3.6),
-                         f"steer_{k}": self._at(r, np.degrees(r["delta"])),
-                         f"torque_{k}": self._at(r, wheel_torque(r) / 1000.0),
-                         f"gx_{k}": self._at(r, lt.gamma_x / 1000.0), f"gy_{k}": self._at(r, lt.gamma_y / 1000.0),
-                         f"x_{k}": self._at(r, x), f"y_{k}": self._at(r, y),
+            cols.update({f"x_{k}": self._at(r, x), f"y_{k}": self._at(r, y),
                          f"ay_{k}": self._at(r, r["ay"] * g), f"ax_{k}": self._at(r, r["ax"] * g)})
-            for c in self.controls:
-                if c in r.trajectory:
-                    cols[f"{self.column(c)}_{k}"] = self._at(r, r[c])
-                elif (p := static_counterpart(r, c)) is not None:
-                    cols[f"{self.column(c)}_{k}"] = np.full(self.s.size, p.value, np.float32)
-            for p in static_angles(r):
-                cols[f"{self.column(p.name)}_{k}"] = np.full(self.s.size, p.value, np.float32)
-            for x in states(r):
-                shown = shown_state(x)
-                cols[f"{self.column(x['name'])}_{k}"] = self._at(r, np.asarray(r[x["name"]], float) * shown.scale)
             if self.base is not None and not run.baseline:
                 d = an.delta(r, self.base.result, self.s)
-                cols[f"dspeed_{k}"] = (d.dspeed * 3.6).astype(np.float32)
-                cols[f"dtime_{k}"] = d.dtime.astype(np.float32)
+                cols[f"delta_speed_{k}"] = (d.dspeed * 3.6).astype(np.float32)
+                cols[f"delta_time_{k}"] = d.dtime.astype(np.float32)
         return cols
 
+    def has(self, key: str, run: Run) -> bool:
+        return f"{key}_{run.key}" in self.source.data
+
     @property
-    def controls(self) -> list[str]:
-        """The names of the aero controls of any run, in order of appearance."""
-        names: list[str] = []
+    def groups(self) -> list[str]:
+        """The channels' groups, in the picker's order."""
+        return ordered_groups(list(dict.fromkeys(c.group for c in self.channels.values())))
+
+    def default_stack(self, limit: int) -> list[str]:
+        """The channels first shown: speed, Δtime (with a baseline), the driver's controls (steering,
+        drive and brake torques), every device's controls and every component state."""
+        want = ["speed", "delta_time" if self.base is not None else ""]
         for run in self.runs:
-            names += [c for c in device_controls(run.result) if c not in names]
-        return names
+            r = run.result
+            controls = r.groups.get("controls", ())
+            devices = device_controls(r)
+            want += [column_key(c) for c in controls if c not in devices]
+            want += [column_key(c) for c in devices]
+            want += [column_key(x["name"]) for x in r.component_states]
+        if not any(column_key(c) in want for run in self.runs for c in device_controls(run.result)):
+            want += [k for k, c in self.channels.items() if k.startswith("par_") and c.unit == "deg"]
+        return [k for k in dict.fromkeys(want) if k in self.channels][:limit]
 
-    @property
-    def states(self) -> list[dict]:
-        """The records of the component states of any run (the first run's of each), in order of appearance."""
-        out: dict[str, dict] = {}
-        for run in self.runs:
-            for x in states(run.result):
-                out.setdefault(x["name"], x)
-        return list(out.values())
-
-    @staticmethod
-    def column(name: str) -> str:
-        """The data-source column prefix of a control or parameter name."""
-        return "c_" + "".join(ch if ch.isalnum() else "_" for ch in name)
-
-    @property
-    def cursor_callback(self) -> CustomJS:
-        """The callback (one, shared) that marks the cursor's distance on the map and in the GG diagram."""
-        if not hasattr(self, "_cb"):
-            keys = [r.key for r in self.runs]
-            self._cb = CustomJS(args={"grid": self.source, "keys": keys,
-                                      "maps": [self.map_cursors[k] for k in keys],
-                                      "ggs": [self.gg_cursors[k] for k in keys]}, code=_CURSOR_JS)
-        return self._cb
+    def script_args(self) -> dict:
+        """What every callback of the page gets: the data, the runs' keys and the channels' labels."""
+        return {"src": self.source, "runs": [r.key for r in self.runs],
+                "names": [escape_html(r.legend) for r in self.runs], "colours": [r.colour for r in self.runs],
+                "meta": {k: {**c.meta, "html": escape_html(c.axis)} for k, c in self.channels.items()}}
 
 
-def legend(f, below: bool = False) -> None:
-    """A small legend whose entries hide their line when clicked: in one row at the top left of a
-    trace, or in a column below a map-like figure (where it would hide the drawing)."""
+def legend(f, where: str = "right") -> None:
+    """A small legend outside the data whose entries hide their line when clicked: to the right of
+    a trace, or below a map-like figure."""
     leg = f.legend[0]
     leg.click_policy = "hide"
     leg.label_text_font_size = "8pt"
     leg.glyph_height = leg.glyph_width = 12
     leg.spacing = 0
     leg.padding = 4
-    leg.background_fill_alpha = 0.7
-    if below:
-        f.center.remove(leg)
-        f.add_layout(leg, "below")
-    else:
-        leg.orientation = "horizontal"
-        leg.spacing = 10
-        leg.location = "top_left"
-
-
+    leg.margin = 4
+    leg.border_line_alpha = 0
+    f.center.remove(leg)
+    f.add_layout(leg, where)

@@ -84,7 +84,7 @@ def main(argv: list[str]) -> int:
     report, shot = argv
     with open_report(report) as pg:
         page = pg.page
-        page.locator("#fig-baseline_toggle").evaluate("e => e.scrollIntoView()")  # the check box, then the figures
+        page.locator("#fig-run_toggles").evaluate("e => e.scrollIntoView()")  # the runs' boxes, then the figures
         box = page.locator("#fig-traces").bounding_box()
         page.mouse.move(box["x"] + 0.52 * box["width"], box["y"] + 150)
         page.wait_for_timeout(500)

@@ -97,5 +97,5 @@ def test_report_tables_and_figures_agree(runs):
     assert html.count(f'<span class="neg">{whole_lap}</span>') >= 2  # Table 6 and the corner table's whole lap
     assert "run − baseline: negative is faster" in html
     fig = ReportData(runs_of([("fast", fast)], ("base", base)))
-    assert fig.source.data["dtime_r0"][-1] == pytest.approx(an.delta(fast, base, fig.s).dtime[-1], abs=1e-4)
-    assert fig.source.data["dtime_r0"][-1] < 0 and np.all(fig.source.data["dspeed_r0"] > 0)
+    assert fig.source.data["delta_time_r0"][-1] == pytest.approx(an.delta(fast, base, fig.s).dtime[-1], abs=1e-4)
+    assert fig.source.data["delta_time_r0"][-1] < 0 and np.all(fig.source.data["delta_speed_r0"] > 0)
