@@ -1,7 +1,8 @@
 """aerokit: minimum-lap-time optimisation of cars with active aerodynamics.
 
 Public API for scripts and notebooks: :func:`solve`, :func:`load_config`, :class:`Session`,
-:func:`read_result` and the :class:`Result` they return (docs/python-api.md); for plugin
+:func:`read_result` and the :class:`Result` they return, :func:`report` and :func:`compare`
+(docs/python-api.md); for plugin
 authors (docs/plugins.md): the component interfaces, the variable and constraint records, aero
 coefficients and maps, the formulas plugins share, a BuildContext outside a run, and the
 ``hookimpl`` marker.
@@ -37,7 +38,8 @@ def read_result(path):
 #: the solving API, imported on first use (a plugin importing aerokit does not load the solver)
 _LAZY = {"solve": "aerokit.session", "load_config": "aerokit.session", "Session": "aerokit.session",
          "default_session": "aerokit.session", "RunConfig": "aerokit.core.config.load",
-         "Result": "aerokit.core.results.record"}
+         "Result": "aerokit.core.results.record", "report": "aerokit.notebook", "compare": "aerokit.notebook",
+         "Comparison": "aerokit.notebook"}
 
 
 def __getattr__(name):
@@ -46,6 +48,11 @@ def __getattr__(name):
 
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'aerokit' has no attribute {name!r}")
+
+
+def __dir__():
+    """The module's names and the lazy ones (``dir(aerokit)`` lists ``solve``, ``report``, ...), importing nothing."""
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def build_context(car=None, *, vehicle=None, **kw) -> BuildContext:
@@ -65,5 +72,6 @@ __all__ = [
     "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource",
     "Tyre",
     "StateSpec", "Summary", "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_angle", "magic_formula_peak", "polynomial",
-    "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result",
+    "read_result", "solve", "load_config", "Session", "default_session", "RunConfig", "Result", "report", "compare",
+    "Comparison",
 ]

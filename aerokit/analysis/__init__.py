@@ -19,6 +19,7 @@ from .corners import (
     segments,
     span_time,
 )
+from .frames import corners_frame, sectors_frame
 from .gg import GG_KEYS, Envelope, GGPoints, envelope, gg_change, gg_points, gg_summary, hull_area
 from .lap import (
     Delta,
@@ -37,10 +38,10 @@ from .summary import corner_comparison, gg_rows
 
 __all__ = [
     "CLASSES", "GG_KEYS", "TIME_NOTE", "Corner", "Delta", "DetectionSettings", "Envelope", "GGPoints", "LoadTransfer",
-    "by_class", "classify", "corner_comparison", "corner_table", "corner_time", "delta", "delta_label",
+    "by_class", "classify", "corner_comparison", "corner_table", "corners_frame", "corner_time", "delta", "delta_label",
     "detect_corners", "difference",
     "detect_corners_on", "envelope", "gg_change", "gg_points", "gg_rows", "gg_summary", "gravity", "hull_area",
     "interp_periodic", "lap_length", "load_transfer", "mean_speed", "percent_difference", "sector_times",
-    "segments", "span_time",
+    "sectors_frame", "segments", "span_time",
     "speed", "time_at",
 ]

@@ -11,12 +11,12 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
+from aerokit.core.results.columns import STANDARD_GRAVITY
+from aerokit.core.results.columns import gravity as _gravity
 from aerokit.core.results.record import Result
 
 from aerokit.core.results.sign import difference
 
-#: gravitational acceleration used for g units when the result's config does not say otherwise
-STANDARD_GRAVITY = 9.81
 
 
 def lap_length(result: Result) -> float:
@@ -54,12 +54,7 @@ def sector_times(result: Result, boundaries: tuple[float, ...] | None = None) ->
 
 def gravity(result: Result) -> float:
     """The run's gravitational acceleration (m/s^2), read from its resolved config."""
-    import tomllib
-
-    try:
-        return float(tomllib.loads(result.config_text).get("vehicle", {}).get("gravity", STANDARD_GRAVITY))
-    except (tomllib.TOMLDecodeError, TypeError, ValueError):
-        return STANDARD_GRAVITY
+    return _gravity(result)
 
 
 def vehicle_weight(result: Result) -> float:

@@ -59,4 +59,5 @@ def sensitivity_text(row: dict) -> str:
     """The sensitivity cell of a :func:`parameter_rows` row (plain text)."""
     if row["sensitivity"] != row["sensitivity"]:
         return "0 (optimum inside the bounds)" if row["setting"] != "fixed" else "not computed"
-    return f"{row['sensitivity']:+.3g} s/{row['unit']} (of {row['of']})"
+    per = f"s/{row['unit']}" if row["unit"] and row["unit"] not in ("-", "1") else "s per unit"
+    return f"{row['sensitivity']:+.3g} {per} (of {row['of']})"

@@ -12,6 +12,7 @@ from typing import TypeVar
 import numpy as np
 
 from aerokit.core.contract.errors import ResultFileError
+from aerokit.core.results.columns import racing_line
 from aerokit.core.results.record import Parameter, Result
 
 T = TypeVar("T")
@@ -33,17 +34,6 @@ def subject(result: Result, baseline: Result | None = None) -> str:
 def readable(name: str) -> str:
     """A control or parameter name for a label: ``front_wing.angle_left`` -> ``front wing: angle left``."""
     return ": ".join(part.replace("_", " ") for part in name.split(".", 1))
-
-
-def racing_line(result: Result) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y) of the car at its collocation points: the centre line offset by n along its normal."""
-    tr = result.track
-    L = tr.length
-    h = np.interp(result.s, tr.s, np.unwrap(tr.heading))
-    xc = np.interp(result.s, tr.s, tr.x, period=L)
-    yc = np.interp(result.s, tr.s, tr.y, period=L)
-    n = result["n"]
-    return xc - n * np.sin(h), yc + n * np.cos(h)
 
 
 def wheel_torque(result: Result) -> np.ndarray:

@@ -67,7 +67,7 @@ def test_interrupted_run_leaves_the_previous_result_intact(tmp_path, quick_resul
 
 _KILL_IN_WRITE = """
 import os, signal, sys
-from aerokit.core.results import hdf5
+from aerokit.core.results import hdf5_write as hdf5
 write = hdf5._write
 def stopped(f, r):  # the signal arrives when the data is in, before the file is closed and renamed
     write(f, r)

@@ -111,7 +111,7 @@ def test_a_killed_writer_leaves_a_temporary_that_the_next_write_removes(tmp_path
     out = tmp_path / "out.h5"
     script = ("import os, signal, sys\n"
               "from aerokit import read_result\n"
-              "from aerokit.core.results import hdf5\n"
+              "from aerokit.core.results import hdf5_write as hdf5\n"
               "res = read_result(sys.argv[1])\n"
               "write = hdf5._write\n"
               "def killed(f, r):\n"

@@ -361,5 +361,5 @@ def _value_sensitivities(f) -> tuple:
     if "value_sensitivities" not in f:
         return ()
     return tuple(ValueSensitivity(key=k, value=real(d, "value"), sensitivity=number(d), step=real(d, "step"),
-                                  error=text(d, "error", ""))
+                                  error=text(d, "error", ""), unit=text(d, "value_unit", ""))
                  for k, d in _members(member(f, "value_sensitivities", h5py.Group)).items())

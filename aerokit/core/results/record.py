@@ -55,6 +55,7 @@ class ValueSensitivity:
     sensitivity: float  # s per unit
     step: float  # the absolute step of the central difference
     error: str = ""  # why it could not be computed (sensitivity is then nan)
+    unit: str = ""  # the value's unit as its field declares it ("-": dimensionless; "": not known)
 
 
 @attrs.frozen(kw_only=True)
@@ -251,11 +252,6 @@ class Result:
                 f"{self.solver.iterations} iterations, {self.solver.wall_time:.1f} s"
                 + (f"; optimised: {optimised}" if optimised else "") + ">")
 
-    def _columns(self) -> dict[str, Series]:
-        """Every quantity over distance: the time, then the trajectory (states, controls, algebraics, outputs)."""
-        return {"t": Series(values=self.t, unit="s", description="time since the start of the lap"),
-                **self.trajectory}
-
     def _metadata(self) -> dict[str, Any]:
         """What a table of this result carries besides its columns (plain values)."""
         return {"track": self.track.name, "track_length_m": self.track.length, "laptime_s": self.laptime,
@@ -263,50 +259,84 @@ class Result:
                 "config_source": self.config_source, "created_utc": self.created_utc,
                 "aerokit_version": self.aerokit_version, "grid_step_m": self.grid.get("step")}
 
-    def to_pandas(self):
-        """One ``pandas.DataFrame`` over distance: index ``s`` (m), a column per quantity (``t`` and
-        the trajectory). ``df.attrs["units"]`` and ``df.attrs["long_names"]`` give each column's
-        unit and description (the index's under ``"s"``); ``df.attrs["parameters"]`` the design
-        parameters (value, unit, bounds, sensitivity); the other attrs the run's headline values.
-        Needs pandas: ``pip install 'aerokit[export]'``."""
+    def to_pandas(self, *, angles: str = "rad"):
+        """One ``pandas.DataFrame`` over distance: index ``s`` (m), a column per quantity: ``t``, the
+        derived ``speed``, ``x``, ``y``, ``kappa``, ``kappa_path``, ``g_long``, ``g_lat``, then the
+        trajectory (:mod:`.columns`). Every angle is in ``angles`` (``"rad"``, or ``"deg"``; also
+        inside units such as ``rad/s``), a dimensionless unit is ``1``. ``df.attrs["units"]`` and
+        ``df.attrs["long_names"]`` give each column's unit and description (the index's under
+        ``"s"``); ``df.attrs["parameters"]`` the design parameters (value, unit, bounds, sensitivity,
+        in the same units); ``df.attrs["angle_unit"]`` the angle unit; the other attrs the run's
+        headline values. Needs pandas: ``pip install 'aerokit[export]'``."""
+        from .columns import table_columns, table_parameters
+
         pd = import_optional("pandas", "export", "Result.to_pandas()")
-        cols = self._columns()
-        df = pd.DataFrame({k: np.asarray(v.values) for k, v in cols.items()},
-                          index=pd.Index(np.asarray(self.s), name="s"))
-        df.attrs = {"units": {"s": "m", **{k: v.unit for k, v in cols.items()}},
-                    "long_names": {"s": "distance along the centre line",
-                                   **{k: v.description for k, v in cols.items()}},
-                    "parameters": {p.name: {"value": p.value, "unit": p.unit, "optimised": p.optimise,
-                                            "lower": p.lower, "upper": p.upper,
-                                            "sensitivity_s_per_unit": p.sensitivity} for p in self.parameters},
-                    **self._metadata()}
+        cols = table_columns(self, angles)
+        df = pd.DataFrame({k: v[0] for k, v in cols.items()}, index=pd.Index(np.asarray(self.s), name="s"))
+        df.attrs = {"units": {"s": "m", **{k: v[1] for k, v in cols.items()}},
+                    "long_names": {"s": "distance along the centre line", **{k: v[2] for k, v in cols.items()}},
+                    "angle_unit": angles, "parameters": table_parameters(self, angles), **self._metadata()}
         return df
 
-    def to_xarray(self):
-        """An ``xarray.Dataset``: every quantity over the dimension ``s`` (m), and the design
-        parameters over the dimension ``parameter`` (``parameter_value``, ``_lower``, ``_upper``,
-        ``_sensitivity``; units in the coordinate ``parameter_unit``). Each variable has the
-        attributes ``units`` and ``long_name`` (as in the result file); the dataset's attributes
-        are the run's headline values. Needs xarray: ``pip install 'aerokit[notebook]'``."""
+    def to_xarray(self, *, angles: str = "rad"):
+        """An ``xarray.Dataset``: every column of :meth:`to_pandas` over the dimension ``s`` (m), and
+        the design parameters over the dimension ``parameter`` (``parameter_value``, ``_lower``,
+        ``_upper``, ``_sensitivity``; units in the coordinate ``parameter_unit``), angles in
+        ``angles``. Each variable has the attributes ``units`` and ``long_name``; the dataset's
+        attributes are the run's headline values and ``angle_unit``. Needs xarray:
+        ``pip install 'aerokit[notebook]'``."""
+        from .columns import table_columns, table_parameters
+
         xr = import_optional("xarray", "notebook", "Result.to_xarray()")
         ds = xr.Dataset(
-            {k: ("s", np.asarray(v.values), {"units": v.unit, "long_name": v.description})
-             for k, v in self._columns().items()},
+            {k: ("s", values, {"units": unit, "long_name": description})
+             for k, (values, unit, description) in table_columns(self, angles).items()},
             coords={"s": ("s", np.asarray(self.s), {"units": "m", "long_name": "distance along the centre line"})})
-        names = [p.name for p in self.parameters]
-        for what, values, long_name in (
-                ("value", [p.value for p in self.parameters], "value at the optimum"),
-                ("lower", [p.lower for p in self.parameters], "lower bound (-inf: none)"),
-                ("upper", [p.upper for p in self.parameters], "upper bound (inf: none)"),
-                ("sensitivity", [p.sensitivity for p in self.parameters],
+        params = table_parameters(self, angles)
+        for what, key, long_name in (
+                ("value", "value", "value at the optimum"),
+                ("lower", "lower", "lower bound (-inf: none)"),
+                ("upper", "upper", "upper bound (inf: none)"),
+                ("sensitivity", "sensitivity_s_per_unit",
                  "d(objective)/d(value) at the optimum, s per unit of the parameter")):
-            ds[f"parameter_{what}"] = ("parameter", np.asarray(values, float), {"long_name": long_name})
-        ds = ds.assign_coords(parameter=("parameter", names),
-                              parameter_unit=("parameter", [p.unit for p in self.parameters]),
-                              parameter_optimised=("parameter", [p.optimise for p in self.parameters]))
+            ds[f"parameter_{what}"] = ("parameter", np.asarray([p[key] for p in params.values()], float),
+                                       {"long_name": long_name})
+        ds = ds.assign_coords(parameter=("parameter", list(params)),
+                              parameter_unit=("parameter", [p["unit"] for p in params.values()]),
+                              parameter_optimised=("parameter", [p["optimised"] for p in params.values()]))
         # netCDF attributes have no booleans and no null: 0/1 and ""
-        ds.attrs = {k: ("" if v is None else int(v) if isinstance(v, bool) else v) for k, v in self._metadata().items()}
+        meta = {**self._metadata(), "angle_unit": angles}
+        ds.attrs = {k: ("" if v is None else int(v) if isinstance(v, bool) else v) for k, v in meta.items()}
         return ds
+
+    def save(self, path, *, overwrite: bool = False):
+        """Write this result to ``path`` as a result file (docs/results-format.md), atomically, with
+        the writer ``aerokit run`` uses; an existing file is replaced only if ``overwrite``
+        (else OutputError). Returns the path; ``aerokit.read_result`` reads it back."""
+        from .hdf5_write import write_result
+
+        return write_result(self, path, overwrite=overwrite)
+
+    def export(self, path, fmt: str | None = None, *, angles: str = "rad", overwrite: bool = False):
+        """Write the table of :meth:`to_pandas` to ``path`` as ``fmt`` ("csv" or "parquet"; default
+        from the suffix), as ``aerokit export`` does: a CSV of numbers with its units in
+        ``NAME.units.json`` beside it, or a Parquet file with ``s`` as its index. Atomic; an
+        existing file is replaced only if ``overwrite``. Returns the path."""
+        from pathlib import Path
+
+        from .export import write_table
+
+        if fmt is None:
+            fmt = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}.get(Path(path).suffix.lower())
+            if fmt is None:
+                raise ValueError(f"{path}: give fmt='csv' or 'parquet' (its suffix says neither)")
+        return write_table(self, path, fmt, overwrite=overwrite, angles=angles)
+
+    def _repr_html_(self) -> str:
+        """A compact table for notebooks: lap, status, validity, solver figures, track, setup."""
+        from .display import result_html
+
+        return result_html(self)
 
     def summary(self) -> dict[str, Any]:
         """The headline numbers, as plain data (what ``aerokit show --json`` prints)."""

@@ -5,7 +5,9 @@ back by ``aerokit compare`` and ``aerokit plot``.
 Ownership: every row names the sweep file that wrote it (the ``sweep`` column), and a sweep
 replaces only an index of its own (:func:`claim_index`). A row's ``result`` is the point's file
 relative to the index's folder (``points/<id>.h5``): a sweep never opens the path an index names,
-only the point's own file. Text cells are written on one line, control characters escaped
+only the point's own file. A reader resolves a relative ``result`` against the index's folder
+(:func:`result_path`, :func:`index_results`), so a results folder can be moved or copied whole;
+an index written before these were relative names an absolute path, which is read as it is. Text cells are written on one line, control characters escaped
 (:func:`one_line`), so a message cannot spill into other rows or lines.
 """
 
@@ -159,3 +161,28 @@ def result_cell(folder: Path, result: Path) -> str:
     """How the index names ``result``: relative to the index's ``folder`` (``points/<id>.h5``)."""
     return Path(os.path.relpath(result, folder)).as_posix()
 
+
+
+def _index_file(path: str | Path) -> Path:
+    path = Path(path)
+    return path / INDEX_NAME if path.is_dir() else path
+
+
+def result_path(index: str | Path, cell) -> Path | None:
+    """The result file a row's ``result`` cell names: relative to the folder of the ``index`` file
+    (or folder), an absolute path (older indexes) as it is; None for an empty cell."""
+    if cell is None or cell == "":
+        return None
+    p = Path(str(cell))
+    return p if p.is_absolute() else _index_file(index).parent / p
+
+
+def index_results(index: str | Path, statuses: Collection[str] = ("ok",)) -> list[tuple[str, Path]]:
+    """(point id, result file) of each row of the sweep index whose status is one of ``statuses``
+    and that names a result, in the index's order (:func:`result_path`)."""
+    out = []
+    for row in read_index(index):
+        p = result_path(index, row.get("result"))
+        if p is not None and str(row.get("status")) in statuses:
+            out.append((str(row.get("point")), p))
+    return out

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ..config.defaults import value_unit
 from ..config.load import RunConfig, perturbed_configs
 from ..contract.errors import ConfigError
 from ..ocp.build import build_problem
@@ -55,7 +56,8 @@ def value_sensitivities(cfg: RunConfig, plugins, prob, w_phys: np.ndarray, lam_x
                                       "it is not a model value (e.g. the grid step)")
                 terms.append(_lagrangian_terms(p, w_phys, lam_x, lam_g))
             sens = (terms[0] - terms[1]) / (2 * eps)
-            out.append(ValueSensitivity(key=key, value=value, sensitivity=sens, step=eps))
+            out.append(ValueSensitivity(key=key, value=value, sensitivity=sens, step=eps,
+                                        unit=value_unit(cfg, key) or ""))
         except ConfigError as exc:
             out.append(ValueSensitivity(key=key, value=math.nan, sensitivity=math.nan, step=math.nan,
                                         error=str(exc)))
