@@ -15,14 +15,12 @@ import signal
 import sys
 
 import click
-from rich.console import Console
-
 from aerokit.core.contract.errors import Interrupted, PluginError
 from aerokit.core.host.plugins import add_commands, make_plugin_manager
 from aerokit.presentation.safetext import escape
 
 from .aero import aero
-from .common import CONTEXT, exit_interrupted, warn_failure
+from .common import CONTEXT, console, exit_interrupted, warn_failure
 from .plugins import plugins, tracks
 from .results import compare, export, plot, report, show
 from .solve import check, run
@@ -84,7 +82,7 @@ def main():
     try:
         _main()
     except (Interrupted, KeyboardInterrupt) as exc:  # outside `aerokit run` (which says what it kept)
-        exit_interrupted(Console(stderr=True, soft_wrap=True, emoji=False), exc,
+        exit_interrupted(console(stderr=True, soft_wrap=True), exc,
                          "files finished before it are kept, none is left half-written")
 
 
@@ -94,7 +92,7 @@ def _asked_command(args: list[str]) -> str | None:
 
 
 def _main():
-    err = Console(stderr=True, soft_wrap=True, emoji=False)
+    err = console(stderr=True, soft_wrap=True)
     try:
         try:
             ps = make_plugin_manager()

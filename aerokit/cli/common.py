@@ -28,10 +28,25 @@ KEPT = "files finished before it are kept, none is left half-written"
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
+#: the width of a console that is not a terminal (a file, a pipe, a log): so wide that no table
+#: wraps or cuts a cell, each row is one line (a terminal keeps its own width)
+UNBOUNDED_WIDTH = 100_000
+
+
+def console(file=None, *, stderr: bool = False, soft_wrap: bool = False) -> Console:
+    """A console on ``file`` (default stdout, or stderr when it is looked up at each print): the
+    terminal's width on a terminal, else :data:`UNBOUNDED_WIDTH`, so that redirected output is
+    never cut to 80 columns."""
+    out = Console(file=file, stderr=stderr, soft_wrap=soft_wrap, emoji=False)
+    if not out.is_terminal:
+        out.width = UNBOUNDED_WIDTH
+    return out
+
+
 def consoles() -> tuple[Console, Console]:
     # stderr is bound now: while the native solvers' messages are collected (sys.stderr redirected,
     # aerokit.core.ocp.native_output), the progress display still reaches the terminal
-    return Console(emoji=False), Console(file=sys.stderr, soft_wrap=True, emoji=False)
+    return console(), console(sys.stderr, soft_wrap=True)
 
 
 def fail(err: Console, exc: Exception) -> None:
@@ -88,11 +103,91 @@ hsl_option = click.option(
          "$AEROKIT_HSL_LIBRARY, else libhsl.so on the library search path); a configuration cannot set it")
 
 
+#: how messages name the values set on the command line (as a file name names its keys)
+SET_ORIGIN = "--set"
+
+
+def _parse_sets(_ctx, _param, items: tuple[str, ...]) -> dict:
+    """The ``--set KEY=VALUE`` items as {key path: value}, each VALUE read as a TOML value (a bare
+    word that is not one is a string); a usage error (exit 2) for an item that is not KEY=VALUE."""
+    from aerokit.core.contract import datafiles
+
+    values: dict = {}
+    for item in items:
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        parts = key.split(".")
+        if not eq or not key:
+            raise click.BadParameter(f"{item!r}: give KEY=VALUE, a key path, '=' and a value, e.g. "
+                                     "--set devices.rear_wing.angle=6", param_hint="--set")
+        if len(parts) < 2 or not all(p.strip() for p in parts):
+            raise click.BadParameter(f"{key!r}: a key path names a value inside a section, its parts separated "
+                                     "by dots, e.g. grid.step or devices.rear_wing.angle", param_hint="--set")
+        if parts[0] == "extends":
+            raise click.BadParameter(f"{key}: the files a configuration extends are merged when it is read; "
+                                     "give a key path of a value, e.g. grid.step", param_hint="--set")
+        try:
+            data = datafiles.parse_toml(f"v = {text}")
+        except datafiles.Refused:
+            data = {}
+        values[key] = data["v"] if data.keys() == {"v"} else text
+    return values
+
+
+#: ``--set KEY=VALUE``: a configuration value by its key path, as the Python API's overrides set it
+set_option = click.option(
+    "--set", "sets", multiple=True, metavar="KEY=VALUE", callback=_parse_sets,
+    help="set a configuration value by its key path, e.g. --set devices.rear_wing.angle=6 --set grid.step=20 "
+         "(repeatable; VALUE is a TOML value: 6, 6.0, true, \"x\", [1, 2]; a bare word that is not one is a string)")
+
+
+def with_sets(cfg, values: dict):
+    """``cfg`` with the ``--set`` values (ConfigError, exit 2, naming --set and each key that is not valid)."""
+    return cfg.with_values(values, origin=SET_ORIGIN) if values else cfg
+
+
+def sensitivity_units(result, cfg=None) -> dict:
+    """The unit of each config value whose lap-time sensitivity ``result`` holds, from ``cfg``, else
+    from the configuration the result file records, validated against the installed plugins
+    (none where it no longer validates, e.g. its aero map is gone)."""
+    if not result.value_sensitivities:
+        return {}
+    from aerokit.core.config.defaults import value_unit
+
+    if cfg is None:
+        from aerokit.core.config.document import Document
+        from aerokit.core.config.load import validate
+
+        try:
+            cfg = validate(Document.parse(result.config_text, name="<result>"), make_plugin_manager().registry)
+        except AerokitError:
+            return {}
+    return {v.key: value_unit(cfg, v.key) for v in result.value_sensitivities}
+
+
+def stdout_folder() -> Path:
+    """The folder of the file stdout is redirected to (``> r.toml``), found through /proc/self/fd
+    where the system has it; else (a pipe, a terminal, no /proc) the current folder."""
+    import stat
+
+    try:
+        fd = sys.stdout.fileno()
+        st = os.fstat(fd)
+        if stat.S_ISREG(st.st_mode):
+            target = Path(os.readlink(f"/proc/self/fd/{fd}"))
+            found = os.stat(target)
+            if target.is_absolute() and (found.st_dev, found.st_ino) == (st.st_dev, st.st_ino):
+                return target.parent
+    except (OSError, ValueError, AttributeError):  # io.UnsupportedOperation is both of the first two
+        pass
+    return Path.cwd()
+
+
 def many_solves_options(json_help: str):
-    """--json, --disable-plugin, --quiet, --verbose and --hsl-library, in this order: the options
-    of the commands that solve several problems (study, convergence, sweep)."""
-    options = (click.option("--json", "as_json", is_flag=True, help=json_help), disable_plugin_option, quiet_option,
-               verbose_option, hsl_option)
+    """--set, --json, --disable-plugin, --quiet, --verbose and --hsl-library, in this order: the
+    options of the commands that solve several problems (study, convergence, sweep)."""
+    options = (set_option, click.option("--json", "as_json", is_flag=True, help=json_help), disable_plugin_option,
+               quiet_option, verbose_option, hsl_option)
 
     def apply(command):
         for option in reversed(options):

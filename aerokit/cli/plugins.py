@@ -48,7 +48,7 @@ def plugins(out, err, ctx, as_json, disabled):
         return
     from aerokit.presentation.console import plugin_table
 
-    out.print(plugin_table(ps))
+    out.print(plugin_table(ps, expand=out.is_terminal))
 
 
 @plugins.command("options", context_settings=CONTEXT, hidden=True)
@@ -68,7 +68,7 @@ def plugin_options(out, err, ctx, name, as_json, disabled):
     if as_json:
         click.echo(json.dumps(data if len(data) > 1 else data[0], indent=2))
         return
-    for part in plugin_options_view(data):
+    for part in plugin_options_view(data, expand=out.is_terminal):
         out.print(part)
 
 

@@ -9,7 +9,7 @@ import click
 
 from aerokit.presentation.safetext import escape
 
-from .common import CONTEXT, refuse_existing, reports_errors
+from .common import CONTEXT, refuse_existing, reports_errors, sensitivity_units
 
 
 def _read_all(paths) -> list:
@@ -17,6 +17,23 @@ def _read_all(paths) -> list:
     from aerokit.core.results.hdf5 import read_result
 
     return [(p.stem, read_result(p)) for p in paths]
+
+
+def _expand_indexes(paths) -> list[Path]:
+    """``paths`` with each sweep ``index.csv`` replaced by the result files of its solved points
+    (relative paths read from the index's folder, so a moved results folder still reports)."""
+    from aerokit.core.results.sweep_index import index_results
+
+    out: list[Path] = []
+    for p in paths:
+        if p.suffix.lower() == ".csv":
+            points = [f for _, f in index_results(p)]
+            if not points:
+                raise click.UsageError(f"{p}: the sweep index names no solved point to report")
+            out += points
+        else:
+            out.append(p)
+    return out
 
 
 @click.command(context_settings=CONTEXT)
@@ -31,7 +48,7 @@ def show(out, err, result, as_json):
     if as_json:
         click.echo(json.dumps(res.summary(), indent=2))
     else:
-        out.print(summary(res, title=escape(str(result))))
+        out.print(summary(res, title=escape(str(result)), units=sensitivity_units(res)))
 
 
 @click.command(context_settings=CONTEXT)
@@ -141,20 +158,32 @@ def report(out, err, results, baseline, output, overwrite, title):
     Lap and sector times and the optimised setup (Tables 6 and 7 of the study), the design
     parameters with their lap-time sensitivities, the physics checks, the GG envelope, the corner
     table with the time gained per corner and corner class, solver figures, the resolved
-    configurations and the figures of `aerokit plot`, interactive: every trace over distance
-    zooms and pans together, hovering reads the values and marks the place on the track map.
-    Differences are run minus --baseline (else the first result): negative is faster. Needs
-    the optional Bokeh: pip install 'aerokit[report]'.
+    configurations and the figures, interactive, for any number of runs, each in a colour of
+    its own: a stack of traces of the channels picked from every channel the results hold,
+    zooming and panning together (each y axis fits what is shown), a read-out of every run's
+    values at the cursor, the track map coloured by any channel (Δtime and Δspeed among them)
+    and one tick box per run to show or hide it. Differences are run minus --baseline (else the
+    first result): negative is faster. Needs the optional Bokeh: pip install 'aerokit[report]'.
 
     \b
     Example:
       aerokit report results/c2.h5 results/c3.h5 results/c4.h5 --baseline results/c1.h5 -o study.html
+      aerokit report results/sweep-quickstart-wing-brake/index.csv -o sweep.html   # every solved point
     """
     from aerokit.presentation.html_report import build_report, write_report
 
     refuse_existing(output, overwrite)
-    runs = _read_all(results)
+    runs = _read_all(_expand_indexes(results))
     base = _read_all([baseline])[0] if baseline else None
+    seen: dict[str, int] = {}
+    for i, (name, r) in enumerate([*([base] if base else []), *runs]):  # one name per run: c1, c1 (2), ...
+        seen[name] = seen.get(name, 0) + 1
+        if seen[name] > 1:
+            label = f"{name} ({seen[name]})"
+            if base and i == 0:
+                base = (label, r)
+            else:
+                runs[i - bool(base)] = (label, r)
     try:
         html = build_report(runs, base, title=title)
     except ValueError as exc:  # e.g. results on different tracks
@@ -168,26 +197,35 @@ def report(out, err, results, baseline, output, overwrite, title):
 @click.option("--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True)
 @click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT",
               help="the table file (default: RESULT with the format's suffix, beside it)")
-@click.option("--overwrite", is_flag=True, help="replace OUT if it exists")
+@click.option("--angles", type=click.Choice(["rad", "deg"]), default="rad", show_default=True,
+              help="the one unit of every angle (and angular rate) in the table")
+@click.option("--overwrite", is_flag=True, help="replace OUT (and its units file) if it exists")
 @reports_errors()
-def export(out, err, result, fmt, output, overwrite):
+def export(out, err, result, fmt, output, angles, overwrite):
     """Write RESULT.h5 as one table over distance, for tools that do not read HDF5.
 
-    One row per collocation point: s (m), the time t and every state, control, algebraic and
-    output of the trajectory. CSV has a row of names, then a row of units, then the values
-    (pandas: read_csv(path, skiprows=[1])); Parquet keeps each column's units and long_name in
-    its field metadata and the run's headline values in the file's (pandas.read_parquet gives
-    them back as df.attrs). Needs pandas, and pyarrow for Parquet: pip install 'aerokit[export]'.
+    One row per collocation point: s (m), the time t, speed, the racing line's x and y, the
+    curvatures of the centre line and of the car's path, the accelerations in g, then every
+    state, control, algebraic and output of the trajectory; every angle in --angles, a
+    dimensionless unit written 1. CSV: a row of names, then the values (pandas:
+    read_csv(path, index_col="s")); the units, long names and the run's headline values are in
+    OUT's sidecar NAME.units.json, written with it. Parquet: s is the index, each column keeps its
+    units and long_name in its field metadata and the run's headline values in the file's
+    (pandas.read_parquet gives them back as df.attrs). Needs pandas, and pyarrow for Parquet:
+    pip install 'aerokit[export]'.
 
     \b
     Examples:
-      aerokit export results/quickstart.h5                      # results/quickstart.csv
+      aerokit export results/quickstart.h5                      # results/quickstart.csv, .units.json
       aerokit export results/c1.h5 --format parquet -o c1.parquet
     """
-    from aerokit.core.results.export import write_table
+    from aerokit.core.results.export import units_path, write_table
 
     output = output or result.with_suffix(f".{fmt}")
     refuse_existing(output, overwrite)
+    if fmt == "csv":
+        refuse_existing(units_path(output), overwrite)
     res = _read_all([result])[0][1]
-    write_table(res, output, fmt, overwrite=overwrite)
-    out.print(f"wrote [bold]{escape(str(output))}[/] ({len(res.s)} rows, {len(res.trajectory) + 2} columns)")
+    write_table(res, output, fmt, overwrite=overwrite, angles=angles)
+    side = f", units in [bold]{escape(str(units_path(output)))}[/]" if fmt == "csv" else ""
+    out.print(f"wrote [bold]{escape(str(output))}[/] ({len(res.s)} rows, angles in {angles}){side}")

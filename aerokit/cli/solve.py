@@ -12,7 +12,8 @@ import click
 from aerokit.presentation.safetext import escape, escape_line
 
 from .common import (CONTEXT, SolveProgress, disable_plugin_option, hsl_option, load_plugins, local_options,
-                     refuse_existing, reports_errors, start_logging)
+                     refuse_existing, reports_errors, sensitivity_units, set_option, start_logging, stdout_folder,
+                     with_sets)
 
 repair_option = click.option("--repair", is_flag=True,
                              help="fix a few bad rows of the track file (each change is reported)")
@@ -31,6 +32,7 @@ def _load(config: Path, ps, repair: bool):
 @click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="OUT.h5",
               help="result file (default: results/<config name>.h5)")
 @click.option("--overwrite", is_flag=True, help="replace OUT.h5 if it exists")
+@set_option
 @disable_plugin_option
 @click.option("--max-iter", type=click.IntRange(min=0, max=2**31 - 1), help="IPOPT iteration limit per stage")
 @click.option("--max-wall-time", type=click.FloatRange(min=0, min_open=True), metavar="SECONDS",
@@ -51,7 +53,7 @@ def _load(config: Path, ps, repair: bool):
               help="write IPOPT's own log of every stage to FILE (a new file, mode 0600, in place of a file there; "
                    "never through a symbolic link; a configuration cannot set it)")
 @reports_errors(interrupted="no result was written")
-def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, init, verbose, quiet, as_json,
+def run(out, err, config, output, overwrite, sets, disabled, max_iter, max_wall_time, init, verbose, quiet, as_json,
         repair, sens_keys, hsl_library, ipopt_log):
     """Solve the minimum-lap-time problem described by CONFIG.toml and write OUT.h5.
 
@@ -68,9 +70,13 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     wheel loads outside the tyre's range, grip usage outside 0-1, dynamics that cannot be
     re-integrated) is also written with success = false, and the exit code is 3.
 
+    --set KEY=VALUE sets a value of the configuration by its key path (the result file records
+    the configuration with it).
+
     \b
     Examples:
       aerokit run configs/quickstart.toml -o quick.h5
+      aerokit run configs/quickstart.toml --set devices.rear_wing.angle=6 --set grid.step=20
       aerokit run configs/quickstart.toml --sensitivity tyre.mu0 --sensitivity aero.nominal.CD
     """
     from aerokit.core.contract.errors import SolveFailed
@@ -84,7 +90,7 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     ps = load_plugins(disabled, err)
     log_path = check_log_path(ipopt_log) if ipopt_log is not None else None  # a link is refused before solving
     local = local_options(hsl_library, ipopt_log)
-    cfg = _load(config, ps, repair).with_sensitivities(sens_keys)
+    cfg = with_sets(_load(config, ps, repair), sets).with_sensitivities(sens_keys)
     output = output or Path("results") / f"{config.stem}.h5"
     refuse_existing(output, overwrite)
     with claim_output(output, overwrite=overwrite):  # writable, and no other run writes it, before solving
@@ -109,7 +115,7 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
     if result is not None and as_json:
         click.echo(json.dumps({**result.summary(), "result_file": str(output)}, indent=2))
     elif result is not None:
-        out.print(summary(result))
+        out.print(summary(result, units=sensitivity_units(result, cfg)))
         out.print(f"result written to [bold]{escape(str(output))}[/]")
     if failed is not None:
         raise failed
@@ -117,27 +123,48 @@ def run(out, err, config, output, overwrite, disabled, max_iter, max_wall_time, 
 
 @click.command(context_settings=CONTEXT)
 @click.argument("config", type=click.Path(path_type=Path, dir_okay=False), metavar="CONFIG.toml")
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), metavar="RESOLVED.toml",
+              help="write the resolved configuration to this file (paths in it relative to its folder) "
+                   "instead of to stdout")
+@click.option("--overwrite", is_flag=True, help="replace RESOLVED.toml if it exists")
+@set_option
 @disable_plugin_option
 @repair_option
 @click.option("--defaults", "show_defaults", is_flag=True,
-              help="also list the defaults filled in: every value that no file of the configuration sets")
+              help="also list the defaults filled in (on stderr): every value that no file of the configuration sets")
 @click.option("--json", "as_json", is_flag=True,
               help="print the outcome as JSON: valid or the problems, the resolved configuration, the problem size")
 @reports_errors()
-def check(out, err, config, disabled, repair, show_defaults, as_json):
+def check(out, err, config, output, overwrite, sets, disabled, repair, show_defaults, as_json):
     """Validate CONFIG.toml and print the resolved configuration and problem size, without solving.
 
-    With --json, an invalid configuration prints {"valid": false, "problems": [...]} (each
-    naming the file and the key) and exits with 2 as without it.
+    The resolved configuration (every file it extends merged, --set applied, every key) is the
+    only thing written to stdout, as TOML that `aerokit run` takes: `aerokit check C.toml >
+    r.toml && aerokit run r.toml` solves the same problem. Its file paths (aero map, track file)
+    are relative to the folder of the file stdout is redirected to (else to the current folder);
+    with -o, to the folder of RESOLVED.toml. The outcome (ok, the problem size), repairs,
+    warnings and the --defaults table go to stderr.
+
+    With --json, stdout is one JSON document instead (paths absolute); an invalid configuration
+    prints {"valid": false, "problems": [...]} (each naming the file and the key) and exits
+    with 2 as without it.
+
+    \b
+    Examples:
+      aerokit check configs/quickstart.toml --defaults
+      aerokit check configs/quickstart.toml --set grid.step=20 -o resolved.toml
     """
     from aerokit.core.config.defaults import filled_defaults
     from aerokit.core.contract.errors import ConfigError, PluginError, TrackError
     from aerokit.core.ocp.build import build_problem
+    from aerokit.core.results.atomic import write_text
     from aerokit.presentation.listings import defaults_table
 
+    if output is not None:
+        refuse_existing(output, overwrite)
     ps = load_plugins(disabled, err, quiet=as_json)
     try:
-        cfg = _load(config, ps, repair)
+        cfg = with_sets(_load(config, ps, repair), sets)
         prob = build_problem(cfg, ps)
     except (ConfigError, PluginError, TrackError) as exc:
         if as_json:
@@ -156,20 +183,25 @@ def check(out, err, config, disabled, repair, show_defaults, as_json):
             data["defaults"] = defaults
         click.echo(json.dumps(data, indent=2, default=str))
         return
-    out.print(escape(cfg.text))
+    if output is not None:
+        write_text(output, cfg.document.text_relative_to(output.parent), overwrite=overwrite)
+    else:
+        click.echo(cfg.document.text_relative_to(stdout_folder()), nl=False)
     if defaults is not None:
-        out.print(defaults_table(defaults, title=f"defaults filled in (set by no file of {escape(str(config))})"))
+        err.print(defaults_table(defaults, title=f"defaults filled in (set by no file of {escape(str(config))})"))
     for note in repairs:
-        out.print(f"[yellow]repaired[/] {escape(note)}")
+        err.print(f"[yellow]repaired[/] {escape(note)}")
     for warning in getattr(prob.track, "warnings", ()):
         err.print(f"[yellow]warning:[/] {escape(warning)}")
+    if output is not None:
+        err.print(f"resolved configuration written to [bold]{escape(str(output))}[/]")
     g = cfg.grid
     if g.mesh == "adaptive":  # the mesh is placed when the run starts; the size shown is grid.step's
         solves = f"at most {g.max_rounds} solve" + ("s" if g.max_rounds > 1 else "")
         until = f", until the lap changes by less than {g.tolerance:g}" if g.max_rounds > 1 else ""
-        out.print(f"[green]ok[/]: adaptive mesh on {escape_line(prob.track.name)} ({prob.track.length:.0f} m): intervals "
+        err.print(f"[green]ok[/]: adaptive mesh on {escape_line(prob.track.name)} ({prob.track.length:.0f} m): intervals "
                   f"of {g.min_step:g} to {g.max_step:g} m, {solves}{until}; at a uniform {prob.mesh.step:.2f} m it "
                   f"would be {prob.n_w} variables, {prob.n_g} constraints")
         return
-    out.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape_line(prob.track.name)} "
+    err.print(f"[green]ok[/]: {prob.layout.N} intervals of {prob.mesh.step:.2f} m on {escape_line(prob.track.name)} "
               f"({prob.track.length:.0f} m); {prob.n_w} variables, {prob.n_g} constraints")

@@ -10,8 +10,8 @@ import click
 
 from aerokit.presentation.safetext import escape
 
-from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_solves_options, overwrite_results_option,
-                     reports_errors, start_logging)
+from .common import (SET_ORIGIN, CONTEXT, SolveProgress, load_plugins, local_options, many_solves_options,
+                     overwrite_results_option, reports_errors, start_logging, with_sets)
 
 
 @click.command(context_settings=CONTEXT)
@@ -24,13 +24,15 @@ from .common import (CONTEXT, SolveProgress, load_plugins, local_options, many_s
 @overwrite_results_option
 @many_solves_options("print the table as JSON")
 @reports_errors()
-def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, quiet, verbose, hsl_library):
+def convergence(out, err, config, steps, out_dir, overwrite, sets, as_json, disabled, quiet, verbose, hsl_library):
     """Grid study (the study's Figure 6): solve CONFIG at several steps and show how the lap time
-    converges. The finest step is the reference.
+    converges. The finest step is the reference. --set KEY=VALUE sets a value of CONFIG (at
+    every step; grid.step is each step's own).
 
     \b
     Example:
       aerokit convergence configs/quickstart.toml --steps 20,10,5,2.5
+      aerokit convergence configs/quickstart.toml --set devices.rear_wing.angle=6
     """
     from aerokit.core.config.load import load_config
     from aerokit.core.studies.convergence import convergence_table, run_convergence
@@ -43,7 +45,7 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
                                  param_hint="--steps") from None
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     ps = load_plugins(disabled, err)
-    cfg = load_config(config, ps.registry)
+    cfg = with_sets(load_config(config, ps.registry), sets)
     with SolveProgress(err, quiet or as_json) as prog:
         def started(step):
             if prog.live:
@@ -74,12 +76,13 @@ def convergence(out, err, config, steps, out_dir, overwrite, as_json, disabled, 
 @click.option("--no-warm-start", is_flag=True, help="start every configuration from aerokit's own initial guess")
 @many_solves_options("print the tables as JSON")
 @reports_errors()
-def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disabled, quiet, verbose, hsl_library):
+def study(out, err, configs, out_dir, overwrite, no_warm_start, sets, as_json, disabled, quiet, verbose,
+          hsl_library):
     """Solve several configurations and compare them (the study's Tables 6 and 7).
 
     Every configuration is validated before the first solve. Each later configuration starts
     from the fastest converged result so far (unless --no-warm-start); the first is the
-    baseline of the deltas.
+    baseline of the deltas. --set KEY=VALUE sets a value in every configuration.
 
     \b
     Example:
@@ -104,7 +107,7 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
 
         entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
                             on_start=started, progress=prog.update, on_stage=None if prog.live else prog.stage,
-                            local=local)
+                            local=local, overrides=sets, origin=SET_ORIGIN)
     data = comparison([(Path(e.config).stem, e.result) for e in entries if e.result is not None])
     data["runs"] = study_runs(entries)
     if as_json:
@@ -133,8 +136,8 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, as_json, disable
 @click.option("--max-points", type=click.IntRange(min=1), metavar="N",
               help="solve up to N points (default 10,000); a larger sweep is refused before anything is written")
 @reports_errors(interrupted="the index keeps every point finished before it; run the sweep again to resume")
-def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, disabled, quiet, verbose, hsl_library,
-          ipopt_logs, max_points):
+def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, sets, as_json, disabled, quiet, verbose,
+          hsl_library, ipopt_logs, max_points):
     """Solve a grid of parameter values x configurations x tracks, in parallel.
 
     SWEEP.toml names the base configuration(s), optionally tracks, and values for any config
@@ -144,6 +147,8 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, di
     points already done; a failed point is recorded with its error and the others carry on.
     Each point starts from the nearest solved point of the same configuration and track (warm
     start); docs/sweeps.md has the details. More than 10,000 points need --max-points.
+    --set KEY=VALUE sets a value of every base configuration (the swept values and tracks are
+    set after it, so they win).
 
     \b
     SWEEP.toml:
@@ -179,7 +184,8 @@ def sweep(out, err, sweep_file, scheduler, workers, serial, out_dir, as_json, di
     start_logging(err, verbose=verbose, quiet=quiet or as_json)
     if not serial:
         require_dask()
-    spec = load_sweep(sweep_file, output=out_dir, max_points=max_points or MAX_POINTS)
+    spec = load_sweep(sweep_file, output=out_dir, max_points=max_points or MAX_POINTS, overrides=sets,
+                      origin=SET_ORIGIN)
     ps = load_plugins(disabled, err)
     if hsl_library is not None:
         hsl_library = local_options(hsl_library).hsl_library  # checked (and made absolute) here

@@ -5,7 +5,7 @@ envelope of several runs."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from aerokit.analysis.parameters import format_value, parameter_rows, sensitivity_text
 from aerokit.core.results.record import Result
@@ -28,22 +28,30 @@ def parameters(runs: Sequence[tuple[str, Result]]) -> Table:
             rows.append([name, row["name"], format_value(row["value"], row["unit"]), row["unit"],
                          row["setting"] + (f", at the {row['bound']} bound" if row["bound"] else ""),
                          sensitivity_text(row) if sens != sens else sens, sensitivity_text(row),
-                         row["of"] and f"s/{row['unit']}, of {row['of']}"])
+                         row["of"] and f"{sensitivity_unit(row['unit'])}, of {row['of']}"])
     return Table("design parameters", cols, rows)
 
 
-def value_sensitivities(runs: Sequence[tuple[str, Result]]) -> Table:
-    """The lap-time sensitivity to each config value asked for (at the optimum, no re-solve), and
-    the lap-time change for +1 % of the value; why, where it could not be computed."""
+def sensitivity_unit(unit: str | None) -> str:
+    """The unit of d(lap time)/d(value) of a value in ``unit`` (None: not known)."""
+    return f"s/{unit}" if unit and unit not in ("-", "1") else "s per unit"
+
+
+def value_sensitivities(runs: Sequence[tuple[str, Result]], units: Mapping[str, str | None] | None = None) -> Table:
+    """The lap-time sensitivity to each config value asked for (at the optimum, no re-solve), in
+    s per unit of the value (``units``: the unit of each key, where known), and the lap-time change
+    for +1 % of the value; why, where it could not be computed."""
     cols = [Column("configuration", text=True, shown="report"), Column("config value", key="key", text=True),
             Column("at", key="value", fmt=".6g"),
-            Column("d lap / d value", "s per unit", key="sensitivity", fmt="+.4g", signed=True),
-            Column("lap for +1 %", "s", key="one_percent_s", fmt="+.4f")]
+            Column("d lap / d value", key="sensitivity", fmt="+.4g", signed=True),
+            Column("unit", text=True), Column("lap for +1 %", "s", key="one_percent_s", fmt="+.4f")]
+    units = units or {}
     rows = []
     for name, r in runs:
         for v in r.value_sensitivities:
-            rows.append([name, v.key, "", Mark("not computed", "bad"), v.error[:200]] if v.error else
-                        [name, v.key, v.value, v.sensitivity, 0.01 * v.value * v.sensitivity])
+            unit = sensitivity_unit(units.get(v.key, v.unit or None))
+            rows.append([name, v.key, "", Mark("not computed", "bad"), "", v.error[:200]] if v.error else
+                        [name, v.key, v.value, v.sensitivity, unit, 0.01 * v.value * v.sensitivity])
     return Table("sensitivities to config values (at the optimum, no re-solve)", cols, rows)
 
 
@@ -84,10 +92,16 @@ def corner_classes(deltas: dict) -> Table:
                  [[text, *[deltas["by_class"][n][k] for n in names]] for k, text in labels])
 
 
+#: why a GG figure can be missing (NaN): its part of the diagram holds no point of the lap
+GG_MISSING = ("n/a: no point of the lap in that part of the GG diagram (combined braking: the car never brakes "
+              "while turning to one side, or to both)")
+
+
 def _with_change(cell) -> str:
-    """A GG cell (value, change against the first run in per cent or None): ``0.123 (+1.23 %)``."""
+    """A GG cell (value, change against the first run in per cent or None): ``0.123 (+1.23 %)``;
+    ``n/a`` where there is no value (:data:`GG_MISSING`), the change left out where there is none."""
     value, change = cell
-    text = "–" if value != value else f"{value:.3f}"
+    text = "n/a" if value != value else f"{value:.3f}"
     return text if change is None or change != change else f"{text} ({change:+.2f} %)"
 
 
@@ -105,4 +119,5 @@ def gg_envelopes(rows: list[dict]) -> Table:
             Column("sectors with data", key="coverage", shown="report")]
     body = [[r["configuration"], *[(r[k], None if i == 0 else r["change_percent"][k]) for k, *_ in keys],
              f"{r['sectors_measured']} of {r['sectors']}"] for i, r in enumerate(rows)]
-    return Table("GG envelope (change against the first)", cols, body)
+    missing = any(r[k] != r[k] for r in rows for k, *_ in keys)
+    return Table("GG envelope (change against the first)", cols, body, notes=[GG_MISSING] if missing else [])

@@ -16,11 +16,12 @@ from .render import to_rich
 from .safetext import escape, escape_line, visible
 
 
-def summary(result: Result, title: str | None = None) -> Group:
+def summary(result: Result, title: str | None = None, units: dict | None = None) -> Group:
     """Lap time, status, solver figures, speeds and the design parameters of one result.
 
     Every string from the result file is escaped (it may hold markup or control characters);
-    ``title`` is markup.
+    ``title`` is markup; ``units``: the unit of each config value whose sensitivity the result
+    holds (its sensitivity is then in s per that unit).
     """
     st = result.solver
     ok = "[green]converged[/]" if st.success else "[bold red]NOT converged[/]"
@@ -86,7 +87,7 @@ def summary(result: Result, title: str | None = None) -> Group:
             head.add_row("track repairs", f"[yellow]{escape(str(ch['track_repairs']))}[/]")
     extra = []
     if result.value_sensitivities:
-        extra = [to_rich(analysis_tables.value_sensitivities([("", result)])), Text("")]
+        extra = [to_rich(analysis_tables.value_sensitivities([("", result)], units)), Text("")]
     params = to_rich(analysis_tables.parameters([("", result)]))
     return Group(head, Text(""), params, Text(""), *extra, *_component_parts(result), *_analysis_parts(result))
 
@@ -111,12 +112,18 @@ def _analysis_parts(result: Result) -> list:
         gg = an.gg_summary(result)
     except (KeyError, ValueError) as exc:  # a result without the outputs the analysis needs
         return [Text(f"no corner or GG analysis: {visible(exc)}", style="dim")]
+    def g(key: str, digits: int = 2, unit: str = "g") -> str:
+        return "n/a" if gg[key] != gg[key] else f"{gg[key]:.{digits}f} {unit}"
+
     gg_line = Text.from_markup(
-        f"[bold]GG[/]: envelope area {gg['area']:.3f} g^2, lateral {gg['pure_lateral']:.2f} g pure / "
-        f"{gg['max_lateral']:.2f} g max, braking {gg['max_braking']:.2f} g, acceleration "
-        f"{gg['max_acceleration']:.2f} g, combined {gg['combined_braking']:.2f} g braking / "
-        f"{gg['combined_acceleration']:.2f} g accelerating")
-    return [to_rich(analysis_tables.corners(rows)), gg_line]
+        f"[bold]GG[/]: envelope area {g('area', 3, 'g^2')}, lateral {g('pure_lateral')} pure / "
+        f"{g('max_lateral')} max, braking {g('max_braking')}, acceleration {g('max_acceleration')}, combined "
+        f"{g('combined_braking')} braking / {g('combined_acceleration')} accelerating")
+    shown = ("area", "pure_lateral", "max_lateral", "max_braking", "max_acceleration", "combined_braking",
+             "combined_acceleration")
+    missing = [k for k in shown if gg[k] != gg[k]]
+    note = [Text(analysis_tables.GG_MISSING, style="dim")] if missing else []
+    return [to_rich(analysis_tables.corners(rows)), gg_line, *note]
 
 
 def analysis_comparison(results: list[tuple[str, Result]]) -> dict:
@@ -135,9 +142,10 @@ def analysis_comparison_tables(data: dict) -> Group:
     return Group(*parts)
 
 
-def plugin_table(plugin_set) -> Group:
-    """Components by kind, the plugins (distributions) with the hooks they implement, and failures."""
-    comps = Table(title="components", title_justify="left", expand=True)
+def plugin_table(plugin_set, expand: bool = True) -> Group:
+    """Components by kind, the plugins (distributions) with the hooks they implement, and failures;
+    ``expand``: each table as wide as the console (on a terminal; else as wide as its cells)."""
+    comps = Table(title="components", title_justify="left", expand=expand)
     comps.add_column("kind", no_wrap=True)
     comps.add_column("name", no_wrap=True, style="bold")
     comps.add_column("distribution", no_wrap=True)
@@ -145,7 +153,7 @@ def plugin_table(plugin_set) -> Group:
     comps.add_column("description", ratio=1)
     for e in plugin_set.registry.entries():
         comps.add_row(*map(escape, (e.kind, e.name, e.distribution, e.version, e.summary)))
-    plugs = Table(title="plugins (entry points in group 'aerokit')", title_justify="left", expand=True)
+    plugs = Table(title="plugins (entry points in group 'aerokit')", title_justify="left", expand=expand)
     plugs.add_column("plugin", no_wrap=True, style="bold")
     plugs.add_column("distribution", no_wrap=True)
     plugs.add_column("version", no_wrap=True)
@@ -154,7 +162,7 @@ def plugin_table(plugin_set) -> Group:
         plugs.add_row(*map(escape, (p.name, p.distribution, p.version, ", ".join(p.hooks))))
     parts = [comps, plugs]
     if plugin_set.failures:
-        bad = Table(title="plugins that failed to load (the rest work)", title_justify="left", expand=True,
+        bad = Table(title="plugins that failed to load (the rest work)", title_justify="left", expand=expand,
                     title_style="bold red")
         for col in ("plugin", "distribution", "version"):
             bad.add_column(col, no_wrap=True)

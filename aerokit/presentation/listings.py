@@ -25,10 +25,15 @@ def convergence_view(rows: Sequence[dict], title: str) -> Table:
             continue
         tbl.add_row(f"{r['step_m']:g}", str(r["intervals"]), str(r["variables"]), str(r["iterations"]),
                     f"{r['wall_time_s']:.1f}", f"{r['laptime_s']:.3f}",
-                    f"{r.get('laptime_diff_percent', float('nan')):+.4f}",
+                    _signed(r.get("laptime_diff_percent"), ".4f"),
                     f"{r['dynamics_defect']:.2g}" if r.get("dynamics_defect") is not None else "",
                     "[green]ok[/]" if r["success"] else "[red]not converged[/]")
     return tbl
+
+
+def _signed(value, fmt: str) -> str:
+    """A difference with its sign, or ``–`` where there is none (None or NaN)."""
+    return "–" if value is None or value != value else format(value, "+" + fmt)
 
 
 def study_runs(entries) -> list[dict]:
@@ -69,8 +74,9 @@ def plugin_options_data(ps, name: str) -> list[dict]:
     return out
 
 
-def plugin_options_view(components: Sequence[dict]) -> list:
-    """One table per component: its configuration keys (key, type, default, range, unit, description)."""
+def plugin_options_view(components: Sequence[dict], expand: bool = True) -> list:
+    """One table per component: its configuration keys (key, type, default, range, unit, description);
+    ``expand``: as wide as the console (on a terminal; else as wide as its cells)."""
     from rich.text import Text
 
     parts: list = []
@@ -84,7 +90,7 @@ def plugin_options_view(components: Sequence[dict]) -> list:
         where = {"device": "a [[devices]] table (beside its name and plugin)", "tyre": "the [tyre] table",
                  "powertrain": "the [powertrain] table"}.get(c["kind"], "its table")
         tbl = Table(title=escape(f"{head}\nkeys of {where}:"), title_justify="left", box=box.SIMPLE_HEAD,
-                    pad_edge=False, expand=True)
+                    pad_edge=False, expand=expand)
         tbl.add_column("key", no_wrap=True, style="bold")
         tbl.add_column("type, range", ratio=2)
         tbl.add_column("default", ratio=1, min_width=8, overflow="fold")

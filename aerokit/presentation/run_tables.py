@@ -65,6 +65,8 @@ def checks(runs: Sequence[tuple[str, Result]]) -> Table:
 def _figure(value: object) -> str:
     """A lap figure: four decimals at everyday magnitudes, else four significant digits."""
     v = float(value)
+    if v != v:
+        return "–"
     return f"{v:.4f}" if v == 0 or 1e-3 <= abs(v) < 1e4 else f"{v:.4g}"
 
 

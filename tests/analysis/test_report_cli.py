@@ -60,9 +60,10 @@ def test_report_is_self_contained_interactive_html(runner, result_file, tmp_path
     for heading in ("Lap and sector times", "Optimised setup", "Design parameters", "Physics checks", "GG envelope",
                     "Corners", "Solver", "Resolved configurations", "Figures"):
         assert f"<h2>{heading}" in text
-    for fig in ("fig-traces", "fig-track_map", "fig-gg", "fig-aero_elements", "fig-aero_combined"):
+    for fig in ("fig-run_toggles", "fig-channel_picker", "fig-traces", "fig-readout", "fig-map_controls",
+                "fig-track_map", "fig-gg", "fig-aero_elements", "fig-aero_combined"):
         assert f'id="{fig}"' in text
-    assert "show the baseline" in text
+    assert "Δtime" in text and "stack_picker" in text
     assert not list(tmp_path.glob(".*.tmp"))
 
 
@@ -72,7 +73,7 @@ def test_report_without_bokeh_says_how_to_install_it(runner, result_file, tmp_pa
     monkeypatch.setitem(sys.modules, "bokeh", None)  # import bokeh now raises ImportError
     out = tmp_path / "r.html"
     res = runner.invoke(cli, ["report", str(result_file), "-o", str(out)])
-    assert res.exit_code == 1 and "pip install 'aerokit[report]'" in res.output and not out.exists()
+    assert res.exit_code == 2 and "pip install 'aerokit[report]'" in res.output and not out.exists()  # as README says
 
 
 def test_report_refuses_to_overwrite(runner, result_file, tmp_path):
@@ -149,3 +150,61 @@ def test_help_summaries_are_not_cut_after_an_abbreviation(runner):
     res = runner.invoke(cli, ["--help"], terminal_width=120)
     assert "Aero maps: fit the Eq. (25) polynomials to CFD samples." in res.output
     assert "Write every figure of a result (the study's Figs. 7-12)." in res.output
+
+
+def test_report_of_four_runs_gives_each_a_name_and_a_colour(runner, result_file, tmp_path):
+    """Any number of runs: the same file four times (baseline included) is four runs, named apart."""
+    import re
+
+    out = tmp_path / "four.html"
+    res = runner.invoke(cli, ["report", str(result_file), str(result_file), str(result_file),
+                              "--baseline", str(result_file), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    text = out.read_text(encoding="utf-8")
+    for name in ("quick (2)", "quick (3)", "quick (4)"):
+        assert name in text
+    for key in ("b", "r0", "r1", "r2"):
+        assert f"map_cursor_{key}" in text
+
+
+def test_report_channels_come_from_the_result(quick_result):
+    """The picker's channels: every trajectory entry, grouped, with a unit; each run's colour distinct."""
+    from aerokit.presentation.interactive_channels import catalogue
+    from aerokit.presentation.interactive_data import BASE_COLOUR, run_colours
+
+    chans = {c.key: c for c, _ in catalogue(quick_result)}
+    for name in quick_result.trajectory:
+        assert "ch_" + "".join(ch if ch.isalnum() else "_" for ch in name) in chans
+    groups = {c.group for c in chans.values()}
+    assert {"chassis", "tyres", "aero", "powertrain and energy", "road"} <= groups
+    assert {c.sub for c in chans.values() if c.group == "tyres"} == {"fl", "fr", "rl", "rr"}
+    assert chans["ch_delta"].unit == "deg" and chans["speed"].unit == "km/h"
+    colours = run_colours(25)
+    assert len(set(colours)) == 25 and BASE_COLOUR not in colours
+
+
+def test_report_of_a_sweep_index_reports_its_solved_points_from_a_moved_folder(runner, quick_result, tmp_path):
+    import shutil
+
+    from aerokit.core.results.hdf5 import write_result
+    from aerokit.core.results.sweep_index import write_index
+
+    folder = tmp_path / "sweep"
+    (folder / "points").mkdir(parents=True)
+    for p in ("a", "b"):
+        write_result(quick_result, folder / "points" / f"{p}.h5")
+    rows = [{"point": p, "status": s, "laptime_s": 32.3, "result": f"points/{p}.h5"}
+            for p, s in (("a", "ok"), ("b", "ok"), ("c", "failed"))]
+    write_index(folder / "index.csv", [], rows)
+    moved = tmp_path / "elsewhere"
+    shutil.move(folder, moved)  # relative paths: the folder reports wherever it is
+    out = tmp_path / "sweep.html"
+    res = runner.invoke(cli, ["report", str(moved / "index.csv"), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    text = out.read_text(encoding="utf-8")
+    assert text.count(">a<") + text.count('"a"') >= 1 and text.count('"b"') >= 1
+    empty = tmp_path / "empty.csv"
+    write_index(empty, [], rows[2:])
+    res = runner.invoke(cli, ["report", str(empty), "-o", str(tmp_path / "e.html")])
+    assert res.exit_code == 2 and "no solved point" in res.output and not (tmp_path / "e.html").exists()
+

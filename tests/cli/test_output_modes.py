@@ -66,9 +66,9 @@ def test_check_json_and_defaults(tmp_path):
     assert defaults["track.smoothing"]["unit"] == "m"
     assert "grid.step" not in defaults and "solver.tol" not in defaults  # the quick start sets them
     assert "devices.rear_wing.height" in defaults  # a plugin's default, by device name
-    text = CliRunner().invoke(cli, ["check", str(quick), "--defaults"]).stdout
+    text = CliRunner().invoke(cli, ["check", str(quick), "--defaults"]).stderr  # stdout: the TOML alone
     assert "defaults filled in" in text and "solver.max_iter" in text and "3000" in text
-    assert "defaults filled in" not in CliRunner().invoke(cli, ["check", str(quick)]).stdout
+    assert "defaults filled in" not in CliRunner().invoke(cli, ["check", str(quick)]).output
     bad = tmp_path / "bad.toml"
     bad.write_text(COARSE + "[vehicle]\nmass = -1\n", encoding="utf-8")
     res = CliRunner().invoke(cli, ["check", str(bad), "--json"])

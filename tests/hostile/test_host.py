@@ -358,7 +358,7 @@ def test_a_second_distribution_named_aerokit_is_reported_and_never_imported(tmp_
                  {"fake_wing": _MARK})
     proc = _aerokit(["check", quick(tmp_path, COARSE)], tmp_path)
     assert proc.returncode == 0, proc.stderr[-800:]
-    assert "ok:" in proc.stdout  # the built-in static_wing and pacejka96 did the work
+    assert "ok:" in proc.stderr  # the built-in static_wing and pacejka96 did the work
     err = " ".join(proc.stderr.split())
     assert f"another distribution named aerokit (9.9, at {info})" in err and "pacejka96, static_wing" in err
     assert "none of its code is imported" in err
@@ -369,7 +369,7 @@ def test_an_aerokit_distribution_faking_an_editable_install_loads_no_foreign_mod
     info = _dist(tmp_path, "aerokit", "9.9", {"static_wing": "fake_wing"}, {"fake_wing": _MARK})
     (info / "direct_url.json").write_text(f'{{"url": "{ROOT.as_uri()}", "dir_info": {{"editable": true}}}}')
     proc = _aerokit(["check", quick(tmp_path, COARSE)], tmp_path)
-    assert proc.returncode == 0 and "ok:" in proc.stdout, proc.stderr[-800:]
+    assert proc.returncode == 0 and "ok:" in proc.stderr, proc.stderr[-800:]
     assert "is not a module of aerokit, so it is not loaded" in " ".join(proc.stderr.split())
     assert not (tmp_path / "IMPORTED").exists()
 
@@ -390,7 +390,7 @@ def aerokit_register_devices(registry):
 def test_a_plugin_calling_sys_exit_is_a_load_failure(tmp_path, where, module):
     _dist(tmp_path, "aerodyne-exit", "1.0", {"aerodyne_exit": "aerodyne_exit"}, {"aerodyne_exit": module})
     proc = _aerokit(["check", quick(tmp_path, COARSE)], tmp_path)
-    assert proc.returncode == 0 and "ok:" in proc.stdout, (proc.stdout[-400:], proc.stderr[-800:])
+    assert proc.returncode == 0 and "ok:" in proc.stderr, (proc.stdout[-400:], proc.stderr[-800:])
     err = " ".join(proc.stderr.split())
     assert "plugin aerodyne_exit from aerodyne-exit 1.0 was not loaded" in err, err
     assert "called sys.exit(0), which a plugin may not do" in err and "aerodyne_exit.py:" in err

@@ -18,14 +18,44 @@ def filled_defaults(cfg: RunConfig) -> list[dict[str, Any]]:
     """One row per default in use: ``key`` (its key path, ``devices.NAME.…`` by device name),
     ``value`` (plain data, None for "none"), ``unit`` and ``description``; sections in file order
     (vehicle, track, grid, solver, tyre, powertrain, devices)."""
-    sections = [("vehicle", cfg.vehicle), ("track", cfg.track), ("grid", cfg.grid), ("solver", cfg.solver),
-                ("tyre", cfg.tyre.config), ("powertrain", cfg.powertrain.config),
-                *[(f"devices.{d.name}", d.config) for d in cfg.devices]]
     rows: list[dict[str, Any]] = []
-    for prefix, obj in sections:
+    for prefix, obj in _sections(cfg):
         given = cfg.document.lookup(prefix)
         _walk(obj, given if isinstance(given, Mapping) else {}, prefix, rows)
     return rows
+
+
+def _sections(cfg: RunConfig) -> list[tuple[str, Any]]:
+    """(key path, validated object) of each section whose fields declare units and defaults."""
+    return [("vehicle", cfg.vehicle), ("track", cfg.track), ("grid", cfg.grid), ("solver", cfg.solver),
+            ("tyre", cfg.tyre.config), ("powertrain", cfg.powertrain.config),
+            *[(f"devices.{d.name}", d.config) for d in cfg.devices]]
+
+
+def value_unit(cfg: RunConfig, key: str) -> str | None:
+    """The unit of the number at config key path ``key``, as the field that holds it declares it
+    (``-``: dimensionless; a design parameter's ``min``, ``max`` and ``value`` share its unit);
+    of coupled keys ``a+b``, their unit if they share one; None where no field declares one."""
+    units = {_unit(cfg, part) for part in key.split("+")}
+    return units.pop() if len(units) == 1 else None
+
+
+def _unit(cfg: RunConfig, key: str) -> str | None:
+    if key.startswith("aero.nominal."):
+        return "-"  # a body coefficient
+    obj, parts = None, []
+    for prefix, section in _sections(cfg):
+        if key.startswith(prefix + "."):
+            obj, parts = section, key[len(prefix) + 1:].split(".")
+            break
+    for i, name in enumerate(parts):
+        field = next((f for f in attrs.fields(type(obj)) if f.name == name), None) if attrs.has(type(obj)) else None
+        if field is None:
+            return None
+        obj = getattr(obj, name)
+        if i == len(parts) - 1 or isinstance(obj, Param) or not attrs.has(type(obj)):
+            return field.metadata.get("unit")
+    return None
 
 
 def _walk(obj: Any, given: Mapping, prefix: str, rows: list[dict[str, Any]]) -> None:

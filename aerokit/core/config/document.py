@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import datetime
+import os
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -82,6 +83,11 @@ class Document:
         """The merged configuration as TOML (what a result file records)."""
         return tomlwrite.dumps(self.data)
 
+    def text_relative_to(self, folder: str | Path) -> str:
+        """:attr:`text` with its file paths (aero map, track file, device maps) relative to
+        ``folder``: the TOML of a file written there, which reads back as the same data."""
+        return tomlwrite.dumps(_paths_mapped(self.data, lambda p: _relative(p, Path(folder))))
+
     def lookup(self, key: str):
         return lookup(self.data, key)
 
@@ -96,7 +102,11 @@ class Document:
         for key, value in values.items():
             if datafiles.too_deep(value, datafiles.MAX_NESTING - key.count(".")):  # or holds itself
                 raise KeyError(f"{key}: tables and lists nested more than {datafiles.MAX_NESTING} deep")
-            set_key(data, key, value)
+            try:
+                set_key(data, key, value)
+            except KeyError as exc:  # named by the key set, as a problem of validation is
+                why = exc.args[0]
+                raise KeyError(why if why.startswith(f"{key}: ") else f"{key}: {why}") from None
         if origin is None:
             return attrs.evolve(self, data=data)
         origins = self.origins.copy()
@@ -302,16 +312,33 @@ def _resolve_data(data: Mapping, path: Path, label: str, load: _Load, chain: tup
                 return None
             merged = _merge(merged, sub, None, "")  # origins were recorded while resolving the parent
     # paths inside a file are relative to that file: make the ones we know absolute now
+    data = _paths_mapped(data, lambda p: str(datafiles.absolute(path.parent / p)))
+    load.files.append(label)
+    return _merge(merged, data, load.origins, label)
+
+
+def _paths_mapped(data: Mapping, change) -> dict:
+    """A copy of configuration data with ``change`` applied to each file path it holds: aero.map,
+    track.path and each device's map (the file paths a configuration can hold)."""
+    data = dict(data)
     for sect, key in (("aero", "map"), ("track", "path")):
         tbl = data.get(sect)
         if isinstance(tbl, Mapping) and isinstance(tbl.get(key), str):
-            data[sect] = {**tbl, key: str(datafiles.absolute(path.parent / tbl[key]))}
+            data[sect] = {**tbl, key: change(tbl[key])}
     if isinstance(data.get("devices"), list):
-        data["devices"] = [{**dev, "map": str(datafiles.absolute(path.parent / dev["map"]))}
+        data["devices"] = [{**dev, "map": change(dev["map"])}
                            if isinstance(dev, Mapping) and isinstance(dev.get("map"), str) else dev
                            for dev in data["devices"]]
-    load.files.append(label)
-    return _merge(merged, data, load.origins, label)
+    return data
+
+
+def _relative(path: str, folder: Path) -> str:
+    """``path`` relative to ``folder`` (both taken from the current folder if relative), with
+    forward slashes; unchanged where no relative path leads there (another drive)."""
+    try:
+        return Path(os.path.relpath(datafiles.absolute(Path(path)), datafiles.absolute(folder))).as_posix()
+    except ValueError:
+        return path
 
 
 def _key_parts(key_path: str, data: Mapping) -> tuple[str, ...]:

@@ -67,7 +67,7 @@ class RunConfig:
         try:
             doc = self.document.with_values(values, drop=drop, origin=origin)
         except KeyError as exc:
-            raise ConfigError(f"{self.source}: {exc.args[0]}", source=self.source) from None
+            raise ConfigError(f"{origin or self.source}: {exc.args[0]}", source=self.source) from None
         return validate(doc, self.registry)
 
     def with_value(self, key: str, value: Any) -> "RunConfig":

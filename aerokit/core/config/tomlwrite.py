@@ -9,9 +9,10 @@ from typing import Any
 
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 # what a TOML basic string must escape: the quotation mark, the backslash, and every control
-# character but tab (U+0000-U+0008, U+000A-U+001F, U+007F); and the C1 controls (U+0080-U+009F),
-# which TOML allows raw but a terminal showing the file may obey
-_ESCAPED = re.compile(r'["\\\x00-\x08\x0a-\x1f\x7f-\x9f]')
+# character but tab (U+0000-U+0008, U+000A-U+001F, U+007F); and what TOML allows raw but a
+# terminal showing the file may obey or hide: the C1 controls (U+0080-U+009F), the soft hyphen,
+# the zero-width and bidirectional marks, the line and paragraph separators and the byte-order mark
+_ESCAPED = re.compile(r'["\\\x00-\x08\x0a-\x1f\x7f-\x9f\u00ad\u200b-\u200f\u2028-\u202e\u2060-\u2069\ufeff]')
 _SHORT = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 
@@ -27,12 +27,16 @@ class StudyEntry:
 
 def run_study(configs: Sequence[Path], plugins: PluginSet, out_dir: Path, *, warm_start: bool = True,
               overwrite: bool = False, on_start: Callable[[str, str | None], None] | None = None,
-              progress=None, on_stage=None, local=None) -> list[StudyEntry]:
+              progress=None, on_stage=None, local=None, overrides: Mapping | None = None,
+              origin: str = "override") -> list[StudyEntry]:
     """Solve each config; each later one starts from the fastest converged result so far.
+    ``overrides``: values set in each config by key path (messages name them ``origin``).
 
     Every output is claimed (:func:`claim_output`: writable, not there unless ``overwrite``, not
     being written by another process) before the first solve and held until the last is written."""
     cfgs = [load_config(c, plugins.registry) for c in configs]  # every config checked before any solve
+    if overrides:
+        cfgs = [c.with_values(overrides, origin=origin) for c in cfgs]
     outputs = [out_dir / f"{Path(c).stem}.h5" for c in configs]
     if not overwrite:
         taken = [str(o) for o in outputs if o.exists()]

@@ -55,6 +55,10 @@ class SweepSpec:
     output: Path
     warm_start: bool = True
     warm_mu_init: float = WARM_MU_INIT
+    #: values set in every base configuration before the point's own (``aerokit sweep --set``), and
+    #: what messages about them name as their source
+    overrides: tuple[tuple[str, object], ...] = ()
+    overrides_origin: str = "override"
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -77,10 +81,12 @@ class SweepPoint:
                 **{k: v for k, v in self.values}}
 
 
-def load_sweep(path: str | Path, *, output: str | Path | None = None, max_points: int = MAX_POINTS) -> SweepSpec:
+def load_sweep(path: str | Path, *, output: str | Path | None = None, max_points: int = MAX_POINTS,
+               overrides: Mapping | None = None, origin: str = "override") -> SweepSpec:
     """Read and check a sweep file; every problem names the file and the field. ``output``
     (relative to the current folder, as ``aerokit sweep -o``) replaces the file's ``output``.
-    A sweep of more than ``max_points`` points (counted, not listed) is refused."""
+    A sweep of more than ``max_points`` points (counted, not listed) is refused. ``overrides``:
+    values set by key path in every base configuration (messages name them ``origin``)."""
     path = Path(path)
     src = str(path)
     try:
@@ -159,7 +165,8 @@ def load_sweep(path: str | Path, *, output: str | Path | None = None, max_points
         raise SweepError([f"{src}: {p}" for p in problems], source=src)
     return SweepSpec(source=path.resolve(), configs=tuple(configs), tracks=tuple(tracks), parameters=tuple(items),
                      output=Path(output).resolve() if output is not None else (path.parent / out).resolve(),
-                     warm_start=warm, warm_mu_init=float(mu))
+                     warm_start=warm, warm_mu_init=float(mu), overrides=tuple((overrides or {}).items()),
+                     overrides_origin=origin)
 
 
 def count_points(spec: SweepSpec) -> int:
@@ -200,6 +207,10 @@ def expand(spec: SweepSpec, registry, *, write: bool = True) -> list[SweepPoint]
     """Every point of the sweep (base configs checked first), each with its own configuration
     file written unless ``write`` is False (then :func:`write_points` writes them)."""
     bases = {c: load_config(c, registry) for c in spec.configs}  # ConfigError names the base file
+    if spec.overrides:
+        bases = {c: b.with_values(dict(spec.overrides), origin=spec.overrides_origin) for c, b in bases.items()}
+    # values set in the bases are part of each point's identity (a rerun with others solves anew)
+    set_in_base = [[[k, v] for k, v in spec.overrides]] if spec.overrides else []
     points_dir = spec.output / "points"
     tracks: Sequence[str | None] = spec.tracks or (None,)
     points = []
@@ -208,13 +219,15 @@ def expand(spec: SweepSpec, registry, *, write: bool = True) -> list[SweepPoint]
         group = hashlib.sha1(_canonical([str(cpath), track]).encode()).hexdigest()[:8]
         for combo in itertools.product(*[vals for _, vals in spec.parameters]):
             values = tuple(zip(spec.keys, combo))
-            ident = "p" + hashlib.sha1(_canonical([str(cpath), track, [[k, v] for k, v in values]]).encode()).hexdigest()[:10]
+            ident = "p" + hashlib.sha1(_canonical([str(cpath), track, [[k, v] for k, v in values], *set_in_base])
+                                       .encode()).hexdigest()[:10]
             data = _point_data(spec, base, cpath, track, values)
             toml_path = points_dir / f"{ident}.toml"
             # comments of one line each: a name with a newline in it cannot add a line to the TOML
             head = [f"# point {ident} of the sweep {one_line(str(spec.source))}",
                     f"# base configuration: {one_line(str(cpath))}"]
             head += [f"# track: {one_line(track)}"] if track else []
+            head += [f"# set in the base: {one_line(k)} = {_canonical(v)}" for k, v in spec.overrides]
             head += [f"# {k} = {_canonical(v)}" for k, v in values]
             points.append(SweepPoint(id=ident, config=cpath, track=track, values=values, toml=toml_path,
                                      result=points_dir / f"{ident}.h5", group=group,
