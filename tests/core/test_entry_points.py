@@ -8,7 +8,7 @@ from aerokit.core.contract.errors import PluginError
 from aerokit.core.host.plugins import ENTRY_POINT_GROUP, make_plugin_manager
 
 BUILTINS = {"static_wing", "split_front_wing", "tilt_rear_wing", "pacejka96", "electric_4wd", "csv_track",
-            "generated_tracks", "ribbon_xml"}
+            "generated_tracks", "ribbon_xml", "control_laws"}
 
 
 def test_builtins_are_entry_points_of_aerokit():
@@ -30,6 +30,7 @@ def test_every_builtin_registers_and_records_its_distribution(plugins):
     assert own["tyre"] == {"pacejka96"}
     assert own["powertrain"] == {"electric_4wd"}
     assert own["track"] == {"csv_track", "generated", "ribbon_xml"}
+    assert own["law"] == {"constant", "linear", "quadratic", "table"}
     assert not plugins.failures
 
 

@@ -22,6 +22,7 @@ from ..contract import datafiles
 from ..contract.aero import COMPONENTS, PolynomialAeroMap
 from ..contract.errors import ConfigError, PluginError
 from .document import Document, lookup
+from .laws import law_config
 from .schema import ComponentConfig, GridConfig, SolverConfig, TrackConfig
 from .structure import finite, shown, structure
 from .vehicle import VehicleConfig
@@ -211,7 +212,10 @@ def validate(doc: Document, registry) -> RunConfig:
         except PluginError as exc:
             keyed.append(f"{where}.plugin: {exc}")
             return None
-        body = {k: v for k, v in tbl.items() if k not in ("plugin", "name")}
+        body = {k: v for k, v in tbl.items() if k not in ("plugin", "name", "law")}
+        law = law_config(tbl["law"], f"{where}.law", registry, keyed) if kind == "device" and "law" in tbl else None
+        if kind != "device" and "law" in tbl:
+            body["law"] = tbl["law"]  # a key of the plugin's own, if it has one
         name = tbl.get("name", default_name)
         if not isinstance(name, str) or not name.isidentifier():
             keyed.append(f"{where}.name: must be an identifier (letters, digits, underscore), got {name!r}")
@@ -220,7 +224,7 @@ def validate(doc: Document, registry) -> RunConfig:
         if cfg is attrs.NOTHING:
             return None
         return ComponentConfig(kind=kind, plugin=plugin, name=name, config=cfg, cls=cls,
-                               source=doc.last_origin(where, src))
+                               source=doc.last_origin(where, src), law=law)
 
     tyre = component("tyre", tables["tyre"], "tyre", "tyre") if tables["tyre"] is not None and "tyre" in data else None
     powertrain = (component("powertrain", tables["powertrain"], "powertrain", "powertrain")

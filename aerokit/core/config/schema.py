@@ -140,3 +140,4 @@ class ComponentConfig:
     config: Any
     cls: type
     source: str = ""  # the file its table comes from (of the last file to set a key in it)
+    law: Any = None  # a device's control law (config.laws.LawConfig), or None: free controls

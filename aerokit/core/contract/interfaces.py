@@ -66,6 +66,7 @@ class PointState:
     yaw_rate: Any     # r (rad/s)
     ax: Any           # longitudinal acceleration (m/s^2), tyre + aero + rolling forces / m
     ay: Any           # lateral acceleration (m/s^2)
+    steer: Any = None  # front road-wheel steering angle delta (rad)
 
 
 class Component(abc.ABC):

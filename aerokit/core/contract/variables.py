@@ -101,6 +101,10 @@ class Constraint:
     where a model is valid (e.g. slips below the tyre's force peaks) and is not expected to be
     active at the optimum; it is enforced once per interval, at its middle collocation point,
     which saves two thirds of its NLP rows (but can cost iterations: docs/plugins.md).
+    ``points = "first"``: once per interval, at its first collocation point, for a constraint that
+    samples the lap as a controller does (a control law): one row per control value, and with
+    linear controls, unlike the middle point, no alternating pattern of the mesh values
+    satisfies it as well (the midpoint average of U_k and U_k+1 allows one on an even mesh).
     ``points = "mesh"``: a constraint on controls and parameters alone, enforced on the mesh values
     U_k of the controls (between them the controls are interpolated): e.g. Te * Tb = 0, which on
     the interpolated controls would force an interval of coasting at every drive/brake switch.
@@ -111,7 +115,7 @@ class Constraint:
     lower: float = -math.inf
     upper: float = 0.0
     scale: float = 1.0
-    points: str = attrs.field(default="all", validator=v.in_(("all", "interval", "mesh")))
+    points: str = attrs.field(default="all", validator=v.in_(("all", "interval", "first", "mesh")))
 
 
 @attrs.frozen(kw_only=True)

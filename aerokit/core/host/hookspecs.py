@@ -65,6 +65,16 @@ def aerokit_register_tracks(registry: "Registry") -> None:
 
 
 @hookspec
+def aerokit_register_laws(registry: "Registry") -> None:
+    """Register families of control laws (a device control commanded from measured signals).
+
+    :param registry: call ``registry.add_law(name, cls)`` with a :class:`~aerokit.ControlLaw` subclass.
+
+    .. versionadded:: 0.3
+    """
+
+
+@hookspec
 def aerokit_add_commands(cli: "click.Group") -> None:
     """Add sub-commands to the ``aerokit`` command line.
 

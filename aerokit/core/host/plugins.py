@@ -36,7 +36,7 @@ from .plugin_errors import formatted_traceback, module_file, raised_at
 
 ENTRY_POINT_GROUP = "aerokit"
 REGISTRATION_HOOKS = ("aerokit_register_devices", "aerokit_register_tyres", "aerokit_register_powertrains",
-                      "aerokit_register_tracks")
+                      "aerokit_register_tracks", "aerokit_register_laws")
 
 
 @attrs.frozen(kw_only=True)

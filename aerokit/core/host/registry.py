@@ -8,8 +8,9 @@ import attrs
 
 from ..contract.errors import PluginError
 from ..contract.interfaces import Device, Powertrain, TrackSource, Tyre
+from ..contract.laws import ControlLaw
 
-KINDS = {"device": Device, "tyre": Tyre, "powertrain": Powertrain, "track": TrackSource}
+KINDS = {"device": Device, "tyre": Tyre, "powertrain": Powertrain, "track": TrackSource, "law": ControlLaw}
 DISABLE_ENV = "AEROKIT_DISABLE_PLUGINS"
 PREFER_ENV = "AEROKIT_PLUGIN_PREFER"
 
@@ -102,6 +103,10 @@ class Registry:
 
     def add_track_source(self, name: str, source: TrackSource) -> None:
         self._add("track", name, source)
+
+    def add_law(self, name: str, cls: type[ControlLaw]) -> None:
+        """Register a family of control laws (:class:`aerokit.ControlLaw`), e.g. ``table``."""
+        self._add("law", name, cls)
 
     def entries(self, kind: str | None = None) -> list[Entry]:
         return sorted((e for e in self._entries.values() if kind is None or e.kind == kind),

@@ -181,7 +181,7 @@ def bound_track_edges(lbx: np.ndarray, ubx: np.ndarray, lay: Layout, mesh: Mesh,
 
 def route_path_constraints(point: PointFunction, lay: Layout, linear: bool) -> _PathRouting:
     """At which collocation points each path constraint is enforced: all of them; one (a guard,
-    ``Constraint.points == "interval"``: the middle point; one that is the same at every point of
+    ``Constraint.points == "interval"``: the middle point; ``"first"``: the first; one that is the same at every point of
     an interval, depending on controls and parameters only with constant controls: the first); or
     none (a ``"mesh"`` constraint on the controls' mesh values U_k, in its own block)."""
     nx, nu, nz, n_par, d = lay.nx, lay.nu, lay.nz, lay.n_params, lay.d
@@ -198,6 +198,8 @@ def route_path_constraints(point: PointFunction, lay: Layout, linear: bool) -> _
                                  "and parameters alone (it depends on states, algebraics or the track)")
         elif con.points == "interval":
             at[d // 2, c] = True
+        elif con.points == "first":
+            at[0, c] = True
         else:
             at[:, c] = True if varying[c] else np.arange(d) == 0
     mesh = np.array([c for c, con in enumerate(point.constraints) if con.points == "mesh"], np.int64)

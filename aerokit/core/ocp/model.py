@@ -269,7 +269,7 @@ class VehicleModel:
         }
         ax = (sum_x - f_drag - f_roll) / m
         ay = (sum_y + f_side) / m
-        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay)
+        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay, steer=delta)
         # component states: their time derivatives times S_f = dt/ds, like the chassis's
         owners = [("", self._pt_states, lambda: self.powertrain.state_rates(pt_values, omega))]
         owners += [(f"{dev.name}.", xs, lambda dev=dev, vals=vals: dev.state_rates(vals, point))

@@ -1,0 +1,95 @@
+"""Control laws: a device control commanded from signals the car can measure, instead of a free
+function of the distance along the lap.
+
+A law of family F gives the control u at a point as a weighted sum of basis functions of the
+signals there, u = sum_i c_i b_i(signals); the weights c_i are design parameters of the run
+(optimised with the lap, or fixed: a law tuned elsewhere). A family is a :class:`ControlLaw`
+subclass registered through the entry-point group ``aerokit`` (hook ``aerokit_register_laws``,
+``registry.add_law(name, cls)``), as devices are; built-ins: ``constant``, ``linear``,
+``quadratic`` and ``table`` (docs/control-laws.md).
+
+The basis is written once, in CasADi, and serves both the NLP (symbolic signals) and the fit of
+a law to a solved lap (:func:`basis_matrix`, numeric signals). Signals are dimensionless: each
+is divided by its typical size (:data:`SIGNALS`) before a family sees it, so the weights are in
+the control's unit.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import attrs
+import casadi as ca
+import numpy as np
+
+from .variables import VarSpec
+
+#: the signals a law may read, with their unit and typical size (the divisor that makes them
+#: dimensionless): what a car's sensors measure at the point (speed, accelerations, yaw rate,
+#: steering angle)
+SIGNALS: dict[str, tuple[str, float]] = {
+    "vx": ("m/s", 50.0),
+    "ax": ("m/s^2", 9.81),
+    "ay": ("m/s^2", 9.81),
+    "yaw_rate": ("rad/s", 1.0),
+    "steer": ("rad", 0.1),
+}
+
+
+@attrs.frozen(kw_only=True)
+class Coefficient:
+    """One weight of a law: its local name, bounds (in the control's unit) and initial value."""
+
+    name: str
+    lower: float = -math.inf
+    upper: float = math.inf
+    initial: float = 0.0
+
+
+class ControlLaw(abc.ABC):
+    """A family of control laws (see the module's docstring). Built as
+    ``Cls(config=..., control=...)`` with the family's validated attrs ``Config`` and the
+    :class:`~aerokit.VarSpec` of the control it commands."""
+
+    #: attrs class (frozen, kw_only) of the family's own keys of the device's ``law`` table
+    Config: ClassVar[type]
+    #: one-line description shown by ``aerokit plugins``
+    summary: ClassVar[str] = ""
+
+    def __init__(self, *, config: Any, control: VarSpec):
+        self.config = config
+        self.control = control
+
+    @abc.abstractmethod
+    def inputs(self) -> Sequence[str]:
+        """The signals the law reads (names of :data:`SIGNALS`)."""
+
+    @abc.abstractmethod
+    def coefficients(self) -> Sequence[Coefficient]:
+        """The law's weights, one per basis function, in the order of :meth:`basis`."""
+
+    @abc.abstractmethod
+    def basis(self, signals: Mapping[str, Any]) -> Sequence[Any]:
+        """The basis functions at one point, CasADi expressions of ``signals`` (each input by
+        name, divided by its typical size in :data:`SIGNALS`), one per coefficient."""
+
+
+def law_value(law: ControlLaw, signals: Mapping[str, Any], weights: Sequence[Any]) -> Any:
+    """u = sum_i c_i b_i(signals): the control a law commands, from raw (dimensional) ``signals``."""
+    scaled = {k: signals[k] / SIGNALS[k][1] for k in law.inputs()}
+    return sum(c * b for c, b in zip(weights, law.basis(scaled)))
+
+
+def basis_matrix(law: ControlLaw, signals: Mapping[str, np.ndarray]) -> np.ndarray:
+    """(points, coefficients): the basis at numeric raw ``signals`` (arrays of one length), the
+    matrix of a least-squares fit of the weights to a control's values."""
+    names = list(law.inputs())
+    syms = [ca.SX.sym(n) for n in names]
+    rows = law.basis({n: s for n, s in zip(names, syms)})
+    f = ca.Function("basis", syms, [ca.vertcat(*rows)])
+    n = len(np.asarray(signals[names[0]])) if names else 1
+    args = [np.asarray(signals[k], float).reshape(1, -1) / SIGNALS[k][1] for k in names]
+    return np.asarray(f.map(n)(*args)).T.reshape(n, len(rows))
