@@ -21,6 +21,7 @@ from aerokit.presentation.safetext import escape
 
 from .aero import aero
 from .common import CONTEXT, console, exit_interrupted, warn_failure
+from .laws import law
 from .plugins import plugins, tracks
 from .results import compare, export, plot, report, show
 from .solve import check, run
@@ -68,7 +69,7 @@ def cli():
     """
 
 
-for _command in (run, show, convergence, study, sweep, compare, plot, report, export, plugins, tracks, check, aero):
+for _command in (run, show, convergence, study, sweep, compare, plot, report, export, plugins, tracks, check, aero, law):
     cli.add_command(_command)
 
 
