@@ -6,7 +6,7 @@ the cursor, and a run's tick box hides it.
 
 Needs Debian's chromium (`.ci/run` installs it) and playwright (a test dependency); skipped when
 the browser is missing, except under CI, where that is a failure. Screenshots go to
-``$AEROKIT_SCREENS`` (default /work/screens when that folder can be made, else the test's tmp)."""
+``$AEROKIT_SCREENS`` when it is set (a folder to keep them in), else the test's tmp folder."""
 
 from __future__ import annotations
 
@@ -41,7 +41,9 @@ def variant(result, amplitude: float, name: str):
 
 
 def screens(tmp_path) -> Path:
-    folder = Path(os.environ.get("AEROKIT_SCREENS", "/work/screens"))
+    if not os.environ.get("AEROKIT_SCREENS"):
+        return tmp_path
+    folder = Path(os.environ["AEROKIT_SCREENS"])
     try:
         folder.mkdir(parents=True, exist_ok=True)
         return folder
