@@ -24,6 +24,7 @@ from ..contract.errors import ResultFileError
 from .hdf5_guard import Damaged, check_attributes, survey
 from .hdf5_read import check_1_0_layout, read_layout, unverified
 from .hdf5_write import DATA_SUM, ENCODING_TYPE, ENCODING_VERSION, FULL_SUM, _checksum, _full_checksum, write_result
+from .isolated import in_child
 from .record import Result
 
 __all__ = ["DATA_SUM", "ENCODING_TYPE", "ENCODING_VERSION", "FULL_SUM", "read_result", "write_result"]
@@ -32,8 +33,12 @@ __all__ = ["DATA_SUM", "ENCODING_TYPE", "ENCODING_VERSION", "FULL_SUM", "read_re
 def read_result(path: str | Path) -> Result:
     """Read a result file; refuse foreign, newer, damaged or hostile files with a clear message
     (``FILE: damaged result file: WHAT``), never another exception (docs/results-format.md,
-    "Reading rules")."""
-    path = Path(path)
+    "Reading rules"). The file is read in a child process where the system can fork, so that a
+    crash of libhdf5 on corrupted metadata is a damaged file too (:mod:`.isolated`)."""
+    return in_child(Path(path), _read_here)
+
+
+def _read_here(path: Path) -> Result:
     if not path.is_file():
         raise ResultFileError(f"{path}: no such result file")
     try:
