@@ -64,9 +64,6 @@ def _figures(out_dir: Path, open_lap, law_lap, name: str, law: dict) -> list[str
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from aerokit.core.contract.laws import basis_matrix
-    from aerokit.core.studies.lawfit import CHANNELS
-
     files = []
     s = np.asarray(law_lap.s)
     fig, axes = plt.subplots(2, 1, figsize=(11, 5.5), sharex=True)

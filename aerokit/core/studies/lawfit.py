@@ -15,7 +15,7 @@ from ..config.laws import law_config
 from ..config.load import validate
 from ..config.tomlwrite import dumps
 from ..contract.errors import ConfigError
-from ..contract.laws import SIGNALS, basis_matrix
+from ..contract.laws import basis_matrix
 from ..ocp.build import build_model
 from ..results.record import Result
 
