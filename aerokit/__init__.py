@@ -23,7 +23,7 @@ from aerokit.core.contract.interfaces import (
     TrackSource,
     Tyre,
 )
-from aerokit.core.contract.laws import SIGNALS, Coefficient, ControlLaw
+from aerokit.core.contract.laws import SIGNALS, Coefficient, ControlLaw, is_signal, signal_names
 from aerokit.core.contract.track import CentrelineTrack, RibbonTrack
 from aerokit.core.contract.variables import Constraint, Output, ParamSpec, StateSpec, Summary, VarSpec
 
@@ -69,7 +69,7 @@ def build_context(car=None, *, vehicle=None, **kw) -> BuildContext:
 __all__ = [
     "COMPONENTS", "PLUGIN_API_VERSION", "WHEELS", "AeroCoefficients", "AerokitError", "BuildContext", "CentrelineTrack",
     "ConfigError",
-    "Coefficient", "Constraint", "ControlLaw", "Device", "SIGNALS", "MapElement", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
+    "Coefficient", "Constraint", "ControlLaw", "Device", "SIGNALS", "MapElement", "is_signal", "signal_names", "Output", "ParamSpec", "PluginError", "PointState", "PolynomialAeroMap",
     "Powertrain", "ResultFileError", "RibbonTrack", "SolveFailed", "Track", "TrackError", "TrackInfo", "TrackSource",
     "Tyre",
     "StateSpec", "Summary", "VarSpec", "__version__", "build_context", "hookimpl", "magic_formula", "magic_formula_angle", "magic_formula_peak", "polynomial",

@@ -1,6 +1,7 @@
 """Every combination of the features that enter through their own seams goes through every stage
 that touches them: {flat, 3-D road} x {uniform, adaptive mesh} x {no component state, a device
-with a periodic state, a powertrain with a free state and an end bound} x {static, active devices}.
+with a periodic state, a powertrain with a free state and an end bound} x {static, active devices,
+active devices whose controls follow control laws}.
 
 Each cell builds the problem, guesses, samples the guess (IPOPT stopped at iteration 0), runs the
 checks, writes and reads the result file, prints the summary (console and JSON), builds the HTML
@@ -36,7 +37,12 @@ STATES = {"none": "",
           "powertrain": f"[powertrain]\nregeneration = true\nenergy_budget = {BUDGET_KWH}\n"}
 DEVICES = {"static": wings("{ optimise = true, min = 0.0, max = 10.0, value = 10.0 }",
                            "{ optimise = true, min = 0.0, max = 30.0, value = 8.0 }"),
-           "active": C4_DEVICES}
+           "active": C4_DEVICES,
+           # the rear wing's angles follow a linear law, the front wing's a table in speed
+           "law": C4_DEVICES.replace('tilt = "active"\n', 'tilt = "active"\n'
+                                     'law = { form = "linear", inputs = ["vx^2", "ay"] }\n')
+                            .replace('initial = 10.0\n', 'initial = 10.0\n'
+                                     'law = { form = "table", inputs = ["vx"], knots = [4] }\n')}
 CELLS = list(itertools.product(ROADS, MESHES, STATES, DEVICES))
 #: the state each kind of cell adds, as the result names it
 STATE_NAME = {"none": None, "device": "flap.angle", "powertrain": "battery_energy_used"}
@@ -47,8 +53,14 @@ def registry():
     return make_plugin_manager(extra=[PLUGIN])
 
 
+#: the flap's law where a law cell has the flap: feedback from its own angle and the driver's demands
+FLAP_LAW = 'law = { form = "linear", inputs = ["state.angle", "drive", "brake"] }\n'
+
+
 def _config(tmp_path, registry, road, mesh, states, devices):
     body = f'[track]\nname = "{ROADS[road]}"\n' + MESHES[mesh] + DEVICES[devices] + STATES[states]
+    if devices == "law" and states == "device":
+        body += FLAP_LAW
     return load_config(write_config(tmp_path, body, f"{road}-{mesh}-{states}-{devices}.toml"), registry.registry)
 
 
@@ -105,12 +117,19 @@ def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, m
         assert any(s.component == "flap" and s.channel == "flap.drag_power" for s in res.summaries)
     assert np.all(np.isfinite(res["vx"])) and np.isfinite(res.laptime)
     assert res.checks, "the checks ran"
+    laws = _law_channels(states) if devices == "law" else {}
+    for channel in laws:  # the law's signals and commands reached the result, its weights the setup
+        assert np.all(np.isfinite(res[channel])), channel
+    assert any(p.name.startswith("rear_wing.law.aoa.") for p in res.parameters) == (devices == "law")
     # the result file: written, read back, the same summary (JSON without NaN or infinities in the states)
     back = read_result(write_result(res, tmp_path / "r.h5"))
     assert back.summary() == res.summary()
     text = json.dumps(back.summary()["component_states"], allow_nan=False)
     assert (name or "[]") in text
     assert {(s.component, s.name) for s in back.summaries} == {(s.component, s.name) for s in res.summaries}
+    for channel in laws:
+        assert np.array_equal(back[channel], res[channel]), channel
+    assert [p.name for p in back.parameters] == [p.name for p in res.parameters]
     # the console summary and the report show the state and the summaries
     from aerokit.presentation.console import summary
     from aerokit.presentation.html_report import build_report
@@ -131,8 +150,17 @@ def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, m
         assert name in other.trajectory and np.all(np.isfinite(other[name]))
 
 
+def _law_channels(states):
+    out = ["rear_wing.law.vx", "rear_wing.law.ay", "rear_wing.law.aoa", "rear_wing.law.tilt",
+           "front_wing.law.vx", "front_wing.law.angle_left", "front_wing.law.angle_right"]
+    if states == "device":
+        out += ["flap.law.state.angle", "flap.law.drive", "flap.law.brake", "flap.law.command"]
+    return out
+
+
 SOLVED = [("3d", "uniform", "powertrain", "active"), ("3d", "adaptive", "device", "static"),
-          ("flat", "adaptive", "powertrain", "static"), ("flat", "uniform", "device", "active")]
+          ("flat", "adaptive", "powertrain", "static"), ("flat", "uniform", "device", "active"),
+          ("3d", "adaptive", "device", "law"), ("flat", "uniform", "powertrain", "law")]
 
 
 @pytest.mark.parametrize(("road", "mesh", "states", "devices"), SOLVED, ids=["-".join(c) for c in SOLVED])
@@ -152,6 +180,12 @@ def test_combinations_solve_and_keep_their_promises(tmp_path, registry, road, me
         assert res.integrals["flap.drag_power"]["net"] > 0.0
         assert np.ptp(command) > 0.0
     assert res.track.three_dimensional == (road == "3d")
+    if devices == "law":  # each control is what its law commands, at the first collocation point of each interval
+        first = np.arange(0, res["vx"].size, 3)
+        for dev, control in [("rear_wing", "aoa"), ("rear_wing", "tilt"), ("front_wing", "angle_left"),
+                             ("flap", "command")][:4 if states == "device" else 3]:
+            gap = res[f"{dev}.{control}"][first] - res[f"{dev}.law.{control}"][first]
+            assert np.max(np.abs(gap)) < 1e-5, (dev, control, np.max(np.abs(gap)))
 
 
 @pytest.mark.skipif(not (CONFIGS / "tracks3d" / "c1-mugello-3d.toml").is_file(), reason="no 3-D configs")

@@ -17,14 +17,12 @@ import attrs
 import casadi as ca
 from attrs import validators as v
 
-from aerokit import SIGNALS, Coefficient, ControlLaw, hookimpl
-
-_ALLOWED = ", ".join(SIGNALS)
+from aerokit import Coefficient, ControlLaw, hookimpl, is_signal, signal_names
 
 
 def _signal(name: str) -> str:
-    if name not in SIGNALS:
-        raise ValueError(f"unknown signal {name!r}; the signals a law may read: {_ALLOWED}")
+    if not is_signal(name):
+        raise ValueError(f"unknown signal {name!r}; the signals a law may read: {signal_names()}")
     return name
 
 
@@ -132,7 +130,7 @@ class QuadraticLaw(_Static):
 
 #: the default range of each signal a table spans (raw units), where the config gives none
 DEFAULT_RANGES = {"vx": (10.0, 95.0), "ax": (-20.0, 15.0), "ay": (-20.0, 20.0), "yaw_rate": (-1.5, 1.5),
-                  "steer": (-0.1, 0.1)}
+                  "steer": (-0.1, 0.1), "drive": (0.0, 1.0), "brake": (0.0, 1.0)}
 
 
 @attrs.frozen(kw_only=True)
@@ -151,6 +149,9 @@ class TableConfig:
         if len(self.knots) != len(self.inputs) or not all(isinstance(k, int) and 2 <= k <= 12 for k in self.knots):
             raise ValueError(f"knots: give one whole number from 2 to 12 per input ({len(self.inputs)}), "
                              f"got {list(self.knots)}")
+        if not self.ranges and any(n not in DEFAULT_RANGES for n in self.inputs):
+            raise ValueError("ranges: a device's state has no default range; give [low, high] of each input, "
+                             "e.g. ranges = [[0.0, 10.0]]")
         if self.ranges and (len(self.ranges) != len(self.inputs) or not all(
                 len(r) == 2 and all(isinstance(x, (int, float)) and math.isfinite(x) for x in r) and r[0] < r[1]
                 for r in self.ranges)):
@@ -169,7 +170,7 @@ class TableLaw(ControlLaw):
     def ranges(self) -> list[tuple[float, float]]:
         """Each input's [low, high], scaled as the basis sees it."""
         raw = self.config.ranges or [DEFAULT_RANGES[n] for n in self.config.inputs]
-        return [(a / SIGNALS[n][1], b / SIGNALS[n][1]) for n, (a, b) in zip(self.config.inputs, raw)]
+        return [(a / self.size(n), b / self.size(n)) for n, (a, b) in zip(self.config.inputs, raw)]
 
     def coefficients(self):
         u = self.control

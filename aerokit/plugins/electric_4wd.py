@@ -151,6 +151,11 @@ class Electric4WD(Powertrain):
             out.append(p.spec(name, "-", (0.0, 1.0), description=doc))
         return tuple(out)
 
+    def demands(self, values: Mapping[str, Any]) -> Mapping[str, Any]:
+        """drive = Te / max_torque (below 0 when regenerating), brake = -Tb / max_brake_torque."""
+        c = self.config
+        return {"drive": values["Te"] / c.max_torque, "brake": -values["Tb"] / c.max_brake_torque}
+
     def wheel_torques(self, values: Mapping[str, Any]) -> tuple[Any, Any, Any, Any]:
         te, tb = values["Te"], values["Tb"]
         g_t, g_b, g_g = values["torque_split"], values["brake_balance"], self.config.gear_ratio

@@ -100,6 +100,8 @@ def _component_parts(result: Result) -> list:
         out += [to_rich(t), Text("")]
     if (t := run_tables.states(runs)) is not None:
         out += [to_rich(t), Text("")]
+    if (t := run_tables.laws(runs)) is not None:
+        out += [to_rich(t), Text("")]
     return out
 
 

@@ -86,6 +86,41 @@ def _component_section(runs: Sequence[tuple[str, Result]]) -> str:
     return "".join(out)
 
 
+def _law_section(runs: Sequence[tuple[str, Result]], base: tuple[str, Result] | None) -> str:
+    """The control laws of every run with, where the report holds the baseline (the static car)
+    and the open loop (a run with the same controls and no law), the share of its gain each law
+    keeps; nothing when no run has a law."""
+    from aerokit.analysis.law_share import law_share, open_loop_of
+
+    table = run_tables.laws(runs)
+    if table is None:
+        return ""
+    out = ["<h2>Control laws</h2><p class='note'>Each law is met at the first collocation point of every "
+           "interval; between those points the control keeps its own interpolation, bounds and rate limits, and "
+           "the gap columns say how far it strays from the law's command over the lap. The figures draw each law "
+           "over the one or two signals that move it most (the others at their lap medians), with the lap's "
+           "points.</p>", to_html(table)]
+    shares, missing = [], []
+    for name, r in runs:
+        if not r.laws:
+            continue
+        found = open_loop_of(r, [x for x in runs if x is not base])
+        if base is None or base[1] is r or found is None:
+            missing.append(name)
+            continue
+        try:
+            shares.append((f"{name} (open loop {found[0]}, static {base[0]})", law_share(r, base[1], found[1])))
+        except ValueError as exc:
+            missing.append(f"{name} ({exc})")
+    if shares:
+        out.append(to_html(run_tables.law_shares(shares)))
+    if missing:
+        out.append("<p class='note'>No share of the open-loop gain for " + escape(", ".join(missing)) + ": it needs "
+                   "the static car as the baseline and, among the runs, the same devices as free schedules "
+                   "(<code>aerokit report C1.h5 OPEN.h5 LAW.h5</code>).</p>")
+    return "".join(out)
+
+
 def _value_sensitivity_section(runs: Sequence[tuple[str, Result]]) -> str:
     """The sensitivities to config values of every run, or a note on how to ask for them."""
     table = analysis_tables.value_sensitivities(runs)
@@ -127,6 +162,8 @@ _TEMPLATE = """
 <div>{{ figure("traces") }}</div>
 </div>
 {{ middle }}
+{{ laws }}
+{{ figure("laws") }}
 {{ figure("aero_elements", "<h2>" ~ captions.aero_elements ~ "</h2>") }}
 {{ figure("aero_combined", "<h2>" ~ captions.aero_combined ~ "</h2>") }}
 {{ tail }}
@@ -196,6 +233,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
             + ". The tick box of a run shows or hides it everywhere; clicking a legend entry hides that line.")
     return file_html(list(models.values()), INLINE, title, template=_TEMPLATE,
                      template_variables={"css": _CSS, "head": head, "middle": middle, "tail": tail,
+                                         "laws": _law_section(runs, base),
                                          "figure_note": escape(note), "captions": _CAPTIONS})
 
 

@@ -23,6 +23,7 @@ from aerokit.analysis.traces import unless_unreadable
 
 from .interactive_aero import aero_combined, aero_elements
 from .interactive_data import ReportData, Run, runs_of
+from .interactive_laws import law_figures
 from .interactive_maps import gg, track_map
 from .interactive_picker import connect_toggles, picker, run_toggles
 from .interactive_traces import MAX_SLOTS, Stack
@@ -32,7 +33,8 @@ __all__ = ["ReportData", "Run", "report_models", "runs_of"]
 
 def report_models(runs: list[Run], skipped: list[str] | None = None) -> dict:
     """The report's Bokeh models by name: ``run_toggles``, ``channel_picker``, ``traces`` (the
-    stack), ``readout``, ``map_controls``, ``track_map``, ``gg``, and ``aero_elements`` and
+    stack), ``readout``, ``map_controls``, ``track_map``, ``gg``, ``laws`` (when a run has a
+    control law), and ``aero_elements`` and
     ``aero_combined`` (left out when the result has no aero map, or with the reason appended to
     ``skipped`` when its file cannot be read here)."""
     data = ReportData(runs)
@@ -49,6 +51,8 @@ def report_models(runs: list[Run], skipped: list[str] | None = None) -> dict:
               "traces": traces, "readout": stack.readout, "map_controls": map_controls, "track_map": the_map,
               "gg": the_gg}
     main = next(r for r in runs if not r.baseline).result
+    if (m := law_figures(runs)) is not None:
+        models["laws"] = m
     for name, fn in (("aero_elements", aero_elements), ("aero_combined", aero_combined)):
         if (m := unless_unreadable(name, lambda: fn(main), skipped)) is not None:  # noqa: B023 (called at once)
             models[name] = m

@@ -1,11 +1,12 @@
 """Tables of each run of the HTML report as :class:`~aerokit.presentation.table.Table` data: the
-solver's figures, the physics checks, the lap summaries the components declared and
-their states."""
+solver's figures, the physics checks, the lap summaries the components declared,
+their states and the control laws."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+from aerokit.analysis.law_share import LawShare
 from aerokit.core.results.checks import TOLERANCES, Checks
 from aerokit.core.results.record import Result
 
@@ -108,6 +109,35 @@ def states(runs: Sequence[tuple[str, Result]]) -> Table | None:
                          _interval(x.get("end_lower"), x.get("end_upper"), k) if free else "",
                          x.get("bound_key") or ""])
     return Table("component states", cols, rows) if rows else None
+
+
+def laws(runs: Sequence[tuple[str, Result]]) -> Table | None:
+    """Each run's control laws: the control, its family and inputs, how many weights (optimised or
+    fixed), and how closely the control follows the law over the lap (RMS and largest gap between
+    the control and the law's command: zero at the points where the law holds, the control's own
+    interpolation between them); None when no run has a law."""
+    several = len(runs) > 1
+    cols = [*([Column("run", text=True)] if several else []), Column("control", text=True),
+            Column("law", text=True), Column("inputs", text=True), Column("weights"),
+            Column("weights are", key="fixed", text=True), Column("gap rms", key="follow_rms", fmt=".3g"),
+            Column("gap max", key="follow_max", fmt=".3g"), Column("unit", text=True),
+            Column("drawn over", key="axes", text=True, shown="report")]
+    rows = [[*([name] if several else []), f"{x['device']}.{x['control']}", x["form"], ", ".join(x["inputs"]) or "none",
+             x["weights"], "fixed" if x["fixed"] else "optimised", x["follow_rms"], x["follow_max"], x["unit"],
+             " and ".join(x["axes"]) + (f" ({x['held']})" if x["held"] else "")]
+            for name, r in runs for x in r.laws]
+    return Table("control laws", cols, rows) if rows else None
+
+
+def law_shares(rows: Sequence[tuple[str, LawShare]]) -> Table:
+    """The share of the open-loop gain each law run keeps: its lap against the static car's and
+    the open loop's (aerokit.analysis.law_share)."""
+    cols = [Column("run", text=True), Column("static lap", "s", fmt=".3f"), Column("open-loop lap", "s", fmt=".3f"),
+            Column("law lap", "s", fmt=".3f"), Column("open-loop gain", "s", fmt=".3f"),
+            Column("law gain", "s", fmt=".3f"), Column("share kept", "%", fmt=".0f")]
+    return Table("share of the open-loop gain", cols,
+                 [[name, x.static, x.open_loop, x.law, x.open_gain, x.law_gain,
+                   None if x.share is None else 100.0 * x.share] for name, x in rows])
 
 
 def _interval(lower, upper, scale: float) -> str:

@@ -29,7 +29,7 @@ def test_layout_has_units_scales_and_schema(tmp_path, quick_result):
     path = write_result(quick_result, tmp_path / "r.h5")
     with h5py.File(path, "r") as f:
         assert f.attrs["encoding-type"] == ENCODING_TYPE
-        assert f.attrs["encoding-version"] == "1.3"
+        assert f.attrs["encoding-version"] == "1.4"
         assert "content-sha256" in f.attrs and "full-sha256" in f.attrs
         for group in ("states", "controls", "algebraics", "outputs"):
             for name, d in f["solution"][group].items():

@@ -67,6 +67,8 @@ class PointState:
     ax: Any           # longitudinal acceleration (m/s^2), tyre + aero + rolling forces / m
     ay: Any           # lateral acceleration (m/s^2)
     steer: Any = None  # front road-wheel steering angle delta (rad)
+    drive: Any = None  # drive demand (1 at full drive torque), from Powertrain.demands; None: not given
+    brake: Any = None  # brake demand (1 at full brake torque), from Powertrain.demands; None: not given
 
 
 class Component(abc.ABC):
@@ -206,6 +208,13 @@ class Powertrain(Component):
     def state_rates(self, values: Mapping[str, Any], wheel_speeds: Sequence[Any]) -> Mapping[str, Any]:
         """d(state)/dt (per second) of each of :meth:`states` by name; ``values`` holds the states
         too, ``wheel_speeds`` in rad/s. The core converts them to distance with S_f."""
+        return {}
+
+    def demands(self, values: Mapping[str, Any]) -> Mapping[str, Any]:
+        """The driver's demands a car's controllers read, dimensionless: ``"drive"`` (1 at full
+        drive torque, below 0 when the drive regenerates) and ``"brake"`` (0 off, 1 at full brake
+        torque), as CasADi expressions of the controls and parameters. A control law reads them as
+        the signals ``drive`` and ``brake``. Default: none (a law that reads them is refused)."""
         return {}
 
     @abc.abstractmethod

@@ -38,7 +38,8 @@ from .value_checks import (FAILED, attempt, broadcasts, checked_number, checked_
                            state_problems, symbolic_inputs, unique_names)
 
 #: values of the point state at which device constraints and outputs are evaluated
-POINT_SAMPLE = {"s": 100.0, "kappa": 0.0, "vx": 40.0, "vy": 0.0, "yaw_rate": 0.0, "ax": 0.0, "ay": 5.0}
+POINT_SAMPLE = {"s": 100.0, "kappa": 0.0, "vx": 40.0, "vy": 0.0, "yaw_rate": 0.0, "ax": 0.0, "ay": 5.0, "steer": 0.02,
+                "drive": 0.5, "brake": 0.0}
 #: wheel speeds (rad/s) at which powertrain limits and outputs are evaluated
 WHEEL_SPEED_SAMPLE = 150.0
 
@@ -198,6 +199,19 @@ def powertrain_problems(pt: Powertrain, *, n_random: int = 0, seed: int = 0,
             finite_values(problems, what, exprs, names + w_names, inputs, all_pts)
     problems += state_problems(pt, dict(syms), [x.name for x in pt.states()], (list(w),),
                                (names + w_names, inputs, all_pts))
+    demands = attempt(problems, "demands(values)", pt.demands, dict(syms), near=near)
+    if demands is not FAILED:
+        if not isinstance(demands, Mapping) or set(demands) - {"drive", "brake"}:
+            problems.append(f"demands(values): returned {described(demands)}; expected a mapping with the keys "
+                            "'drive' and/or 'brake' (dimensionless demands)")
+        else:
+            bad = [(k, not_scalar(e)) for k, e in demands.items() if not_scalar(e)]
+            if bad:
+                problems.append("demands(values): " + "; ".join(f"{k} is {b}" for k, b in bad)
+                                + "; expected scalar expressions of the values")
+            elif demands:
+                finite_values(problems, "demands(values)", list(demands.values()), names,
+                              [syms[n] for n in names], pts)
     pvals = {s.name: s.value for s in specs if isinstance(s, ParamSpec)}
     speeds = np.array([10.0, 100.0, 200.0])
     tmax = attempt(problems, "max_drive_torque(wheel_speed, params)", pt.max_drive_torque, speeds, dict(pvals),

@@ -25,7 +25,7 @@ from ..host.component_checks import check_components
 from ..host.plugin_errors import construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
-from .governed import govern
+from .governed import demand_signals, govern
 from .mesh import Mesh
 from .model import VehicleModel, chassis_names
 
@@ -79,7 +79,9 @@ def build_model(cfg: RunConfig) -> VehicleModel:
     # the plugin contract (aerokit.testing checks the same): a broken plugin is a PluginError naming it
     check_components(cfg.registry, [(cfg.tyre, tyre), (cfg.powertrain, powertrain), *zip(cfg.devices, devices)],
                      cfg.source, reserved=chassis_names(cfg.vehicle))
-    devices = [govern(d, c.law, f"devices.{c.name}", c.source or cfg.source) for d, c in zip(devices, cfg.devices)]
+    demands = demand_signals(powertrain) if any(c.law for c in cfg.devices) else ()
+    devices = [govern(d, c.law, f"devices.{c.name}", c.source or cfg.source, demands)
+               for d, c in zip(devices, cfg.devices)]
     nominal = amap.nominal if amap is not None else AeroCoefficients()
     if cfg.aero_nominal:  # [aero] nominal = { CD = ... } replaces the map's body coefficients
         nominal = attrs.evolve(nominal, **dict(cfg.aero_nominal))

@@ -10,14 +10,16 @@ it keeps its interpolation, bounds and rate limits. Everything else is the devic
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from typing import Any
+
+import casadi as ca
 
 from ..config.laws import LawConfig
 from ..contract.errors import ConfigError
-from ..contract.interfaces import Device, PointState
-from ..contract.laws import ControlLaw, law_value
-from ..contract.variables import Constraint, ParamSpec
+from ..contract.interfaces import Device, PointState, Powertrain
+from ..contract.laws import SIGNALS, STATE_PREFIX, ControlLaw, law_value
+from ..contract.variables import Constraint, Output, ParamSpec
 
 PREFIX = "law"
 
@@ -53,13 +55,26 @@ class Governed(Device):
 
     def constraints(self, values: Mapping[str, Any], point: PointState):
         out = list(self.device.constraints(self._theirs(values), point))
-        signals = {"vx": point.vx, "ax": point.ax, "ay": point.ay, "yaw_rate": point.yaw_rate, "steer": point.steer}
-        for control, law in self.laws.items():
-            weights = [values[n] for n in self.weight_names(control)]
-            u = law_value(law, signals, weights)
+        for control, u in self._commands(values, point).items():
             out.append(Constraint(name=f"{PREFIX}_{control}", expr=values[control] - u, lower=0.0, upper=0.0,
-                                  scale=law.control.scale, points="first"))
+                                  scale=self.laws[control].control.scale, points="first"))
         return out
+
+    def _signals(self, values: Mapping[str, Any], point: PointState) -> dict[str, Any]:
+        out = {"vx": point.vx, "ax": point.ax, "ay": point.ay, "yaw_rate": point.yaw_rate, "steer": point.steer,
+               "drive": point.drive, "brake": point.brake}
+        out.update({STATE_PREFIX + x.name: values[x.name] for x in self.device.states()})
+        return out
+
+    def _commands(self, values: Mapping[str, Any], point: PointState) -> dict[str, Any]:
+        """What each law commands at ``point``."""
+        signals = self._signals(values, point)
+        return {control: law_value(law, signals, [values[n] for n in self.weight_names(control)])
+                for control, law in self.laws.items()}
+
+    def inputs(self) -> list[str]:
+        """The signals the laws read, each once."""
+        return list(dict.fromkeys(k for law in self.laws.values() for k in law.inputs()))
 
     # the device's own ---------------------------------------------------------------------------
     def _theirs(self, values: Mapping[str, Any]) -> dict:
@@ -84,15 +99,35 @@ class Governed(Device):
         return self.device.force_height()
 
     def outputs(self, values, point):
-        return self.device.outputs(self._theirs(values), point)
+        """The device's outputs, and the law's: each signal it reads (``law.<signal>``) and what it
+        commands (``law.<control>``), so that a result shows the law with its operating points."""
+        out = list(self.device.outputs(self._theirs(values), point))
+        signals = self._signals(values, point)
+        for k in self.inputs():
+            unit = SIGNALS[k][0] if k in SIGNALS else next(x.unit for x in self.device.states()
+                                                            if STATE_PREFIX + x.name == k)
+            out.append(Output(name=f"{PREFIX}.{k}", expr=signals[k], unit=unit,
+                              description=f"signal {k} as the law reads it"))
+        for control, u in self._commands(values, point).items():
+            out.append(Output(name=f"{PREFIX}.{control}", expr=u, unit=self.laws[control].control.unit,
+                              description=f"{control} as the {self.law_config.form} law commands it"))
+        return out
 
     def state_rates(self, values, point):
         return self.device.state_rates(self._theirs(values), point)
 
 
-def govern(device: Device, law_config: LawConfig | None, where: str, source: str) -> Device:
+def demand_signals(powertrain: Powertrain) -> set[str]:
+    """The demand signals (``drive``, ``brake``) ``powertrain`` gives (:meth:`Powertrain.demands`)."""
+    specs = [*powertrain.controls(), *powertrain.parameters(), *powertrain.states()]
+    return set(powertrain.demands({x.name: ca.SX.sym(x.name) for x in specs}))
+
+
+def govern(device: Device, law_config: LawConfig | None, where: str, source: str,
+           demands: Collection[str] = ("drive", "brake")) -> Device:
     """``device`` itself without a law; else the :class:`Governed` device, or ConfigError naming
-    ``where`` (the device's key path) when the law names a control the device lacks."""
+    ``where`` (the device's key path) when the law names a control the device lacks or a signal
+    the car does not give (``demands``: the demand signals of its powertrain)."""
     if law_config is None:
         return device
     names = [c.name for c in device.controls()]
@@ -105,7 +140,17 @@ def govern(device: Device, law_config: LawConfig | None, where: str, source: str
         raise ConfigError(f"{source}: {where}.law.controls: {', '.join(bad)} is not a control of the device; "
                           f"its controls: {', '.join(names)}", source=source)
     specs = {c.name: c for c in device.controls()}
-    laws = {c: law_config.cls(config=law_config.config, control=specs[c]) for c in chosen}
+    sizes = {STATE_PREFIX + x.name: x.scale for x in device.states()}
+    laws = {c: law_config.cls(config=law_config.config, control=specs[c], sizes=sizes) for c in chosen}
+    for law in laws.values():
+        for k in law.inputs():
+            if k.startswith(STATE_PREFIX) and k not in sizes:
+                raise ConfigError(f"{source}: {where}.law.inputs: {k} is not a state of the device; its states: "
+                                  f"{', '.join(sizes) or '(none)'}", source=source)
+            if k in ("drive", "brake") and k not in demands:
+                raise ConfigError(f"{source}: {where}.law.inputs: the powertrain gives no {k} demand (its "
+                                  f"demands(): {', '.join(sorted(demands)) or 'none'}); read another signal",
+                                  source=source)
     for c, given in law_config.coefficients.items():
         if c not in laws:
             raise ConfigError(f"{source}: {where}.law.coefficients.{c}: not a control the law commands "

@@ -269,7 +269,9 @@ class VehicleModel:
         }
         ax = (sum_x - f_drag - f_roll) / m
         ay = (sum_y + f_side) / m
-        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay, steer=delta)
+        demand = self.powertrain.demands(pt_values)
+        point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay, steer=delta,
+                           drive=demand.get("drive"), brake=demand.get("brake"))
         # component states: their time derivatives times S_f = dt/ds, like the chassis's
         owners = [("", self._pt_states, lambda: self.powertrain.state_rates(pt_values, omega))]
         owners += [(f"{dev.name}.", xs, lambda dev=dev, vals=vals: dev.state_rates(vals, point))

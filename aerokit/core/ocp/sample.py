@@ -8,6 +8,7 @@ import numpy as np
 
 from ..results.record import Parameter, Series, Solution
 from .assembler import NLPProblem
+from .law_records import law_records
 from .states import state_records
 from .summaries import integral_unit, lap_summaries
 
@@ -62,7 +63,7 @@ def sample_solution(prob: NLPProblem, w_phys: np.ndarray, lam_x: np.ndarray | No
                                                                          tuple(prob.track.sectors)),
                     trajectory=traj, groups={k: tuple(v) for k, v in groups.items()}, mesh=mesh, parameters=params,
                     integrals=integrals, summaries=lap_summaries(prob.point.summaries, traj, integrals, mesh, dt),
-                    component_states=state_records(model),
+                    component_states=state_records(model), laws=law_records(model.devices, traj, params),
                     warm_start={"w": w_phys, "lam_x": lam_x, "lam_g": lam_g, "scale": prob.scale})
 
 

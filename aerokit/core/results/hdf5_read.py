@@ -245,7 +245,7 @@ def read_layout(f: h5py.File) -> Result:
                   value_sensitivities=_value_sensitivities(f),
                   valid=flag(f, "physically_valid", True), invalid_reason=text(f, "invalid_reason", ""),
                   interval_error=interval_error, refinement=refinement, integrals=integrals,
-                  summaries=_summaries(f, integrals), component_states=_component_states(f))
+                  summaries=_summaries(f, integrals), component_states=_component_states(f), laws=_laws(f))
 
 
 def _check_config(cfg: dict) -> None:
@@ -355,6 +355,39 @@ def _component_states(f) -> tuple[dict, ...]:
         return ()
     return tuple({"name": k, **_attrs_typed(g, STATE_TYPES)}
                  for k, g in _members(member(f, "component_states", h5py.Group), h5py.Group).items())
+
+
+LAW_TEXT = ("device", "control", "form", "unit", "held")
+LAW_NUMBERS = ("follow_rms", "follow_max")
+#: the largest drawing of a law a file may hold (values per axis)
+LAW_POINTS = 1000
+
+
+def _laws(f) -> tuple[dict, ...]:
+    if "laws" not in f:  # files written before 1.4, or a run without laws
+        return ()
+    out = []
+    for name, g in _members(member(f, "laws", h5py.Group), h5py.Group).items():
+        rec = {k: text(g, k) for k in LAW_TEXT}
+        rec.update({k: real(g, k) for k in LAW_NUMBERS})
+        rec.update(weights=whole(g, "weights"), fixed=flag(g, "fixed"))
+        for k in ("inputs", "axes"):
+            names = parse_json(text(g, k), f"{g.name}@{k}")
+            if not isinstance(names, list) or not all(isinstance(x, str) for x in names) or len(names) > 64:
+                raise Damaged(f"{g.name}@{k} is not a list of signal names")
+            rec[k] = names
+        if len(rec["axes"]) > 2:
+            raise Damaged(f"{g.name}@axes: a law is drawn over at most two signals")
+        grids = [vector(member(g, f"grid_{i}")) for i in range(len(rec["axes"]))]
+        if any(x.size > LAW_POINTS or not np.all(np.isfinite(x)) for x in grids):
+            raise Damaged(f"{g.name}: a grid of more than {LAW_POINTS} values or not finite")
+        values = member(g, "values")
+        want = tuple(x.size for x in grids) or (1,)
+        if values.shape != want or values.dtype.kind not in "iuf":
+            raise Damaged(f"{values.name} is {_shape(values)}; its grids make it {want}")
+        rec.update({f"grid_{i}": x for i, x in enumerate(grids)}, values=np.asarray(values[()], float))
+        out.append(rec)
+    return tuple(out)
 
 
 def _value_sensitivities(f) -> tuple:

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from .record import Result
 
 ENCODING_TYPE = "aerokit-result"
-ENCODING_VERSION = "1.3"
+ENCODING_VERSION = "1.4"
 FULL_SUM = "full-sha256"  # attribute names of the two checksums (docs/results-format.md)
 DATA_SUM = "content-sha256"
 _STR = h5py.string_dtype("utf-8")
@@ -255,6 +255,16 @@ def _write(f: h5py.File, r: Result) -> None:
         xg.attrs["long_name"] = "the component states: closure, start, bounds, end bounds and the key that set them"
         for x in r.component_states:
             xg.create_group(x["name"], track_order=True).attrs.update({k: v for k, v in x.items() if k != "name"})
+    if r.laws:  # (1.4) each control law, drawn over its most effective signals
+        lg = f.create_group("laws", track_order=True)
+        lg.attrs["long_name"] = "the control laws: family, inputs, the law drawn over its most effective signals"
+        for x in r.laws:
+            g = lg.create_group(f"{x['device']}.{x['control']}", track_order=True)
+            g.attrs.update({k: (json.dumps(v) if isinstance(v, list) else v) for k, v in x.items()
+                            if not isinstance(v, np.ndarray)})
+            for k, v in x.items():
+                if isinstance(v, np.ndarray):
+                    _ds(g, k, v)
     wg = f.create_group("warm_start", track_order=True)
     for k, v in r.warm_start.items():
         if v is not None:

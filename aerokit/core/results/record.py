@@ -164,6 +164,7 @@ class Solution:
     summaries: tuple[LapSummary, ...]
     component_states: tuple[dict, ...]
     warm_start: dict[str, np.ndarray]
+    laws: tuple[dict, ...] = ()
     checks: dict = attrs.field(factory=dict)
     valid: bool = True
     invalid_reason: str = ""
@@ -213,6 +214,9 @@ class Result:
     #: each component state's closure, start, bounds and end bounds and the key that set them
     #: (aerokit.core.ocp.states.state_records)
     component_states: tuple[dict, ...] = ()
+    #: each control law: its device, control, family, inputs, the law drawn over its one or two
+    #: most effective signals and how closely the control follows it (aerokit.core.ocp.law_records)
+    laws: tuple[dict, ...] = ()
 
     @classmethod
     def of(cls, solution: Solution, provenance: Provenance, *, solver: SolverStats, grid: dict, track: TrackData,
@@ -371,6 +375,7 @@ class Result:
             "summaries": self.summaries_of(),
             "component_states": [{k: None if isinstance(v, float) and not math.isfinite(v) else v
                                   for k, v in x.items()} for x in self.component_states],  # JSON has no inf
+            "laws": [{k: v for k, v in x.items() if not isinstance(v, np.ndarray)} for x in self.laws],
             "value_sensitivities": {v.key: {"value": v.value, "sensitivity_s_per_unit": v.sensitivity,
                                             "step": v.step, "error": v.error} for v in self.value_sensitivities},
         }

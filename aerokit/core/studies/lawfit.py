@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import attrs
+import casadi as ca
 import numpy as np
 
 from ..config.document import Document
@@ -15,7 +16,7 @@ from ..config.laws import law_config
 from ..config.load import validate
 from ..config.tomlwrite import dumps
 from ..contract.errors import ConfigError
-from ..contract.laws import basis_matrix
+from ..contract.laws import STATE_PREFIX, basis_matrix
 from ..ocp.build import build_model
 from ..results.record import Result
 
@@ -60,12 +61,13 @@ def fit_law(result: Result, registry, device: str, form: str, law_table: dict,
         raise ConfigError(f"--device: the result has no device {device!r}; its devices: "
                           f"{', '.join(d.name for d in cfg.devices) or '(none)'}")
     if form == "table" and "ranges" not in law_table and isinstance(law_table.get("inputs"), (list, tuple)):
-        law_table = {**law_table, "ranges": [_span(result, k) for k in law_table["inputs"]]}
+        law_table = {**law_table, "ranges": [_span(result, k, device) for k in law_table["inputs"]]}
     problems: list[str] = []
     law = law_config({"form": form, **law_table, "controls": list(controls)}, "law", registry, problems)
     if problems or law is None:
         raise ConfigError(problems or ["law: form = \"schedule\" has nothing to fit"])
-    dev = next(d for d in build_model(cfg).devices if d.name == device)
+    model = build_model(cfg)
+    dev = next(d for d in model.devices if d.name == device)
     specs = {c.name: c for c in dev.controls()}
     if not specs:
         raise ConfigError(f"--device: {device} has no controls in this result (static settings only)")
@@ -74,10 +76,11 @@ def fit_law(result: Result, registry, device: str, form: str, law_table: dict,
     if bad:
         raise ConfigError(f"--controls: {', '.join(bad)} is not a control of {device}; its controls: "
                           f"{', '.join(specs)}")
+    sizes = {STATE_PREFIX + x.name: x.scale for x in dev.states()}
     weights, rms, worst, unit = {}, {}, {}, {}
     for c in chosen:
-        fam = law.cls(config=law.config, control=specs[c])
-        signals = {k: np.asarray(result[CHANNELS[k]], float) for k in fam.inputs()}
+        fam = law.cls(config=law.config, control=specs[c], sizes=sizes)
+        signals = {k: _signal(result, model.powertrain, device, k, sizes) for k in fam.inputs()}
         u = np.asarray(result[f"{device}.{c}"], float)
         B = basis_matrix(fam, signals) if fam.inputs() else np.ones((u.size, 1))
         w = _ridge(B, u)
@@ -91,11 +94,36 @@ def fit_law(result: Result, registry, device: str, form: str, law_table: dict,
                   worst=worst, unit=unit, points=int(np.asarray(result["vx"]).size))
 
 
-def _span(result: Result, signal: str) -> list[float]:
+def _signal(result: Result, powertrain, device: str, signal: str, sizes) -> np.ndarray:
+    """``signal`` at every point of ``result``: a chassis channel, a state of ``device``, or a
+    demand the powertrain computes from its controls (:meth:`~aerokit.Powertrain.demands`)."""
+    if signal in CHANNELS:
+        return np.asarray(result[CHANNELS[signal]], float)
+    if signal.startswith(STATE_PREFIX):
+        if signal not in sizes:
+            raise ConfigError(f"--inputs: {signal} is not a state of {device}; its states: "
+                              f"{', '.join(sizes) or '(none)'}")
+        return np.asarray(result[f"{device}.{signal[len(STATE_PREFIX):]}"], float)
+    specs = [*powertrain.controls(), *powertrain.parameters(), *powertrain.states()]
+    syms = {x.name: ca.SX.sym(x.name) for x in specs}
+    demands = powertrain.demands(syms)
+    if signal not in demands:
+        raise ConfigError(f"--inputs: the result's powertrain gives no {signal} demand")
+    f = ca.Function("demand", list(syms.values()), [demands[signal]])
+    params = {p.name: p.value for p in result.parameters}
+    n = np.asarray(result["vx"]).size
+    args = [np.asarray(result[k], float).reshape(1, -1) if k in result.trajectory else np.full((1, n), params[k])
+            for k in syms]
+    return np.asarray(f.map(n)(*args), float).reshape(-1)
+
+
+def _span(result: Result, signal: str, device: str) -> list[float]:
     """A table's range of ``signal``: what the lap spans, 2 % wider each side (rounded)."""
-    if signal not in CHANNELS:
-        return [0.0, 1.0]  # law_config names the unknown signal
-    x = np.asarray(result[CHANNELS[signal]], float)
+    channel = CHANNELS.get(signal) or (f"{device}.{signal[len(STATE_PREFIX):]}" if isinstance(signal, str)
+                                       and signal.startswith(STATE_PREFIX) else None)
+    if channel not in result.trajectory:
+        return [0.0, 1.0]  # a demand (0 to 1), or law_config names the unknown signal
+    x = np.asarray(result[channel], float)
     pad = 0.02 * (x.max() - x.min()) or 1e-3
     return [float(f"{x.min() - pad:.4g}"), float(f"{x.max() + pad:.4g}")]
 
