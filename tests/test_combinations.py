@@ -1,12 +1,13 @@
 """Every combination of the features that enter through their own seams goes through every stage
 that touches them: {flat, 3-D road} x {uniform, adaptive mesh} x {no component state, a device
-with a periodic state, a powertrain with a free state and an end bound} x {static, active devices,
-active devices whose controls follow control laws}.
+with a periodic state, a powertrain with a free state and an end bound} x {static devices, active
+devices (C4's wings with the active chassis systems: torque vectoring with motor limits, rear
+steer, an active brake balance), active devices whose controls follow control laws}.
 
 Each cell builds the problem, guesses, samples the guess (IPOPT stopped at iteration 0), runs the
 checks, writes and reads the result file, prints the summary (console and JSON), builds the HTML
-report and warm-starts from its own result and from its no-state sibling's (which lacks the state).
-A few cells solve, on a coarse mesh, and check what the feature promises. The 3-D road is the
+report (half of the cells: ``REPORTED``) and warm-starts from its own result and from its
+no-state sibling's (which lacks the state). A few cells solve, on a coarse mesh, and check what the feature promises. The 3-D road is the
 generated ``quickstart-3d``, so nothing here needs a download.
 """
 
@@ -32,18 +33,40 @@ ROADS = {"flat": "quickstart", "3d": "quickstart-3d"}
 MESHES = {"uniform": "[grid]\nstep = 40.0\n",
           "adaptive": '[grid]\nstep = 40.0\nmesh = "adaptive"\nmin_step = 10.0\nmax_step = 40.0\nmax_rounds = 1\n'}
 BUDGET_KWH = 0.9
+#: the active chassis systems of the active cells: every kind of chassis input a device may set
+SYSTEMS = """
+[[devices]]
+name = "tv"
+plugin = "torque_vectoring"
+motor_torque = 1800.0
+motor_power = 1.5e5
+
+[[devices]]
+name = "rs"
+plugin = "rear_steer"
+
+[[devices]]
+name = "abb"
+plugin = "active_brake_balance"
+"""
 STATES = {"none": "",
           "device": '[[devices]]\nname = "flap"\nplugin = "lagged_flap"\n',
           "powertrain": f"[powertrain]\nregeneration = true\nenergy_budget = {BUDGET_KWH}\n"}
 DEVICES = {"static": wings("{ optimise = true, min = 0.0, max = 10.0, value = 10.0 }",
                            "{ optimise = true, min = 0.0, max = 30.0, value = 8.0 }"),
-           "active": C4_DEVICES,
-           # the rear wing's angles follow a linear law, the front wing's a table in speed
-           "law": C4_DEVICES.replace('tilt = "active"\n', 'tilt = "active"\n'
+           "active": C4_DEVICES + SYSTEMS,
+           # the rear wing's angles follow a linear law, the front wing's a table in speed, the rear
+           # steer a speed-dependent ratio to the front
+           "law": SYSTEMS.replace('plugin = "rear_steer"\n', 'plugin = "rear_steer"\n'
+                                  'law = { form = "linear", inputs = ["steer", "vx"] }\n') + C4_DEVICES.replace('tilt = "active"\n', 'tilt = "active"\n'
                                      'law = { form = "linear", inputs = ["vx^2", "ay"] }\n')
                             .replace('initial = 10.0\n', 'initial = 10.0\n'
                                      'law = { form = "table", inputs = ["vx"], knots = [4] }\n')}
 CELLS = list(itertools.product(ROADS, MESHES, STATES, DEVICES))
+#: the (road, mesh) pairs whose cells also build the HTML report (several seconds each): every kind
+#: of state and device twice, each road and each mesh once; the report reads no mesh or road part
+#: that the console summary of every cell does not
+REPORTED = {("flat", "uniform"), ("3d", "adaptive")}
 #: the state each kind of cell adds, as the result names it
 STATE_NAME = {"none": None, "device": "flap.angle", "powertrain": "battery_energy_used"}
 
@@ -121,6 +144,10 @@ def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, m
     for channel in laws:  # the law's signals and commands reached the result, its weights the setup
         assert np.all(np.isfinite(res[channel])), channel
     assert any(p.name.startswith("rear_wing.law.aoa.") for p in res.parameters) == (devices == "law")
+    if devices != "static":  # the systems' controls reached the result; the balance they set is no longer optimised
+        for channel in ("tv.front", "tv.rear", "rs.angle", "abb.brake_balance", "tv.yaw_moment"):
+            assert np.all(np.isfinite(res[channel])), channel
+        assert not res.parameter("brake_balance").optimise
     # the result file: written, read back, the same summary (JSON without NaN or infinities in the states)
     back = read_result(write_result(res, tmp_path / "r.h5"))
     assert back.summary() == res.summary()
@@ -140,8 +167,10 @@ def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, m
     assert "lap summaries" in shown  # electric_4wd always declares its energy
     if name is not None:
         assert "component states" in shown and name in shown
-    html = build_report([("cell", back)])
-    assert "Lap summaries" in html and (name is None or "Component states" in html)
+    if (road, mesh) in REPORTED:
+        html = build_report([("cell", back)])
+        assert "Lap summaries" in html and (name is None or "Component states" in html)
+        assert ("Control laws" in html) == (devices == "law")
     # warm starts: from its own result, and from a result that lacks the state
     again = _unsolved(cfg, registry, init=back)
     assert again.laptime == pytest.approx(res.laptime, rel=0.05)
@@ -151,7 +180,7 @@ def test_every_stage_of_every_combination(tmp_path, registry, stateless, road, m
 
 
 def _law_channels(states):
-    out = ["rear_wing.law.vx", "rear_wing.law.ay", "rear_wing.law.aoa", "rear_wing.law.tilt",
+    out = ["rs.law.steer", "rs.law.vx", "rs.law.angle","rear_wing.law.vx", "rear_wing.law.ay", "rear_wing.law.aoa", "rear_wing.law.tilt",
            "front_wing.law.vx", "front_wing.law.angle_left", "front_wing.law.angle_right"]
     if states == "device":
         out += ["flap.law.state.angle", "flap.law.drive", "flap.law.brake", "flap.law.command"]
@@ -180,6 +209,11 @@ def test_combinations_solve_and_keep_their_promises(tmp_path, registry, road, me
         assert res.integrals["flap.drag_power"]["net"] > 0.0
         assert np.ptp(command) > 0.0
     assert res.track.three_dimensional == (road == "3d")
+    if devices != "static":  # each motor within its torque and power at every point; the rear steer within range
+        for w in ("fl", "fr", "rl", "rr"):
+            torque = res[f"torque_{w}"]
+            assert np.all(torque <= 1800.0 * (1 + 1e-6)) and np.all(torque * res[f"omega_{w}"] <= 1.5e5 * (1 + 1e-6))
+        assert np.all(np.abs(res["rs.angle"]) <= 3.0 + 1e-6)
     if devices == "law":  # each control is what its law commands, at the first collocation point of each interval
         first = np.arange(0, res["vx"].size, 3)
         for dev, control in [("rear_wing", "aoa"), ("rear_wing", "tilt"), ("front_wing", "angle_left"),

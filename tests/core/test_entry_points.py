@@ -8,7 +8,7 @@ from aerokit.core.contract.errors import PluginError
 from aerokit.core.host.plugins import ENTRY_POINT_GROUP, make_plugin_manager
 
 BUILTINS = {"static_wing", "split_front_wing", "tilt_rear_wing", "pacejka96", "electric_4wd", "csv_track",
-            "generated_tracks", "ribbon_xml", "control_laws"}
+            "generated_tracks", "ribbon_xml", "control_laws", "active_settings", "rear_steer", "torque_vectoring"}
 
 
 def test_builtins_are_entry_points_of_aerokit():
@@ -26,7 +26,8 @@ def test_every_builtin_registers_and_records_its_distribution(plugins):
         if e.distribution == "aerokit":
             own[e.kind].add(e.name)
             assert e.plugin in BUILTINS and e.version
-    assert own["device"] == {"split_front_wing", "static_wing", "tilt_rear_wing"}
+    assert own["device"] == {"split_front_wing", "static_wing", "tilt_rear_wing", "active_brake_balance",
+                             "active_torque_split", "active_roll_split", "rear_steer", "torque_vectoring"}
     assert own["tyre"] == {"pacejka96"}
     assert own["powertrain"] == {"electric_4wd"}
     assert own["track"] == {"csv_track", "generated", "ribbon_xml"}

@@ -443,11 +443,11 @@ def test_a_plugin_that_fails_to_import_says_where(tmp_path, source, error):
 
 
 @pytest.mark.parametrize("api, loads, error", [
-    (1, True, ""), (2, True, ""),
-    (3, False, "needs aerokit's plugin API 3; this aerokit ("),
+    (1, True, ""), (2, True, ""), (3, True, ""),
+    (4, False, "needs aerokit's plugin API 4; this aerokit ("),
     ("2", False, "declares AEROKIT_PLUGIN_API = '2'; this aerokit (")])
 def test_a_plugin_declares_the_api_it_needs(tmp_path, api, loads, error):
-    """API 2 keeps everything of 1; a plugin that needs a newer one is not loaded, and says what to upgrade."""
+    """API 3 keeps everything of 2, and 2 of 1; a plugin that needs a newer one is not loaded, and says what to upgrade."""
     source = f"AEROKIT_PLUGIN_API = {api!r}\n" + RAISES.replace(
         '    raise RuntimeError("the second wing is not ready")\n', "")
     with installed(tmp_path, {"aerokit-bad": {"bad_plugin": ("bad_plugin", source)}}):
@@ -458,4 +458,4 @@ def test_a_plugin_declares_the_api_it_needs(tmp_path, api, loads, error):
     if loads:
         assert not failed
     else:
-        assert error in failed[0] and "provides API 1 and 2" in failed[0], failed
+        assert error in failed[0] and "provides API 1, 2 and 3" in failed[0], failed

@@ -69,6 +69,23 @@ class PointState:
     steer: Any = None  # front road-wheel steering angle delta (rad)
     drive: Any = None  # drive demand (1 at full drive torque), from Powertrain.demands; None: not given
     brake: Any = None  # brake demand (1 at full brake torque), from Powertrain.demands; None: not given
+    wheel_torques: Any = None  # (fl, fr, rl, rr) torque at each wheel (N m), powertrain's and systems' together
+    wheel_speeds: Any = None  # (fl, fr, rl, rr) wheel speeds omega (rad/s)
+
+
+#: what a device may set on the chassis besides its aero coefficients (Device.chassis_inputs):
+#: name -> (unit, meaning). Each is absent (the planar model of the paper) unless a device sets it.
+CHASSIS_INPUTS: dict[str, tuple[str, str]] = {
+    "rear_steer": ("rad", "steering angle of both rear road wheels (positive as the front's: to the left); "
+                          "summed over devices"),
+    "wheel_torque_offsets": ("N m", "four torques (fl, fr, rl, rr) added to the powertrain's at the wheels "
+                                    "(torque vectoring); summed over devices"),
+    "roll_stiffness_split": ("-", "fraction of roll stiffness at the rear axle, in place of the design parameter "
+                                  "(Eqs. 22-24); one device at most"),
+}
+#: the prefix of a powertrain design parameter a device may set in its place (e.g.
+#: ``"powertrain.brake_balance"``: an active brake balance); one device at most per parameter
+POWERTRAIN_PREFIX = "powertrain."
 
 
 class Component(abc.ABC):
@@ -106,7 +123,10 @@ class Component(abc.ABC):
 
 
 class Device(Component):
-    """An aerodynamic device: it changes the force coefficients of Eq. (26)."""
+    """A device on the car with controls or settings of its own: an aerodynamic device changes the
+    force coefficients of Eq. (26); an active chassis system (brake balance, torque distribution,
+    torque vectoring, roll-stiffness split, rear steer) sets chassis inputs
+    (:meth:`chassis_inputs`) and returns no coefficient increments."""
 
     @abc.abstractmethod
     def aero(self, values: Mapping[str, Any]) -> AeroCoefficients:
@@ -135,8 +155,17 @@ class Device(Component):
         height = getattr(self.config, "height", None)
         return self.context.vehicle.h_rw if height is None else float(height)
 
+    def chassis_inputs(self, values: Mapping[str, Any]) -> Mapping[str, Any]:
+        """What this device sets on the chassis, by name: one of :data:`CHASSIS_INPUTS`
+        (``rear_steer``, ``wheel_torque_offsets``, ``roll_stiffness_split``) or
+        ``"powertrain.<parameter>"``, a design parameter of the powertrain driven by this device
+        (``"powertrain.brake_balance"``), each a CasADi expression of the device's values (four
+        of them for ``wheel_torque_offsets``). A parameter set by a device is no longer optimised.
+        Default: none (an aero device)."""
+        return {}
+
     def constraints(self, values: Mapping[str, Any], point: PointState) -> Sequence[Constraint]:
-        """Extra path constraints (e.g. an activation rule). Default: none."""
+        """Extra path constraints (e.g. an activation rule, a motor's limit). Default: none."""
         return ()
 
     def outputs(self, values: Mapping[str, Any], point: PointState) -> Sequence[Output]:

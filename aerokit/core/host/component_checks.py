@@ -30,7 +30,7 @@ import numpy as np
 
 from ..contract.aero import COMPONENTS, AeroCoefficients
 from ..contract.fields import Param
-from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Track, TrackInfo, TrackSource, Tyre
+from ..contract.interfaces import CHASSIS_INPUTS, POWERTRAIN_PREFIX, WHEELS, Device, PointState, Powertrain, Track, TrackInfo, TrackSource, Tyre
 from ..contract.variables import Constraint, Output, ParamSpec, VarSpec
 from .plugin_errors import component_error
 from .value_checks import (FAILED, attempt, broadcasts, checked_number, checked_records, described, finite_values,
@@ -42,6 +42,38 @@ POINT_SAMPLE = {"s": 100.0, "kappa": 0.0, "vx": 40.0, "vy": 0.0, "yaw_rate": 0.0
                 "drive": 0.5, "brake": 0.0}
 #: wheel speeds (rad/s) at which powertrain limits and outputs are evaluated
 WHEEL_SPEED_SAMPLE = 150.0
+#: the wheel torques (N m) and speeds (rad/s) of the point state at which device constraints are evaluated
+WHEEL_SAMPLE = {**{f"torque_{w}": 500.0 for w in WHEELS}, **{f"omega_{w}": WHEEL_SPEED_SAMPLE for w in WHEELS}}
+
+
+def chassis_input_problems(inputs, names, syms, pts) -> list[str]:
+    """What is wrong with what a device's ``chassis_inputs(values)`` returned."""
+    what = "chassis_inputs(values)"
+    if not isinstance(inputs, Mapping):
+        return [f"{what}: returned {described(inputs)}; expected a mapping of chassis inputs "
+                f"({', '.join(CHASSIS_INPUTS)}, powertrain.<parameter>) to expressions"]
+    problems, exprs = [], []
+    for key, value in inputs.items():
+        if key == "wheel_torque_offsets":
+            if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != 4:
+                problems.append(f"{what}: 'wheel_torque_offsets' is {described(value)}; expected four torques "
+                                f"(N m at {', '.join(WHEELS)})")
+                continue
+            items = list(value)
+        elif key in CHASSIS_INPUTS or (isinstance(key, str) and key.startswith(POWERTRAIN_PREFIX)):
+            items = [value]
+        else:
+            problems.append(f"{what}: sets {key!r}; a device may set {', '.join(CHASSIS_INPUTS)} or "
+                            "powertrain.<parameter> (a design parameter of the powertrain)")
+            continue
+        bad = [not_scalar(e) for e in items if not_scalar(e)]
+        if bad:
+            problems.append(f"{what}: {key!r} is {bad[0]}; expected scalar expressions of the values")
+        else:
+            exprs += items
+    if exprs and not problems:
+        finite_values(problems, what, exprs, names, syms, pts)
+    return problems
 
 # --- the components ----------------------------------------------------------------------------------
 
@@ -65,11 +97,16 @@ def device_problems(dev: Device, *, n_random: int = 0, seed: int = 0) -> list[st
             else:
                 finite_values(problems, "aero(values)", [getattr(coeff, c) for c in COMPONENTS], names,
                               [syms[n] for n in names], pts)
+        inputs = attempt(problems, "chassis_inputs(values)", dev.chassis_inputs, dict(syms), near=near)
+        if inputs is not FAILED:
+            problems += chassis_input_problems(inputs, names, [syms[n] for n in names], pts)
         point_syms = {k: ca.SX.sym(k) for k in POINT_SAMPLE}
-        point = PointState(**point_syms)
-        all_names = names + list(point_syms)
-        all_inputs = [syms[n] for n in names] + list(point_syms.values())
-        all_pts = [{**p, **POINT_SAMPLE} for p in pts]
+        wheel_syms = {k: ca.SX.sym(k) for k in WHEEL_SAMPLE}
+        point = PointState(**point_syms, wheel_torques=tuple(wheel_syms[f"torque_{w}"] for w in WHEELS),
+                           wheel_speeds=tuple(wheel_syms[f"omega_{w}"] for w in WHEELS))
+        all_names = names + list(point_syms) + list(wheel_syms)
+        all_inputs = [syms[n] for n in names] + list(point_syms.values()) + list(wheel_syms.values())
+        all_pts = [{**p, **POINT_SAMPLE, **WHEEL_SAMPLE} for p in pts]
         for method, kind in (("constraints", Constraint), ("outputs", Output)):
             what = f"{method}(values, point)"
             got = attempt(problems, what, getattr(dev, method), dict(syms), point, near=near)

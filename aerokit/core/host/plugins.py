@@ -155,7 +155,7 @@ def _how_disabled(disabled: Iterable[str], env: tuple[str, ...]) -> dict[str, st
 
 def api_mismatch(api: object) -> str:
     """Why a plugin that declares ``AEROKIT_PLUGIN_API = api`` is not loaded, and what to do."""
-    provided = " and ".join(map(str, PLUGIN_API_VERSIONS))
+    provided = ", ".join(map(str, PLUGIN_API_VERSIONS[:-1])) + f" and {PLUGIN_API_VERSIONS[-1]}"
     if isinstance(api, int) and not isinstance(api, bool) and api > PLUGIN_API_VERSION:
         return (f"needs aerokit's plugin API {api}; this aerokit ({__version__}) provides API {provided}: "
                 "upgrade aerokit")

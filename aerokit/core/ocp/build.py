@@ -25,6 +25,7 @@ from ..host.component_checks import check_components
 from ..host.plugin_errors import construction_error
 from .assembler import NLPProblem, assemble
 from .band import allowed_band
+from .chassis_inputs import clashes, input_problems
 from .governed import demand_signals, govern
 from .mesh import Mesh
 from .model import VehicleModel, chassis_names
@@ -79,6 +80,8 @@ def build_model(cfg: RunConfig) -> VehicleModel:
     # the plugin contract (aerokit.testing checks the same): a broken plugin is a PluginError naming it
     check_components(cfg.registry, [(cfg.tyre, tyre), (cfg.powertrain, powertrain), *zip(cfg.devices, devices)],
                      cfg.source, reserved=chassis_names(cfg.vehicle))
+    if problems := chassis_problems(powertrain, devices, cfg):
+        raise ConfigError(problems, source=cfg.source)
     demands = demand_signals(powertrain) if any(c.law for c in cfg.devices) else ()
     devices = [govern(d, c.law, f"devices.{c.name}", c.source or cfg.source, demands)
                for d, c in zip(devices, cfg.devices)]
@@ -95,6 +98,20 @@ def build_model(cfg: RunConfig) -> VehicleModel:
     except ValueError as exc:
         raise ConfigError(f"{cfg.source}: {exc}", source=cfg.source) from None
     return model
+
+
+def chassis_problems(powertrain, devices, cfg: RunConfig) -> list[str]:
+    """What devices set on the chassis, against this car: a powertrain parameter it has, and each
+    replaced parameter set by one device at most (docs/active-systems.md)."""
+    params = [q.name for q in powertrain.parameters()]
+    keys, out = {}, []
+    for comp, dev in zip(cfg.devices, devices):
+        specs = [*dev.controls(), *dev.parameters(), *dev.states()]
+        inputs = dev.chassis_inputs({x.name: ca.SX.sym(x.name) for x in specs})
+        out += [f"{comp.source or cfg.source}: devices.{comp.name}: {p.split(': ', 1)[1]}"
+                for p in input_problems(comp.name, inputs, params)]
+        keys[comp.name] = list(inputs)
+    return out + [f"{cfg.source}: {p}" for p in clashes(keys)]
 
 
 def shared_elements(cfg: RunConfig, devices) -> list[str]:

@@ -92,6 +92,9 @@ class Governed(Device):
     def aero(self, values):
         return self.device.aero(self._theirs(values))
 
+    def chassis_inputs(self, values):
+        return self.device.chassis_inputs(self._theirs(values))
+
     def elements(self):
         return self.device.elements()
 

@@ -20,6 +20,7 @@ from ..contract.aero import AeroCoefficients
 from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
 from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
 from ..config.vehicle import VehicleConfig
+from .chassis_inputs import merged
 from .layout import VariableLayout
 from .pointdata import POINT_DATA
 from .summaries import SummarySpec, resolve
@@ -121,8 +122,21 @@ class VehicleModel:
         self.component_states: list[StateSpec] = self._pt_states + [
             x.prefixed(dev.name) for dev, xs in zip(self.devices, self._device_states) for x in xs]
         self.states += [x.var_spec() for x in self.component_states]
+        # a design parameter a device sets in its place (an active brake balance) is no longer optimised
+        self.driven = self._driven_parameters()
+        self.parameters = [attrs.evolve(q, optimise=False, description=f"{q.description} (set by {self.driven[q.name]})")
+                           if q.name in self.driven else q for q in self.parameters]
         self.variables = VariableLayout(states=tuple(self.states), controls=tuple(self.controls),
                                         algebraics=tuple(self.algebraics), parameters=tuple(self.parameters))
+
+    def _driven_parameters(self) -> dict[str, str]:
+        """The chassis and powertrain parameters devices set (name -> device)."""
+        out = {}
+        for dev, c, p, xs in zip(self.devices, self._device_controls, self._device_params, self._device_states):
+            keys = dev.chassis_inputs({x.name: ca.SX.sym(x.name) for x in [*c, *p, *xs]})
+            out.update({k.removeprefix("powertrain."): dev.name for k in keys
+                        if k == "roll_stiffness_split" or k.startswith("powertrain.")})
+        return out
 
     # -- pieces of the model, each an equation of the paper -------------------------------------
 
@@ -188,6 +202,12 @@ class VehicleModel:
             for dev, c_specs, p_specs, x_specs in zip(self.devices, self._device_controls, self._device_params,
                                                       self._device_states)]
 
+        # --- what devices set on the chassis (docs/active-systems.md): none on the paper's car -----
+        chassis = merged([dev.chassis_inputs(vals) for dev, vals in zip(self.devices, dev_values)])
+        pt_values.update({k.removeprefix("powertrain."): e for k, e in chassis.items() if k.startswith("powertrain.")})
+        gamma_kphi = chassis.get("roll_stiffness_split", P["roll_stiffness_split"])
+        rear_steer = chassis.get("rear_steer")
+
         # --- aerodynamics: Eqs. (26)-(29) ------------------------------------------------------
         deltas = [dev.aero(vals) for dev, vals in zip(self.devices, dev_values)]
         coeff = self.nominal + AeroCoefficients.total(deltas)  # Eq. (26)
@@ -214,7 +234,7 @@ class VehicleModel:
         load_factor = (g0 * ca.cos(theta) * ca.cos(phi) + a_normal) / g0  # Eq. (3D-4)
 
         # --- vertical loads: Eq. (10) with load transfer split by Eq. (22) -----------------------
-        frac_f, frac_r = self.lateral_transfer_fractions(P["roll_stiffness_split"])
+        frac_f, frac_r = self.lateral_transfer_fractions(gamma_kphi)
         st_f, st_r = self.static_wheel_loads()
         # Eq. (3D-4): the static term of Eq. (10) carries g cos(theta) cos(phi) + a_n, not g
         st_f, st_r = st_f * load_factor, st_r * load_factor
@@ -227,7 +247,7 @@ class VehicleModel:
         # --- slips: Eqs. (15)-(18) ---------------------------------------------------------------
         half_t = 0.5 * v.track_width
         pos = [(v.lf, half_t), (v.lf, -half_t), (-v.lr, half_t), (-v.lr, -half_t)]
-        steer = [delta, delta, 0.0, 0.0]
+        steer = [delta, delta, 0.0 if rear_steer is None else rear_steer, 0.0 if rear_steer is None else rear_steer]
         alpha, kappa_s = [], []
         for (px, py), d_i, w in zip(pos, steer, omega):
             vxw = vx - r * py  # contact-patch velocity in the vehicle frame
@@ -249,18 +269,26 @@ class VehicleModel:
         cd, sd = ca.cos(delta), ca.sin(delta)
         fx_front = (fx[0] + fx[1]) * cd - (fy[0] + fy[1]) * sd
         fy_front = (fy[0] + fy[1]) * cd + (fx[0] + fx[1]) * sd
-        sum_x = fx_front + fx[2] + fx[3]
-        sum_y = fy_front + fy[2] + fy[3]
+        if rear_steer is None:  # the paper's car: the rear wheels do not steer
+            fx_rear, fy_rear, mz_rear = fx[2] + fx[3], fy[2] + fy[3], (fx[3] - fx[2]) * half_t
+        else:  # rear forces turned by the rear steer angle, as the front's by delta
+            cr, sr = ca.cos(rear_steer), ca.sin(rear_steer)
+            fx_rear = (fx[2] + fx[3]) * cr - (fy[2] + fy[3]) * sr
+            fy_rear = (fy[2] + fy[3]) * cr + (fx[2] + fx[3]) * sr
+            mz_rear = ((fx[3] - fx[2]) * cr + (fy[2] - fy[3]) * sr) * half_t
+        sum_x = fx_front + fx[2] + fx[3] if rear_steer is None else fx_front + fx_rear
+        sum_y = fy_front + fy[2] + fy[3] if rear_steer is None else fy_front + fy_rear
 
         # --- kinematics and equations of motion: Eqs. (1), (4)-(9) ----------------------------
         m = v.mass
         torques = self.powertrain.wheel_torques(pt_values)
+        if "wheel_torque_offsets" in chassis:  # torque vectoring: added at the wheels
+            torques = tuple(t + o for t, o in zip(torques, chassis["wheel_torque_offsets"]))
         f_grav_x, f_grav_y = m * grav_x, m * grav_y  # Eq. (3D-5): gravity's components in the road plane
         derivative = {
             "vx": (sum_x + m * vy * r - f_drag - f_roll + f_grav_x) * s_f / m,  # Eq. (6), (3D-5)
             "vy": (sum_y - m * vx * r + f_side + f_grav_y) * s_f / m,  # Eq. (7), (3D-5)
-            "r": ((fy_front + f_side_f) * v.lf - (fy[2] + fy[3] + f_side_r) * v.lr
-                  + (fx[3] - fx[2]) * half_t
+            "r": ((fy_front + f_side_f) * v.lf - (fy_rear + f_side_r) * v.lr + mz_rear
                   + ((fx[1] - fx[0]) * cd + (fy[0] - fy[1]) * sd) * half_t) * s_f / v.yaw_inertia,  # Eq. (8)
             "n": (vx * ca.sin(eps) + vy * ca.cos(eps)) * s_f,  # Eq. (4)
             "eps": s_f * r - kappa,  # Eq. (5)
@@ -271,7 +299,8 @@ class VehicleModel:
         ay = (sum_y + f_side) / m
         demand = self.powertrain.demands(pt_values)
         point = PointState(s=s, kappa=kappa, vx=vx, vy=vy, yaw_rate=r, ax=ax, ay=ay, steer=delta,
-                           drive=demand.get("drive"), brake=demand.get("brake"))
+                           drive=demand.get("drive"), brake=demand.get("brake"), wheel_torques=tuple(torques),
+                           wheel_speeds=tuple(omega))
         # component states: their time derivatives times S_f = dt/ds, like the chassis's
         owners = [("", self._pt_states, lambda: self.powertrain.state_rates(pt_values, omega))]
         owners += [(f"{dev.name}.", xs, lambda dev=dev, vals=vals: dev.state_rates(vals, point))
