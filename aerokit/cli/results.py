@@ -73,11 +73,13 @@ def compare(out, err, results, as_json):
         else:
             out.print(sweep_table(rows, title=f"sweep index {escape(str(results[0]))}"))
         return
+    from aerokit.analysis.additivity import additivity
     from aerokit.core.results.compare import comparison
     from aerokit.presentation.console import analysis_comparison, analysis_comparison_tables, comparison_tables
 
     runs = _read_all(results)
     data = comparison(runs)
+    data["additivity"] = additivity(runs)
     try:
         data["analysis"] = analysis_comparison(runs)
     except ValueError as exc:  # e.g. results on different tracks: tables 6 and 7 still apply

@@ -108,7 +108,11 @@ def study(out, err, configs, out_dir, overwrite, no_warm_start, sets, as_json, d
         entries = run_study(list(configs), ps, out_dir, warm_start=not no_warm_start, overwrite=overwrite,
                             on_start=started, progress=prog.update, on_stage=None if prog.live else prog.stage,
                             local=local, overrides=sets, origin=SET_ORIGIN)
-    data = comparison([(Path(e.config).stem, e.result) for e in entries if e.result is not None])
+    from aerokit.analysis.additivity import additivity
+
+    solved = [(Path(e.config).stem, e.result) for e in entries if e.result is not None]
+    data = comparison(solved)
+    data["additivity"] = additivity(solved)
     data["runs"] = study_runs(entries)
     if as_json:
         click.echo(json.dumps(data, indent=2))

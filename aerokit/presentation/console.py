@@ -178,8 +178,12 @@ def plugin_table(plugin_set, expand: bool = True) -> Group:
 
 
 def comparison_tables(data: dict) -> Group:
-    """The study's Table 6 (lap and sector times, deltas) and Table 7 (setup) from comparison()."""
-    return Group(to_rich(lap_tables.lap_times(data)), Text(""), to_rich(lap_tables.setup(data)))
+    """The study's Table 6 (lap and sector times, deltas) and Table 7 (setup) from comparison(),
+    and whether the gains add up when ``data`` has ``additivity`` rows."""
+    parts = [to_rich(lap_tables.lap_times(data)), Text(""), to_rich(lap_tables.setup(data))]
+    if data.get("additivity"):
+        parts += [Text(""), to_rich(lap_tables.additivity(data["additivity"]))]
+    return Group(*parts)
 
 
 def sweep_table(rows: list[dict], title: str = "sweep") -> Table:

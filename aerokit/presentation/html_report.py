@@ -86,6 +86,14 @@ def _component_section(runs: Sequence[tuple[str, Result]]) -> str:
     return "".join(out)
 
 
+def _additivity(runs: Sequence[tuple[str, Result]]) -> list[str]:
+    """Whether the gains add up, when some run is the union of others (aerokit.analysis.additivity)."""
+    from aerokit.analysis.additivity import additivity
+
+    rows = additivity(runs)
+    return ["<h2>Do the gains add up?</h2>", to_html(lap_tables.additivity(rows))] if rows else []
+
+
 def _law_section(runs: Sequence[tuple[str, Result]], base: tuple[str, Result] | None) -> str:
     """The control laws of every run with, where the report holds the baseline (the static car)
     and the open loop (a run with the same controls and no law), the share of its gain each law
@@ -201,7 +209,9 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
         f"({track.length:.0f} m). " + (f"Baseline of all differences: <b>{escape(base[0])}</b>; every Δ is "
                                        f"{escape(TIME_NOTE)}." if base else "") + "</p>",
         "<h2>Lap and sector times</h2>", to_html(lap_tables.lap_times(data)),
-        "<h2>Optimised setup</h2>", to_html(lap_tables.setup(data))])
+        "<h2>Optimised setup</h2>", to_html(lap_tables.setup(data)),
+        "<p class=\"note\">–: the run has no such setting, or an active system sets it over the lap (its control "
+        "is a channel).</p>", *_additivity(runs)])
     middle = "\n".join([
         "<h2>Design parameters and their lap-time sensitivities</h2>",
         "<p class=\"note\">d lap / d value from the bound multipliers at the optimum, no re-solve: for a fixed "

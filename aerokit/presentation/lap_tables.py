@@ -39,3 +39,16 @@ def setup(data: dict) -> Table:
     cols = [Column("configuration", text=True), *[Column(name, "-", key=k, fmt=".3f") for k, name in keys]]
     return Table("optimised setup (Table 7)", cols,
                  [[r["configuration"], *[r[k] for k, _ in keys]] for r in data["table7"]])
+
+
+def additivity(rows: list[dict]) -> Table:
+    """Whether the gains add up (aerokit.analysis.additivity): each combined run against the sum
+    of the single gains of the runs it is made of."""
+    cols = [Column("configuration", text=True), Column("made of", key="parts", text=True),
+            Column("sum of single gains", "s", key="sum_s", fmt=".3f"), Column("combined gain", "s", key="combined_s",
+                                                                              fmt=".3f"),
+            Column("combined - sum", "s", key="interaction_s", fmt="+.3f"), Column("combined / sum", "%", key="share",
+                                                                                   fmt=".0f")]
+    return Table("do the gains add up? (gain: the baseline's lap minus the run's)", cols,
+                 [[r["configuration"], "; ".join(r["parts"]), r["sum_s"], r["combined_s"], r["interaction_s"],
+                   None if r["share"] is None else 100.0 * r["share"]] for r in rows])

@@ -68,6 +68,10 @@ class VarSpec:
         return attrs.evolve(self, name=f"{prefix}.{self.name}")
 
 
+#: how a design parameter a device sets in its place (Device.chassis_inputs) says so, at the end
+#: of its description: "... (set by <device>)"; it is then no longer optimised
+SET_BY = "(set by "
+
 @attrs.frozen(kw_only=True)
 class ParamSpec:
     """A design parameter: constant over the lap, either fixed at ``value`` or optimised in bounds.

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..contract.aero import AeroCoefficients
 from ..contract.interfaces import WHEELS, Device, PointState, Powertrain, Tyre
-from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
+from ..contract.variables import SET_BY, Constraint, Output, ParamSpec, StateSpec, VarSpec
 from ..config.vehicle import VehicleConfig
 from .chassis_inputs import merged
 from .layout import VariableLayout
@@ -124,7 +124,7 @@ class VehicleModel:
         self.states += [x.var_spec() for x in self.component_states]
         # a design parameter a device sets in its place (an active brake balance) is no longer optimised
         self.driven = self._driven_parameters()
-        self.parameters = [attrs.evolve(q, optimise=False, description=f"{q.description} (set by {self.driven[q.name]})")
+        self.parameters = [attrs.evolve(q, optimise=False, description=f"{q.description} {SET_BY}{self.driven[q.name]})")
                            if q.name in self.driven else q for q in self.parameters]
         self.variables = VariableLayout(states=tuple(self.states), controls=tuple(self.controls),
                                         algebraics=tuple(self.algebraics), parameters=tuple(self.parameters))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from ..contract.variables import SET_BY
 from .record import Result
 from .sign import difference, percent_difference
 
@@ -31,6 +32,13 @@ def device_settings(result: Result) -> dict[str, str]:
     return out
 
 
+def _setting(r: Result, name: str) -> float | None:
+    """A Table 7 parameter's value; None when the run lacks it or an active system sets it over
+    the lap in its place (then it is a channel, not a setting)."""
+    p = next((p for p in r.parameters if p.name == name), None)
+    return None if p is None or SET_BY in p.description else p.value
+
+
 def comparison(results: Sequence[tuple[str, Result]]) -> dict:
     """Table 6 and Table 7 as plain data: lap and sector times, deltas to the first (run minus the
     first: negative is faster, :mod:`aerokit.core.results.sign`), setup."""
@@ -44,7 +52,5 @@ def comparison(results: Sequence[tuple[str, Result]]) -> dict:
                    "delta_percent": percent_difference(r.laptime, base.laptime),
                    "success": r.success, "iterations": r.solver.iterations, "wall_time_s": r.solver.wall_time,
                    "status": r.solver.return_status})
-        t7.append({"configuration": label,
-                   **{k: (r.parameter(k).value if any(p.name == k for p in r.parameters) else None)
-                      for k in SETUP_PARAMETERS}})
+        t7.append({"configuration": label, **{k: _setting(r, k) for k in SETUP_PARAMETERS}})
     return {"table6": t6, "table7": t7}
