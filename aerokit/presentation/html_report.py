@@ -185,6 +185,7 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
     ``baseline`` (if given, else the first of several results) with the others, and the figures
     draw every run against it. Raises :class:`ReportUnavailable` without Bokeh."""
     require_bokeh()
+    from bokeh.document import Document
     from bokeh.embed import file_html
     from bokeh.resources import INLINE
 
@@ -241,7 +242,13 @@ def build_report(results: Sequence[tuple[str, Result]], baseline: tuple[str, Res
             "coloured by the channel chosen above it" + (", Δtime and Δspeed against the baseline among them"
                                                           if base else "")
             + ". The tick box of a run shows or hides it everywhere; clicking a legend entry hides that line.")
-    return file_html(list(models.values()), INLINE, title, template=_TEMPLATE,
+    # one document whose roots are added at once: Bokeh re-walks every model of a document each
+    # time a root is added outside a freeze, which made most of a report's time
+    doc = Document()
+    with doc.models.freeze():
+        for m in models.values():
+            doc.add_root(m)
+    return file_html(doc, INLINE, title, template=_TEMPLATE,
                      template_variables={"css": _CSS, "head": head, "middle": middle, "tail": tail,
                                          "laws": _law_section(runs, base),
                                          "figure_note": escape(note), "captions": _CAPTIONS})

@@ -69,11 +69,19 @@ class PluginSet:
     warnings: tuple[str, ...] = ()  # e.g. a disabled name no installed plugin has
 
 
+#: (name, version) of each distribution by its location: reading a distribution's metadata parses
+#: its METADATA file, and every entry point and every plugin manager asks again
+_DISTRIBUTIONS: dict[str, tuple[str, str]] = {}
+
+
 def _dist_of(ep: EntryPoint) -> tuple[str, str]:
     dist = getattr(ep, "dist", None)
     if dist is None:
         return "?", "?"
-    return dist.metadata["Name"], dist.version
+    where = _location(dist)
+    if where not in _DISTRIBUTIONS:
+        _DISTRIBUTIONS[where] = (dist.metadata["Name"], dist.version)
+    return _DISTRIBUTIONS[where]
 
 
 def _failed(exc: BaseException) -> str:
