@@ -121,6 +121,8 @@ def basis_matrix(law: ControlLaw, signals: Mapping[str, np.ndarray]) -> np.ndarr
     names = list(law.inputs())
     syms = [ca.SX.sym(n.replace(".", "_")) for n in names]
     rows = law.basis({n: s for n, s in zip(names, syms)})
+    if not names:  # a law of no signal (a constant): its basis is numbers
+        return np.array([[float(ca.evalf(ca.SX(b))) for b in rows]])
     f = ca.Function("basis", syms, [ca.vertcat(*rows)])
     n = len(np.asarray(signals[names[0]])) if names else 1
     args = [np.asarray(signals[k], float).reshape(1, -1) / law.size(k) for k in names]
