@@ -49,12 +49,16 @@ class _Car:
         names = [o.name for o in prob.point.outputs]
         self.idx = {nm: i for i, nm in enumerate(names)}
         self.fn = compile_function(prob.point.function, enabled=compile_code)
+        self._maps: dict[tuple[str, int], ca.Function] = {}
         self.var = var = model.variables
         self.x0 = var.values("x", "initial")
         fz = ca.SX.sym("fz")
-        self.mu_fn = ca.Function("mu", [fz], [model.tyre.friction(fz)])
+        self.mu_fn = compile_function(ca.Function("guess_mu", [fz], [model.tyre.friction(fz)]), enabled=compile_code)
         sr, sa = ca.SX.sym("sr"), ca.SX.sym("sa")
-        self.tyre_fn = ca.Function("tyre", [sr, sa, fz], list(model.tyre.forces(sr, sa, fz)))
+        forces = model.tyre.forces(sr, sa, fz)
+        # one force per function: the guess inverts Fx(slip ratio) and Fy(slip angle) separately
+        self.fx_fn = compile_function(ca.Function("guess_fx", [sr, sa, fz], [forces[0]]), enabled=compile_code)
+        self.fy_fn = compile_function(ca.Function("guess_fy", [sr, sa, fz], [forces[1]]), enabled=compile_code)
         self.pvals = dict(zip(var.names("p"), params))
         self.pt = model.powertrain
         self.pt_specs = list(self.pt.controls())
@@ -85,8 +89,15 @@ class _Car:
             u = np.tile(self.controls[:, None], (1, n))
         z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
         data = at_rest(n) if data is None else data
-        res = self.fn.map(n)(x, u, z, np.tile(self.params[:, None], (1, n)), data)
+        res = self.mapped(self.fn, n)(x, u, z, np.tile(self.params[:, None], (1, n)), data)
         return np.array(res[4]), np.array(res[2]).reshape(-1, n)
+
+    def mapped(self, fn: ca.Function, n: int) -> ca.Function:
+        """``fn`` mapped over ``n`` points, built once per size (the profile's tables reuse a few sizes)."""
+        key = (fn.name(), n)
+        if key not in self._maps:
+            self._maps[key] = fn.map(n)
+        return self._maps[key]
 
     def out(self, outs, name):
         return outs[self.idx[name]]
@@ -98,7 +109,7 @@ class _Car:
         return t / t.sum()
 
     def mu(self, fz):
-        return np.array(self.mu_fn.map(fz.size)(fz.reshape(1, -1))).reshape(fz.shape)
+        return np.array(self.mapped(self.mu_fn, fz.size)(fz.reshape(1, -1))).reshape(fz.shape)
 
     def limits(self, vx, ax, ay):
         """Lateral usage (-), braking and drive force capacity (N) at speed vx with accelerations ax, ay."""
@@ -251,12 +262,12 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     fy_w = np.sign(fy_w) * np.minimum(np.abs(fy_w), np.sqrt(np.maximum(cap ** 2 - fx_w ** 2, 0.0)))
 
     peak_sr, peak_sa = model.tyre.peak_slip()
-    tmap = car.tyre_fn.map(fz.size)
+    fx_map, fy_map = car.mapped(car.fx_fn, fz.size), car.mapped(car.fy_fn, fz.size)
     flat_fz = fz.reshape(1, -1)
     zeros = np.zeros_like(flat_fz)
-    slip_ratio = _invert(lambda x: np.array(tmap(x.reshape(1, -1), zeros, flat_fz)[0]).reshape(-1),
+    slip_ratio = _invert(lambda x: np.array(fx_map(x.reshape(1, -1), zeros, flat_fz)).reshape(-1),
                          fx_w.reshape(-1), peak_sr).reshape(fz.shape)
-    slip_angle = _invert(lambda x: np.array(tmap(zeros, x.reshape(1, -1), flat_fz)[1]).reshape(-1),
+    slip_angle = _invert(lambda x: np.array(fy_map(zeros, x.reshape(1, -1), flat_fz)).reshape(-1),
                          fy_w.reshape(-1), peak_sa).reshape(fz.shape)
 
     r = vel * kap
@@ -281,7 +292,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     outs_u, _ = car.evaluate(vel, gx, gy, data, u=u[:, interval])
     torques = np.vstack([car.out(outs_u, f"torque_{w}") for w in WHEELS])
     fx_w = np.clip(torques / v.wheel_radius, -0.98 * car.mu(fz) * fz, 0.98 * car.mu(fz) * fz)
-    slip_ratio = _invert(lambda x: np.array(tmap(x.reshape(1, -1), zeros, flat_fz)[0]).reshape(-1),
+    slip_ratio = _invert(lambda x: np.array(fx_map(x.reshape(1, -1), zeros, flat_fz)).reshape(-1),
                          fx_w.reshape(-1), peak_sr).reshape(fz.shape)
     half_t = 0.5 * v.track_width
     ywheel = np.array([half_t, -half_t, half_t, -half_t])[:, None]
