@@ -197,6 +197,9 @@ def test_combinations_solve_and_keep_their_promises(tmp_path, registry, road, me
     cfg = _config(tmp_path, registry, road, mesh, states, devices)
     res = run(cfg, registry, command="pytest")
     assert res.success, res.solver.return_status
+    # regeneration enters Eq. (39) relaxed on the cold start (the first mesh's), and only regeneration does
+    stages = [st.name for st in res.solver.stages]
+    assert any(n.endswith("relaxed") for n in stages) == (states == "powertrain"), stages
     name = STATE_NAME[states]
     if states == "powertrain":  # the budget binds: the lap ends on it, and the integral agrees with the state
         end = res.mesh[name][-1]

@@ -59,6 +59,10 @@ class Electric4WDConfig:
                                                     doc="weights r0, r1, r2 on the brake torque")
     complementarity: float = field(unit="-", default=1e-3, validator=ge(0.0),
                                    doc="relaxation of Te*Tb = 0 (Eq. 39): -Te*Tb <= this * Te,max * Tb,max")
+    exclusive_relaxed_start: bool | None = field(
+        unit="-", default=None,
+        doc="a cold start first solves the lap without Eq. (39), then with it, warm (default: with regeneration, "
+            "where it takes half the iterations; without, it takes more: docs/solve-speed.md)")
     exclusive_at: str = field(unit="-", default="all", validator=one_of("mesh", "all"),
                               doc="where Eq. (39) holds: on the mesh values of the torques (between them they "
                                   "blend linearly) or at every collocation point")
@@ -122,6 +126,12 @@ class Electric4WD(Powertrain):
         return self.config.max_speed_rpm * 2 * math.pi / 60
 
     @property
+    def exclusive_relaxed_start(self) -> bool:
+        """Whether a cold start solves the lap without Eq. (39) first (docs/solve-speed.md)."""
+        c = self.config
+        return c.regeneration if c.exclusive_relaxed_start is None else c.exclusive_relaxed_start
+
+    @property
     def regen_torque(self) -> float:
         c = self.config
         return (c.max_torque if c.max_regen_torque is None else c.max_regen_torque) if c.regeneration else 0.0
@@ -181,7 +191,8 @@ class Electric4WD(Powertrain):
                 # Eq. (39) relaxed: Te >= 0 and Tb <= 0 make -Te*Tb >= 0; allow a sliver above zero. A braking
                 # motor (Te < 0) makes it negative: regeneration and the friction brakes may act together
                 Constraint(name="drive_brake_exclusive", expr=-te * tb / (c.max_torque * c.max_brake_torque),
-                           upper=c.complementarity, scale=max(c.complementarity, 1e-6), points=c.exclusive_at)]
+                           upper=c.complementarity, scale=max(c.complementarity, 1e-6), points=c.exclusive_at,
+                           homotopy=((-math.inf, math.inf),) if self.exclusive_relaxed_start else ())]
         if c.regeneration and c.max_charge_power is not None:
             cons.append(Constraint(name="charge_power", expr=self.terminal_power(values, wheel_speeds),
                                    lower=-c.max_charge_power, upper=math.inf, scale=c.max_charge_power))

@@ -88,6 +88,26 @@ def test_a_binding_budget_ends_the_lap_at_the_budget_and_costs_time(laps):
     assert r.laptime > laps["free"].laptime + 0.01
 
 
+def test_a_cold_start_with_regeneration_enters_eq_39_relaxed_and_ends_on_the_same_lap(laps, tmp_path,
+                                                                                      session_plugins):
+    """With regeneration a cold start solves the lap without Eq. (39) first, then with it (warm):
+    the stages are recorded, the lap is the one a direct solve finds (to 1 ms), and the exclusion
+    holds at the end."""
+    for name in ("free", "tight"):
+        assert [st.name for st in laps[name].solver.stages] == ["relaxed", "solve"], name
+    direct = run(quickstart_config(tmp_path, session_plugins, "direct", REGEN + "exclusive_relaxed_start = false\n"),
+                 session_plugins)
+    assert [st.name for st in direct.solver.stages] == ["solve"]
+    assert laps["free"].laptime == pytest.approx(direct.laptime, abs=1e-3)
+    r = laps["free"]
+    assert np.max(-r["Te"] * r["Tb"]) <= 1e-3 * 602.0 * 12000.0 * (1 + 1e-6)
+    prob = build_problem(quickstart_config(tmp_path, session_plugins, "plain"), session_plugins)
+    assert prob.relaxed == ()  # without regeneration: no relaxed stage (it would cost iterations)
+    relaxed = build_problem(quickstart_config(tmp_path, session_plugins, "regen", REGEN), session_plugins).relaxed
+    assert [x.name for x in relaxed] == ["drive_brake_exclusive"]
+    assert relaxed[0].stages == ((-math.inf, math.inf),) and relaxed[0].rows.size > 0
+
+
 def test_regeneration_off_adds_nothing_to_the_problem(tmp_path, session_plugins):
     cfg = quickstart_config(tmp_path, session_plugins, "plain")
     model = build_model(cfg)

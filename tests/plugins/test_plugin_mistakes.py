@@ -181,6 +181,13 @@ MISTAKES = [
      built_in_with("powertrain", "Electric4WD", "bad_engine", body='\n    def guess_controls(self, total_torque, params):\n'
                             '        return {"Te": super().guess_controls(total_torque, params)["Te"]}\n'),
      ENGINE_RUN, ["powertrain 'bad_engine'", "guess_controls(total_torque, params): has no 'Tb'"]),
+    ("a constraint's homotopy narrower than its bounds",
+     device(extra='\n    def constraints(self, values, point):\n'
+                  '        return (Constraint(name="downforce", expr=0.01 * values["angle"], upper=1.0,\n'
+                  '                           homotopy=((-math.inf, 0.5),)),)\n'),
+     FIXED, [*WHO, "constraints(values, point): 'downforce' has the relaxed stage (-inf, 0.5) in its homotopy",
+             "expected a tuple of at most 4 (lower, upper) pairs of numbers, each at least as wide as the "
+             "constraint's own bounds [-inf, 1]"]),
     ("a tyre's forces() returns one force",
      built_in_with("tyre", "Pacejka96", "bad_tyre", body='\n    def forces(self, slip_ratio, slip_angle, fz):\n'
                       '        return super().forces(slip_ratio, slip_angle, fz)[0]\n'),

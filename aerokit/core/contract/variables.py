@@ -112,6 +112,11 @@ class Constraint:
     ``points = "mesh"``: a constraint on controls and parameters alone, enforced on the mesh values
     U_k of the controls (between them the controls are interpolated): e.g. Te * Tb = 0, which on
     the interpolated controls would force an interval of coasting at every drive/brake switch.
+    ``homotopy``: relaxed ``(lower, upper)`` bounds, each at least as wide as the real ones, that a
+    cold start solves with first, in order, each stage warm-starting the next (the real bounds
+    last); for a constraint that makes the problem hard to enter but easy to finish (e.g. the
+    relaxed complementarity of Eq. 39 with regeneration, docs/solve-speed.md). At most
+    ``MAX_HOMOTOPY`` stages.
     """
 
     name: str
@@ -120,6 +125,11 @@ class Constraint:
     upper: float = 0.0
     scale: float = 1.0
     points: str = attrs.field(default="all", validator=v.in_(("all", "interval", "first", "mesh")))
+    homotopy: tuple = ()
+
+
+#: most relaxed stages a constraint may ask a cold start to solve first
+MAX_HOMOTOPY = 4
 
 
 @attrs.frozen(kw_only=True)

@@ -19,7 +19,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..contract.variables import Constraint, Output, ParamSpec, StateSpec, VarSpec
+from ..contract.variables import MAX_HOMOTOPY, Constraint, Output, ParamSpec, StateSpec, VarSpec
 from .plugin_errors import raised_at
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -199,8 +199,29 @@ def checked_records(problems: list[str], what: str, value: Any, kind: type) -> l
             if not (is_number(r.scale) and math.isfinite(r.scale) and r.scale > 0):
                 problems.append(f"{what}: {r.name!r} has scale {r.scale!r}; expected a finite number > 0")
                 good = False
+            if not homotopy_ok(problems, what, r):
+                good = False
     good &= unique_names(problems, what, [r.name for r in items])
     return items if good else None
+
+
+def homotopy_ok(problems: list[str], what: str, r) -> bool:
+    """Whether Constraint ``r``'s relaxed stages are at most MAX_HOMOTOPY (lower, upper) pairs of
+    numbers, each as wide as the real bounds or wider; a problem for each that is not."""
+    stages = r.homotopy
+    expected = (f"expected a tuple of at most {MAX_HOMOTOPY} (lower, upper) pairs of numbers, each at least as wide "
+                f"as the constraint's own bounds [{r.lower:g}, {r.upper:g}]" if is_number(r.lower) and
+                is_number(r.upper) else "expected (lower, upper) pairs of numbers")
+    if not isinstance(stages, (tuple, list)) or len(stages) > MAX_HOMOTOPY:
+        problems.append(f"{what}: {r.name!r} has homotopy {stages!r}; {expected}")
+        return False
+    for pair in stages:
+        if (not isinstance(pair, (tuple, list)) or len(pair) != 2 or not all(is_number(b) for b in pair)
+                or not pair[0] <= pair[1]
+                or (is_number(r.lower) and is_number(r.upper) and not (pair[0] <= r.lower and pair[1] >= r.upper))):
+            problems.append(f"{what}: {r.name!r} has the relaxed stage {pair!r} in its homotopy; {expected}")
+            return False
+    return True
 
 
 # --- finite values and derivatives ------------------------------------------------------------------

@@ -38,6 +38,7 @@ from .mesh import Mesh
 from .model import PointFunction, VehicleModel, time_per_metre
 from .pointdata import POINT_DATA, point_data
 from .states import check_end_bounds, close_free_states, periodic_mask
+from .relaxation import Relaxation, relaxations
 from .structured import StageBlock, StructuredNLP, sparse_dm
 from .transcription import Collocation, DirectCollocation
 
@@ -65,6 +66,7 @@ class NLPProblem:
     laptime_weights: np.ndarray  # (d, N) h_k * B_j: lap time = sum(weights * S_f)
     controls: str = "linear"  # control parametrisation inside an interval (GridConfig.controls)
     end_rows: dict = attrs.field(factory=dict)  # {state index: row} of the free states' end values
+    relaxed: tuple[Relaxation, ...] = ()  # path constraints a cold start solves relaxed first
 
     def controls_at_colloc(self, u: np.ndarray) -> np.ndarray:
         """Controls (nu, N) at the mesh points -> (nu, N, d) at the collocation points."""
@@ -431,4 +433,5 @@ def assemble(model: VehicleModel, track: Track, grid: GridConfig, mesh: Mesh | N
         structured=snlp, track=track, layout=lay, scale=scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg,
         g_blocks=tuple(rows.blocks), mesh=mesh, data_colloc=data_col, model=model, point=point,
         collocation=col, rate_rows=rate_rows, laptime_weights=transcription.quadrature_weights(),
-        controls=grid.controls, end_rows=end_rows)
+        controls=grid.controls, end_rows=end_rows,
+        relaxed=relaxations(point.constraints, routing.at, routing.mesh, p_rows, m_rows))

@@ -1,7 +1,9 @@
 """How a run reaches its solution: the stages it solves, each retried once, and the fallback.
 
-A cold solve relaxes the steering-rate limit first (``vehicle.steering.homotopy_rate_limit``,
-each stage warm-starting the next) and ends with the real limits. A stage that fails is solved
+A cold solve first solves the relaxed stages that path constraints declare
+(``Constraint.homotopy``, e.g. the drive/brake exclusion with regeneration), then the relaxed
+steering-rate limits (``vehicle.steering.homotopy_rate_limit``), each stage warm-starting the
+next, and ends with the real problem. A stage that fails is solved
 once more from where it started, with another barrier start; a plan stops at a stage that
 fails for good (a relaxed problem that fails is not tightened). When a direct cold solve fails
 (no homotopy stages), the fallback plan solves at ``fallback_rate_limit`` first. A run warm
@@ -17,6 +19,7 @@ import attrs
 import numpy as np
 
 from ..ocp.assembler import NLPProblem
+from ..ocp.relaxation import apply_stage, stage_count
 from ..results.record import SolveStage
 from .ipopt import Solver
 
@@ -24,14 +27,22 @@ from .ipopt import Solver
 NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
 
 
-def steering_homotopy(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
-    """Stages of a cold solve: relaxed steering-rate limits first (in order), then the real ones.
+def constraint_homotopy(prob: NLPProblem) -> list[tuple[str, dict]]:
+    """The relaxed stages the path constraints declare, in order: stage k relaxes every
+    constraint that has a k-th relaxed bound (``{"stage": k}``)."""
+    n = stage_count(prob.relaxed)
+    return [(f"relaxed_{k + 1}" if n > 1 else "relaxed", {"stage": k}) for k in range(n)]
+
+
+def cold_plan(prob: NLPProblem) -> list[tuple[str, dict[str, float | None]]]:
+    """Stages of a cold solve: the constraints' relaxed stages, relaxed steering-rate limits
+    (in order), then the real problem.
 
     A cold start at the paper's 0.1 rad/s does not converge from the quasi-steady guess; each
     relaxed solve is the warm start of the next (see docs/modelling-choices.md).
     """
     st = prob.model.vehicle.steering
-    stages: list[tuple[str, dict[str, float | None]]] = []
+    stages: list[tuple[str, dict]] = constraint_homotopy(prob)
     if "delta" in prob.rate_rows:
         for rate in st.homotopy_rate_limit:
             if rate > st.rate_limit:
@@ -74,8 +85,11 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
         for name, relaxed in plan:
             name = tag + name
             lbg, ubg = prob.lbg.copy(), prob.ubg.copy()
-            for ctrl, rate in relaxed.items():
-                prob.set_rate_limit(lbg, ubg, ctrl, rate)
+            for key, value in relaxed.items():
+                if key == "stage":  # the constraints' relaxed bounds of that stage
+                    apply_stage(prob.relaxed, value, lbg, ubg)
+                else:  # a control's relaxed rate limit
+                    prob.set_rate_limit(lbg, ubg, key, value)
             if on_stage:
                 on_stage(name)
             w_in, lx_in, lg_in = w, lam_x, lam_g
@@ -100,7 +114,7 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
         return w, lam_x, lam_g, True
 
     w_start = w
-    plan = steering_homotopy(prob) if not warm else [("solve", {})]
+    plan = cold_plan(prob) if not warm else [("solve", {})]
     w, lam_x, lam_g, success = solve_plan(plan, w, lam_x, lam_g)
     fallback = fallback_homotopy(prob)
     if (not success and not warm and len(plan) == 1 and fallback and max_iter is None
