@@ -119,7 +119,10 @@ class Solver:
         c = self.cfg
         ip = {"tol": c.tol, "constr_viol_tol": c.constr_viol_tol, "max_iter": max_iter,
               "linear_solver": c.linear_solver, "print_level": 5 if self.verbose else 0,
-              "mu_strategy": c.mu_strategy, "mu_init": c.mu_init, "sb": "yes"}
+              "mu_strategy": c.mu_strategy, "mu_init": c.mu_init, "sb": "yes",
+              # aerokit's choices (docs/solve-speed.md): iterative refinement stops at a residual ratio of
+              # 1e-7 (IPOPT: 1e-10), the multipliers' step minimises the dual infeasibility
+              "residual_ratio_max": 1e-7, "alpha_for_y": "min-dual-infeas"}
         if warm:
             ip.update({"warm_start_init_point": "yes", "mu_strategy": "monotone", "mu_init": c.warm_mu_init,
                        "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
