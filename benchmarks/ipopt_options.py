@@ -5,7 +5,8 @@
 Each variant is CONFIG with extra `[solver.options]` (or, for a body that starts with a table
 header, whole TOML tables), solved in a fresh process by `aerokit run`. Writes the section "ipopt_options_<config>" of BENCHMARKS.md with
 medians over the runs. The default column is aerokit's shipped choice (MUMPS, monotone barrier
-from mu_init 1e-3, IPOPT's defaults otherwise).
+from mu_init 1e-3, iterative refinement to a residual ratio of 1e-7, the multipliers' step that
+minimises dual infeasibility, IPOPT's defaults otherwise); "ipopt_own" puts IPOPT's own back.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from _md import write_section  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {
     "default": ("aerokit's choice", ""),
+    "ipopt_own": ("IPOPT's own refinement and multiplier step", 'residual_ratio_max = 1e-10\nalpha_for_y = "primal"'),
     "no_refinement": ("min_refinement_steps = 0", "min_refinement_steps = 0"),
     "inertia_free": ("inertia-free curvature test", "neg_curv_test_tol = 1e-12"),
     "pivtol_1e-8": ("mumps_pivtol = 1e-8", "mumps_pivtol = 1e-8"),
