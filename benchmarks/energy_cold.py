@@ -1,17 +1,20 @@
 """Energy-limited laps solved cold: iterations against the same lap without regeneration.
 
-    python benchmarks/energy_cold.py [--only C1,C4] [--max-wall-time 1200]
+    python benchmarks/energy_cold.py [--only C1,C4] [--rows NAME,...] [--max-wall-time 1200]
 
 Every row is one `aerokit run` in a fresh process from aerokit's own initial guess (no --init).
 Catalunya at 10 m, efficiency 0.93. Rows: C1 and C4 without and with regeneration (no budget);
 configs/paper/c1-energy.toml and c4-energy.toml; C1 and C4 at 100, 90 and 70 % of the net
 energy of the C1 lap with regeneration (80 % is the energy configs' 5.27 kWh). Iteration counts
-are deterministic; times are single runs. Writes the "energy_cold" section of BENCHMARKS.md.
+are deterministic; times are single runs. Rows are kept in benchmarks/data/energy_cold.json;
+`--rows C1-0.9,C4-1` solves only the named rows again (the others are read from there). Writes
+the "energy_cold" section of BENCHMARKS.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -25,9 +28,22 @@ from _md import write_section  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper"
 REGEN = "[powertrain]\nregeneration = true\nefficiency = 0.93\n"
+DATA = ROOT / "benchmarks" / "data" / "energy_cold.json"
+SAVED: dict = json.loads(DATA.read_text()) if DATA.exists() else {}
+ONLY: set = set()
 
 
 def solve(tmp: Path, name: str, base: str, extra: str, max_wall: float) -> dict:
+    if ONLY and name not in ONLY and name in SAVED:  # not asked for again: the row of an earlier run
+        return SAVED[name]
+    row = _solve(tmp, name, base, extra, max_wall)
+    SAVED[name] = row
+    DATA.parent.mkdir(parents=True, exist_ok=True)
+    DATA.write_text(json.dumps(SAVED, indent=1, sort_keys=True))
+    return row
+
+
+def _solve(tmp: Path, name: str, base: str, extra: str, max_wall: float) -> dict:
     from aerokit import read_result
 
     cfg = tmp / f"{name}.toml"
@@ -52,8 +68,10 @@ def solve(tmp: Path, name: str, base: str, extra: str, max_wall: float) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", default="C1,C4")
+    ap.add_argument("--rows", default="", help="solve only these rows again (names as C1-0.9, C4-regen)")
     ap.add_argument("--max-wall-time", type=float, default=1200.0)
     args = ap.parse_args()
+    ONLY.update(r for r in args.rows.split(",") if r)
     os.environ.setdefault("AEROKIT_TRACK_PATH", str(ROOT.parent / "shared" / "tracks"))
     cars = [c.strip() for c in args.only.split(",")]
     rows: dict[str, dict] = {}

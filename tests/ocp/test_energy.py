@@ -108,6 +108,19 @@ def test_a_cold_start_with_regeneration_enters_eq_39_relaxed_and_ends_on_the_sam
     assert relaxed[0].stages == ((-math.inf, math.inf),) and relaxed[0].rows.size > 0
 
 
+def test_a_relaxed_stage_that_does_not_converge_still_leads_in(laps, tmp_path, session_plugins, monkeypatch):
+    """The relaxed stage is a way in with a bounded cost: cut short, it hands its point to the
+    real problem, which ends on the same lap."""
+    from aerokit.core.solve import strategy
+
+    monkeypatch.setattr(strategy, "RELAXED_MAX_ITER", 5)
+    r = run(quickstart_config(tmp_path, session_plugins, "short", REGEN), session_plugins)
+    first, last = r.solver.stages[0], r.solver.stages[-1]
+    assert (first.name, first.iterations, first.success) == ("relaxed", 5, False)
+    assert last.name == "solve" and r.success
+    assert r.laptime == pytest.approx(laps["free"].laptime, abs=1e-3)
+
+
 def test_regeneration_off_adds_nothing_to_the_problem(tmp_path, session_plugins):
     cfg = quickstart_config(tmp_path, session_plugins, "plain")
     model = build_model(cfg)

@@ -3,7 +3,9 @@
 A cold solve first solves the relaxed stages that path constraints declare
 (``Constraint.homotopy``, e.g. the drive/brake exclusion with regeneration), then the relaxed
 steering-rate limits (``vehicle.steering.homotopy_rate_limit``), each stage warm-starting the
-next, and ends with the real problem. A stage that fails is solved
+next, and ends with the real problem. A constraint's relaxed stage is a way in: it stops after
+``RELAXED_MAX_ITER`` iterations and hands its point to the next stage whether it converged or
+not, and if the plan still fails, the real problem is solved directly from the initial guess. A stage that fails is solved
 once more from where it started, with another barrier start; a plan stops at a stage that
 fails for good (a relaxed problem that fails is not tightened). When a direct cold solve fails
 (no homotopy stages), the fallback plan solves at ``fallback_rate_limit`` first. A run warm
@@ -22,6 +24,11 @@ from ..ocp.assembler import NLPProblem
 from ..ocp.relaxation import apply_stage, stage_count
 from ..results.record import SolveStage
 from .ipopt import Solver
+
+#: most iterations of a constraint's relaxed stage: it is a way in, not the answer; where it got to
+#: starts the next stage (relaxed stages that converged took 34-143 iterations, one 380; one that
+#: wandered did not converge in 1850: docs/solve-speed.md)
+RELAXED_MAX_ITER = 200
 
 #: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
 NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
@@ -93,10 +100,17 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
             if on_stage:
                 on_stage(name)
             w_in, lx_in, lg_in = w, lam_x, lam_g
+            entry = "stage" in relaxed  # a constraint's relaxed stage: a way in, with a bounded cost
+            limit = min(max_iter, RELAXED_MAX_ITER) if entry and max_iter is not None else (
+                RELAXED_MAX_ITER if entry else max_iter)
             w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
-                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=max_iter)
+                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=limit)
             stages.append(rec)
             histories.append(hist)
+            if entry and not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
+                if not np.all(np.isfinite(w)):  # nothing usable: the next stage starts where this one did
+                    w, lam_x, lam_g = w_in, lx_in, lg_in
+                continue  # where the way in got to is still a start for the next stage
             if not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
                 # the same stage once more from where it started, with a different barrier start
                 retry = {"mu_init": 1e-5} if lx_in is not None else {"mu_init": 1e-1}
@@ -117,8 +131,11 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
     plan = cold_plan(prob) if not warm else [("solve", {})]
     w, lam_x, lam_g, success = solve_plan(plan, w, lam_x, lam_g)
     fallback = fallback_homotopy(prob)
-    if (not success and not warm and len(plan) == 1 and fallback and max_iter is None
-            and stages[-1].return_status not in NO_RETRY):
+    retry_ok = not success and not warm and max_iter is None and stages[-1].return_status not in NO_RETRY
+    if retry_ok and len(plan) == 1 and fallback:
         # a direct cold solve failed: take the longer road, relaxed steering-rate limits first
         w, lam_x, lam_g, success = solve_plan(fallback, w_start, None, None, tag="fallback_")
+    elif retry_ok and prob.relaxed:
+        # the way in through the relaxed constraints failed: solve the real problem directly
+        w, lam_x, lam_g, success = solve_plan([("solve", {})], w_start, None, None, tag="direct_")
     return Outcome(w=w, lam_x=lam_x, lam_g=lam_g, success=success, stages=tuple(stages), histories=tuple(histories))
