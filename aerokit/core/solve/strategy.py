@@ -5,9 +5,10 @@ A cold solve first solves the relaxed stages that path constraints declare
 steering-rate limits (``vehicle.steering.homotopy_rate_limit``), each stage warm-starting the
 next, and ends with the real problem. A constraint's relaxed stage is a way in: it stops after
 ``RELAXED_MAX_ITER`` iterations and hands its point to the next stage whether it converged or
-not, and if the plan still fails, the real problem is solved directly from the initial guess. A stage that fails is solved
-once more from where it started, with another barrier start; a plan stops at a stage that
-fails for good (a relaxed problem that fails is not tightened). When a direct cold solve fails
+not, and if the plan still fails, the real problem is solved directly from the initial guess.
+Any other stage that fails is solved once more from where it started, with another barrier
+start; a plan stops at a stage that fails for good (a relaxed steering limit that fails is not
+tightened). When a direct cold solve fails
 (no homotopy stages), the fallback plan solves at ``fallback_rate_limit`` first. A run warm
 started from a result (``--init``) solves the real problem directly. IPOPT outcomes that a
 retry cannot mend (the user's limits, a stop) are not retried.
@@ -26,8 +27,7 @@ from ..results.record import SolveStage
 from .ipopt import Solver
 
 #: most iterations of a constraint's relaxed stage: it is a way in, not the answer; where it got to
-#: starts the next stage (relaxed stages that converged took 34-143 iterations, one 380; one that
-#: wandered did not converge in 1850: docs/solve-speed.md)
+#: starts the next stage (the measurements behind the figure: docs/solve-speed.md)
 RELAXED_MAX_ITER = 200
 
 #: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
@@ -101,8 +101,7 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
                 on_stage(name)
             w_in, lx_in, lg_in = w, lam_x, lam_g
             entry = "stage" in relaxed  # a constraint's relaxed stage: a way in, with a bounded cost
-            limit = min(max_iter, RELAXED_MAX_ITER) if entry and max_iter is not None else (
-                RELAXED_MAX_ITER if entry else max_iter)
+            limit = min(max_iter if max_iter is not None else RELAXED_MAX_ITER, RELAXED_MAX_ITER) if entry else max_iter
             w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
                                                       ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=limit)
             stages.append(rec)
