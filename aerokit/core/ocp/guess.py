@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from .assembler import NLPProblem
+from .batch import Batch
 from .pointdata import POINT_DATA, at_rest, point_data
 from .states import integrate_free_states
 from ..contract.interfaces import WHEELS
@@ -49,16 +50,17 @@ class _Car:
         names = [o.name for o in prob.point.outputs]
         self.idx = {nm: i for i, nm in enumerate(names)}
         self.fn = compile_function(prob.point.function, enabled=compile_code)
-        self._maps: dict[tuple[str, int], ca.Function] = {}
+        self.batch = Batch(self.fn)
         self.var = var = model.variables
         self.x0 = var.values("x", "initial")
         fz = ca.SX.sym("fz")
-        self.mu_fn = compile_function(ca.Function("guess_mu", [fz], [model.tyre.friction(fz)]), enabled=compile_code)
+        self.mu_fn = Batch(compile_function(ca.Function("guess_mu", [fz], [model.tyre.friction(fz)]),
+                                            enabled=compile_code))
         sr, sa = ca.SX.sym("sr"), ca.SX.sym("sa")
         forces = model.tyre.forces(sr, sa, fz)
         # one force per function: the guess inverts Fx(slip ratio) and Fy(slip angle) separately
-        self.fx_fn = compile_function(ca.Function("guess_fx", [sr, sa, fz], [forces[0]]), enabled=compile_code)
-        self.fy_fn = compile_function(ca.Function("guess_fy", [sr, sa, fz], [forces[1]]), enabled=compile_code)
+        self.fx_fn = Batch(compile_function(ca.Function("guess_fx", [sr, sa, fz], [forces[0]]), enabled=compile_code))
+        self.fy_fn = Batch(compile_function(ca.Function("guess_fy", [sr, sa, fz], [forces[1]]), enabled=compile_code))
         self.pvals = dict(zip(var.names("p"), params))
         self.pt = model.powertrain
         self.pt_specs = list(self.pt.controls())
@@ -89,15 +91,8 @@ class _Car:
             u = np.tile(self.controls[:, None], (1, n))
         z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
         data = at_rest(n) if data is None else data
-        res = self.mapped(self.fn, n)(x, u, z, np.tile(self.params[:, None], (1, n)), data)
-        return np.array(res[4]), np.array(res[2]).reshape(-1, n)
-
-    def mapped(self, fn: ca.Function, n: int) -> ca.Function:
-        """``fn`` mapped over ``n`` points, built once per size (the profile's tables reuse a few sizes)."""
-        key = (fn.name(), n)
-        if key not in self._maps:
-            self._maps[key] = fn.map(n)
-        return self._maps[key]
+        res = self.batch(x, u, z, self.params[:, None], data)
+        return res[4], res[2]
 
     def out(self, outs, name):
         return outs[self.idx[name]]
@@ -109,7 +104,7 @@ class _Car:
         return t / t.sum()
 
     def mu(self, fz):
-        return np.array(self.mapped(self.mu_fn, fz.size)(fz.reshape(1, -1))).reshape(fz.shape)
+        return self.mu_fn(fz.reshape(1, -1))[0].reshape(fz.shape)
 
     def limits(self, vx, ax, ay):
         """Lateral usage (-), braking and drive force capacity (N) at speed vx with accelerations ax, ay."""
@@ -262,12 +257,14 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     fy_w = np.sign(fy_w) * np.minimum(np.abs(fy_w), np.sqrt(np.maximum(cap ** 2 - fx_w ** 2, 0.0)))
 
     peak_sr, peak_sa = model.tyre.peak_slip()
-    fx_map, fy_map = car.mapped(car.fx_fn, fz.size), car.mapped(car.fy_fn, fz.size)
     flat_fz = fz.reshape(1, -1)
     zeros = np.zeros_like(flat_fz)
-    slip_ratio = _invert(lambda x: np.array(fx_map(x.reshape(1, -1), zeros, flat_fz)).reshape(-1),
-                         fx_w.reshape(-1), peak_sr).reshape(fz.shape)
-    slip_angle = _invert(lambda x: np.array(fy_map(zeros, x.reshape(1, -1), flat_fz)).reshape(-1),
+
+    def fx_of(slip):
+        return car.fx_fn(slip.reshape(1, -1), zeros, flat_fz)[0].reshape(-1)
+
+    slip_ratio = _invert(fx_of, fx_w.reshape(-1), peak_sr).reshape(fz.shape)
+    slip_angle = _invert(lambda x: car.fy_fn(zeros, x.reshape(1, -1), flat_fz)[0].reshape(-1),
                          fy_w.reshape(-1), peak_sa).reshape(fz.shape)
 
     r = vel * kap
@@ -292,8 +289,7 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     outs_u, _ = car.evaluate(vel, gx, gy, data, u=u[:, interval])
     torques = np.vstack([car.out(outs_u, f"torque_{w}") for w in WHEELS])
     fx_w = np.clip(torques / v.wheel_radius, -0.98 * car.mu(fz) * fz, 0.98 * car.mu(fz) * fz)
-    slip_ratio = _invert(lambda x: np.array(fx_map(x.reshape(1, -1), zeros, flat_fz)).reshape(-1),
-                         fx_w.reshape(-1), peak_sr).reshape(fz.shape)
+    slip_ratio = _invert(fx_of, fx_w.reshape(-1), peak_sr).reshape(fz.shape)
     half_t = 0.5 * v.track_width
     ywheel = np.array([half_t, -half_t, half_t, -half_t])[:, None]
     omega = (vel[None, :] - r[None, :] * ywheel) * (1 + slip_ratio) / v.wheel_radius
