@@ -39,3 +39,17 @@ def test_batch_reuses_one_buffer_per_size_and_does_not_alias_results():
     b(np.ones((3, 5)), np.ones((2, 5)))
     assert len(b._sizes) == 2
     assert a1[0][1, 0] == 1.0 and a2[0][1, 0] == 4.0  # the first result is not overwritten by the second
+
+
+def test_sparse_dm_sums_duplicates_and_keeps_empty_columns():
+    from aerokit.core.ocp.structured import sparse_dm
+
+    rows = [0, 2, 2, 1, 0, 2]
+    cols = [3, 0, 0, 3, 3, 4]
+    vals = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    dense = np.zeros((3, 6))
+    np.add.at(dense, (rows, cols), vals)
+    got = sparse_dm(3, 6, rows, cols, vals)
+    np.testing.assert_array_equal(np.array(got), dense)
+    assert got.nnz() == 4  # (2,0) and (0,3) were given twice
+    assert sparse_dm(3, 6, [], [], []).nnz() == 0

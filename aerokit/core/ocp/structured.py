@@ -31,10 +31,13 @@ def sparse_dm(nrow: int, ncol: int, rows, cols, vals) -> ca.DM:
     if rows.size == 0:
         return ca.DM(nrow, ncol)
     key = cols * nrow + rows
-    uniq, inv = np.unique(key, return_inverse=True)
+    uniq, inv = np.unique(key, return_inverse=True)  # sorted: column-major order
     summed = np.bincount(inv, weights=vals, minlength=uniq.size)
-    sp = ca.Sparsity.triplet(nrow, ncol, (uniq % nrow).astype(int).tolist(), (uniq // nrow).astype(int).tolist())
-    return ca.DM(sp, summed)
+    # compressed columns straight from the sorted keys (no triplet sort); lists cross into CasADi
+    # faster than numpy arrays do
+    colind = np.searchsorted(uniq // nrow, np.arange(ncol + 1))
+    sp = ca.Sparsity(nrow, ncol, colind.tolist(), (uniq % nrow).tolist())
+    return ca.DM(sp, summed.tolist())
 
 
 @attrs.frozen(kw_only=True, eq=False)
