@@ -18,6 +18,8 @@ what the user should look at but does not invalidate the lap (e.g. a coarse grid
 
 from __future__ import annotations
 
+import contextlib
+import io
 import logging
 import math
 
@@ -29,7 +31,7 @@ from .pointdata import POINT_DATA, point_data
 from ..contract.interfaces import WHEELS
 from ..results.checks import Checks
 from .band import allowed_band
-from .native_output import to_log
+from .native_output import log_lines, to_log
 
 _log = logging.getLogger("aerokit.checks")
 
@@ -70,19 +72,23 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
                           {"abstol": 1e-8, "reltol": 1e-8, "calc_ic": True, "max_num_steps": 20000})
     # each row's values at the nodes of every interval: (rows, d + 1, N)
     at_nodes = np.concatenate([point_data(prob.track, prob.s_mesh[:N])[:, None, :], prob.data_colloc], axis=1)[1:]
-    ends = np.full((nx, N), np.nan)
-    failed = np.zeros(N, bool)
-    for k in range(N):
-        p_k = np.concatenate([parts["u"][:, k], parts["u"][:, (k + 1) % N], parts["p"],
-                              [prob.mesh.h[k], prob.s_mesh[k]], at_nodes[:, :, k].ravel()])
-        try:
-            with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
-                res = integ(x0=parts["x"][:, k], z0=parts["z"][0, :, k], p=p_k)
-            ends[:, k] = np.array(res["xf"]).ravel()
-        except RuntimeError:
-            failed[k] = True
-        failed[k] |= not np.all(np.isfinite(ends[:, k]))
-    return ends, failed
+    p_all = np.vstack([parts["u"][:, :N], np.roll(parts["u"][:, :N], -1, axis=1), np.tile(parts["p"][:, None], (1, N)),
+                       prob.mesh.h[None, :N], prob.s_mesh[None, :N], at_nodes.reshape(-1, N)])
+    x0, z0 = parts["x"][:, :N], parts["z"][0, :, :N]
+    said = io.StringIO()
+    try:  # every interval in one call; if one fails, interval by interval to find which (and say so)
+        with contextlib.redirect_stderr(said):
+            ends = np.array(integ.map(N)(x0=x0, z0=z0, p=p_all)["xf"])
+        log_lines(_log, said.getvalue())
+    except RuntimeError:
+        ends = np.full((nx, N), np.nan)
+        for k in range(N):
+            try:
+                with to_log(_log):  # IDAS's complaints about a failing interval: the count says it
+                    ends[:, k] = np.array(integ(x0=x0[:, k], z0=z0[:, k], p=p_all[:, k])["xf"]).ravel()
+            except RuntimeError:
+                pass
+    return ends, ~np.all(np.isfinite(ends), axis=0)
 
 
 def solution_checks(prob: NLPProblem, w_phys: np.ndarray, s: np.ndarray, trajectory) -> Checks:

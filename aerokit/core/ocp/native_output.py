@@ -25,6 +25,11 @@ def to_log(logger: logging.Logger):
         with contextlib.redirect_stderr(buf):
             yield
     finally:
-        for line in buf.getvalue().splitlines():
-            if line.strip():
-                logger.debug("%s", line.rstrip())
+        log_lines(logger, buf.getvalue())
+
+
+def log_lines(logger: logging.Logger, text: str) -> None:
+    """Each non-blank line of ``text`` at DEBUG on ``logger``."""
+    for line in text.splitlines():
+        if line.strip():
+            logger.debug("%s", line.rstrip())
