@@ -33,11 +33,14 @@ def sparse_dm(nrow: int, ncol: int, rows, cols, vals) -> ca.DM:
     key = cols * nrow + rows
     uniq, inv = np.unique(key, return_inverse=True)  # sorted: column-major order
     summed = np.bincount(inv, weights=vals, minlength=uniq.size)
-    # compressed columns straight from the sorted keys (no triplet sort); lists cross into CasADi
-    # faster than numpy arrays do
-    colind = np.searchsorted(uniq // nrow, np.arange(ncol + 1))
-    sp = ca.Sparsity(nrow, ncol, colind.tolist(), (uniq % nrow).tolist())
-    return ca.DM(sp, summed.tolist())
+    return ca.DM(sparsity_of_keys(nrow, ncol, uniq), summed.tolist())
+
+
+def sparsity_of_keys(nrow: int, ncol: int, keys: np.ndarray) -> ca.Sparsity:
+    """The pattern of the sorted, unique column-major keys ``col * nrow + row``: compressed
+    columns straight from them (no triplet sort); lists cross into CasADi faster than arrays."""
+    colind = np.searchsorted(keys // nrow, np.arange(ncol + 1))
+    return ca.Sparsity(nrow, ncol, colind.tolist(), (keys % nrow).tolist())
 
 
 @attrs.frozen(kw_only=True, eq=False)
@@ -112,8 +115,7 @@ class _Scatter:
         key = cols * nrow + rows
         uniq, inv = np.unique(key, return_inverse=True)
         self.nnz = uniq.size
-        self.sparsity = ca.Sparsity.triplet(nrow, ncol, (uniq % nrow).astype(int).tolist(),
-                                            (uniq // nrow).astype(int).tolist())
+        self.sparsity = sparsity_of_keys(nrow, ncol, uniq)
         self.positions = []
         start = 0
         for p in parts:
