@@ -121,6 +121,27 @@ def test_a_relaxed_stage_that_does_not_converge_still_leads_in(laps, tmp_path, s
     assert r.laptime == pytest.approx(laps["free"].laptime, abs=1e-3)
 
 
+def test_the_relaxed_stage_is_solved_to_a_looser_tolerance_and_the_real_one_to_the_runs(tmp_path, session_plugins,
+                                                                                        monkeypatch):
+    """The way in stops once feasible and complementary (RELAXED_TOL); the real problem is solved
+    to the run's own tolerance, and a run whose tolerance is looser keeps it in both."""
+    from aerokit.core.solve import ipopt, strategy
+
+    seen = []
+    solve = ipopt.Solver.solve
+
+    def spy(self, *, stage, extra_options=None, **kw):
+        seen.append((stage, (extra_options or {}).get("tol", self.cfg.tol)))
+        return solve(self, stage=stage, extra_options=extra_options, **kw)
+
+    monkeypatch.setattr(ipopt.Solver, "solve", spy)
+    r = run(quickstart_config(tmp_path, session_plugins, "loose", REGEN), session_plugins)
+    assert r.success and seen == [("relaxed", strategy.RELAXED_TOL), ("solve", 1e-6)]
+    seen.clear()
+    run(quickstart_config(tmp_path, session_plugins, "looser", REGEN + "[solver]\ntol = 1e-3\n"), session_plugins)
+    assert seen == [("relaxed", 1e-3), ("solve", 1e-3)]
+
+
 def test_regeneration_off_adds_nothing_to_the_problem(tmp_path, session_plugins):
     cfg = quickstart_config(tmp_path, session_plugins, "plain")
     model = build_model(cfg)

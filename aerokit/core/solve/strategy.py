@@ -3,9 +3,9 @@
 A cold solve first solves the relaxed stages that path constraints declare
 (``Constraint.homotopy``, e.g. the drive/brake exclusion with regeneration), then the relaxed
 steering-rate limits (``vehicle.steering.homotopy_rate_limit``), each stage warm-starting the
-next, and ends with the real problem. A constraint's relaxed stage is a way in: it stops after
-``RELAXED_MAX_ITER`` iterations and hands its point to the next stage whether it converged or
-not, and if the plan still fails, the real problem is solved directly from the initial guess.
+next, and ends with the real problem. A constraint's relaxed stage is a way in: it is solved to
+a looser optimality tolerance (``RELAXED_TOL``), stops after ``RELAXED_MAX_ITER`` iterations and
+hands its point to the next stage whether it converged or not, and if the plan still fails, the real problem is solved directly from the initial guess.
 Any other stage that fails is solved once more from where it started, with another barrier
 start; a plan stops at a stage that fails for good (a relaxed steering limit that fails is not
 tightened). When a direct cold solve fails
@@ -29,6 +29,12 @@ from .ipopt import Solver
 #: most iterations of a constraint's relaxed stage: it is a way in, not the answer; where it got to
 #: starts the next stage (the measurements behind the figure: docs/solve-speed.md)
 RELAXED_MAX_ITER = 200
+
+#: IPOPT's optimality tolerance in a constraint's relaxed stage (or the run's own, if looser): the
+#: stage stops when it is feasible and complementary (constr_viol_tol, compl_inf_tol) and its
+#: multipliers are close, not when they are exact; the real stage finishes the job (the
+#: measurements: docs/solve-speed.md)
+RELAXED_TOL = 1e-4
 
 #: IPOPT outcomes a retry cannot mend (the user's limits, or a stop)
 NO_RETRY = {"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded", "User_Requested_Stop"}
@@ -102,8 +108,10 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
             w_in, lx_in, lg_in = w, lam_x, lam_g
             entry = "stage" in relaxed  # a constraint's relaxed stage: a way in, with a bounded cost
             limit = min(max_iter if max_iter is not None else RELAXED_MAX_ITER, RELAXED_MAX_ITER) if entry else max_iter
+            loose = {"tol": max(RELAXED_TOL, solver.cfg.tol)} if entry else None
             w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
-                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=limit)
+                                                      ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=limit,
+                                                      extra_options=loose)
             stages.append(rec)
             histories.append(hist)
             if entry and not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
