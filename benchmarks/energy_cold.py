@@ -97,8 +97,9 @@ def main():
              "Written by `python benchmarks/energy_cold.py`: every row one `aerokit run` in a fresh process from "
              "aerokit's own initial guess, Catalunya at 10 m, efficiency 0.93; budgets as a share of the net energy "
              "of the C1 lap with regeneration (80 % is the energy configs' 5.27 kWh). With regeneration a cold start "
-             "solves the lap without Eq. (39) first (stage 'relaxed'), then with it. Iterations are deterministic, "
-             "times single runs.", "",
+             "solves the lap without Eq. (39) first (stage 'relaxed', to the looser tolerance RELAXED_TOL), then with "
+             "it. Iterations are deterministic; times are single runs, rows of different runs (benchmarks/data/"
+             "energy_cold.json), so compare iterations, not times.", "",
              "| lap | iterations | against the lap without regeneration | stages | IPOPT (s) | lap (s) | net (kWh) | "
              "status |", "|---|---|---|---|---|---|---|---|"]
     for label, row in rows.items():
