@@ -35,7 +35,7 @@ class Batch:
         n = max(a.shape[1] for a in arrays)
         mapped, buf, evaluate = self._mapped(n)
         if not self._dense:  # a sparse input: the plain call knows how to read it
-            return [np.array(r).reshape(-1, n, order="F") for r in mapped(*arrays)]
+            return self._plain(mapped, arrays)
         ins = [np.ascontiguousarray(np.broadcast_to(a, (a.shape[0], n)).T).reshape(-1) for a in arrays]
         outs = [np.empty(mapped.nnz_out(i)) for i in range(mapped.n_out())]
         for i, a in enumerate(ins):  # column-major nonzeros: point by point
@@ -44,8 +44,13 @@ class Batch:
             buf.set_res(i, memoryview(r))
         evaluate()
         if buf.ret() != 0:  # an evaluation error: the plain call raises CasADi's own message
-            return [np.array(r).reshape(-1, n, order="F") for r in mapped(*arrays)]
+            return self._plain(mapped, arrays)
         return [self._dense_out(mapped.sparsity_out(i), r, n) for i, r in enumerate(outs)]
+
+    @staticmethod
+    def _plain(mapped: ca.Function, arrays: list[np.ndarray]) -> list[np.ndarray]:
+        """The mapped call through DMs: slower, but it reads any sparsity and raises CasADi's errors."""
+        return [np.array(r) for r in mapped(*arrays)]
 
     @staticmethod
     def _dense_out(sp: ca.Sparsity, nz: np.ndarray, n: int) -> np.ndarray:

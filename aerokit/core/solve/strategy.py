@@ -5,10 +5,10 @@ A cold solve first solves the relaxed stages that path constraints declare
 steering-rate limits (``vehicle.steering.homotopy_rate_limit``), each stage warm-starting the
 next, and ends with the real problem. A constraint's relaxed stage is a way in: it is solved to
 a looser optimality tolerance (``RELAXED_TOL``), stops after ``RELAXED_MAX_ITER`` iterations and
-hands its point to the next stage whether it converged or not, and if the plan still fails, the real problem is solved directly from the initial guess.
-Any other stage that fails is solved once more from where it started, with another barrier
-start; a plan stops at a stage that fails for good (a relaxed steering limit that fails is not
-tightened). When a direct cold solve fails
+hands its point to the next stage whether it converged or not, and if the plan still fails, the
+real problem is solved directly from the initial guess. Any other stage that fails is solved
+once more from where it started, with another barrier start; a plan stops at a stage that fails
+for good (a relaxed steering limit that fails is not tightened). When a direct cold solve fails
 (no homotopy stages), the fallback plan solves at ``fallback_rate_limit`` first. A run warm
 started from a result (``--init``) solves the real problem directly. IPOPT outcomes that a
 retry cannot mend (the user's limits, a stop) are not retried.
