@@ -41,6 +41,13 @@ def test_batch_reuses_one_buffer_per_size_and_does_not_alias_results():
     assert a1[0][1, 0] == 1.0 and a2[0][1, 0] == 4.0  # the first result is not overwritten by the second
 
 
+def test_a_sparse_input_goes_through_the_plain_call():
+    x = ca.SX.sym("x", ca.Sparsity.triplet(3, 1, [0, 2], [0, 0]))  # the middle row is not an input
+    f = ca.Function("g", [x], [ca.vertcat(2 * x[0], x[2])])
+    (got,) = Batch(f)(np.array([[1.0, 2.0], [0.0, 0.0], [3.0, 4.0]]))
+    np.testing.assert_array_equal(got, [[2.0, 4.0], [3.0, 4.0]])
+
+
 def test_sparse_dm_sums_duplicates_and_keeps_empty_columns():
     from aerokit.core.ocp.structured import sparse_dm
 

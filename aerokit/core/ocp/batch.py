@@ -50,7 +50,7 @@ class Batch:
     @staticmethod
     def _plain(mapped: ca.Function, arrays: list[np.ndarray]) -> list[np.ndarray]:
         """The mapped call through DMs: slower, but it reads any sparsity and raises CasADi's errors."""
-        return [np.array(r) for r in mapped(*arrays)]
+        return [np.array(r) for r in mapped.call(arrays)]  # call: a list even for one output
 
     @staticmethod
     def _dense_out(sp: ca.Sparsity, nz: np.ndarray, n: int) -> np.ndarray:
