@@ -31,6 +31,8 @@ def sparse_dm(nrow: int, ncol: int, rows, cols, vals) -> ca.DM:
     if rows.size == 0:
         return ca.DM(nrow, ncol)
     key = cols * nrow + rows
+    if key.size < 2 or np.all(key[1:] > key[:-1]):  # already sorted and unique (e.g. one entry per column)
+        return ca.DM(sparsity_of_keys(nrow, ncol, key), vals.tolist())
     uniq, inv = np.unique(key, return_inverse=True)  # sorted: column-major order
     summed = np.bincount(inv, weights=vals, minlength=uniq.size)
     return ca.DM(sparsity_of_keys(nrow, ncol, uniq), summed.tolist())
@@ -305,8 +307,10 @@ def mx_functions(ev: Evaluator):
     """MX-native nlp dict and grad_f / jac_g / hess_lag Functions built from ``ev``'s pieces.
 
     Everything is evaluated in CasADi's C++ virtual machine (compiled stage functions where
-    available); the global matrices are filled by constant sparse scatter matrices acting on
-    the stage functions' nonzeros. Returns (nlp, options).
+    available, for f and g too, so the nlp function has no derivatives of its own: the solver
+    is told to use these functions and build none, ``no_nlp_grad``). The global matrices are
+    filled by constant sparse scatter matrices acting on the stage functions' nonzeros, or,
+    where each nonzero has one contribution, by gathering them in place. Returns (nlp, options).
     """
     nlp_s = ev.nlp
     n_w, n_g = nlp_s.n_w, nlp_s.n_g
@@ -329,7 +333,7 @@ def mx_functions(ev: Evaluator):
         flat = b.index.reshape(-1)  # instance-major = column-major (n_v x n_inst)
         V = ca.reshape(w[flat.tolist()] * ca.DM(nlp_s.scale[flat]), n_v, n_inst)
         D = ca.DM(b.data)
-        O = b.fn.map(n_inst)(V, D)  # SX map: differentiable, for nlp_f / nlp_g
+        O = be.F(V, D)  # compiled where possible: IPOPT gets every derivative from the functions below
         o_vec = ca.vec(O)
         routed = b.g_rows.reshape(-1) >= 0
         n_o = be.n_o
@@ -340,8 +344,7 @@ def mx_functions(ev: Evaluator):
         f = f + ca.dot(cf, o_vec)
         jvec = ca.vec(be.J(V, D))
         nj = jvec.size1()
-        Pj = sparse_dm(int(be.j_keep.sum()), nj, np.arange(int(be.j_keep.sum())), np.nonzero(be.j_keep)[0], be.j_coef)
-        jac_parts.append(ca.mtimes(Pj, jvec))
+        jac_parts.append(ca.DM(be.j_coef) * jvec[np.nonzero(be.j_keep)[0].tolist()])
         jac_pos.append(ev.jac.positions[1 + i])
         Pg = sparse_dm(n_w, nj, be.gf_cols, np.nonzero(be.gf_keep)[0], be.gf_coef)
         grad = grad + ca.mtimes(Pg, jvec)
@@ -353,6 +356,11 @@ def mx_functions(ev: Evaluator):
     def fill(scatter: _Scatter, parts, positions):
         pos = np.concatenate(positions)
         vals = ca.vertcat(*parts)
+        if pos.size == scatter.nnz and np.array_equal(np.bincount(pos, minlength=scatter.nnz), np.ones(pos.size)):
+            # each nonzero has one contribution: gather them in place, no scatter matrix
+            order = np.empty(pos.size, np.int64)
+            order[pos] = np.arange(pos.size)
+            return ca.MX(scatter.sparsity, vals[order.tolist()])
         P = sparse_dm(scatter.nnz, pos.size, pos, np.arange(pos.size), np.ones(pos.size))
         out = ca.MX(scatter.sparsity)
         out.nz[:] = ca.mtimes(P, vals)

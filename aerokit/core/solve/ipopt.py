@@ -151,7 +151,8 @@ class Solver:
         ipopt = self._options(warm, self.cfg.max_iter if max_iter is None else max_iter)
         ipopt.update(extra_options or {})
         opts = {"ipopt": ipopt,
-                "print_time": False, "calc_lam_p": False, **self.derivatives}
+                # every derivative IPOPT needs is given; the nlp function itself (compiled stage functions) has none
+                "print_time": False, "calc_lam_p": False, "no_nlp_grad": True, **self.derivatives}
         safe = re.sub(r"[^A-Za-z0-9]+", "_", stage).strip("_") or "stage"
         cb = _IterationCallback(f"progress_{safe}", (self.prob.n_w, self.prob.n_g), self.prob, self._report,
                                 self._stop.is_set)
