@@ -95,6 +95,18 @@ def _normal(name: object) -> str:
     return re.sub(r"[-_.]+", "-", name).lower() if isinstance(name, str) else ""
 
 
+def _name(dist: Distribution) -> str:
+    """The distribution's name, from its metadata folder's name where that says it
+    (``name-version.dist-info``, as importlib.metadata itself reads it): parsing every installed
+    distribution's METADATA file took most of the plugin discovery's time."""
+    folder = getattr(dist, "_path", None)
+    if isinstance(folder, Path) and folder.suffix in (".dist-info", ".egg-info"):
+        stem = folder.name[: -len(folder.suffix)].partition("-")[0]
+        if stem:
+            return stem
+    return dist.metadata["Name"]
+
+
 def _location(dist: Distribution) -> str:
     return str(getattr(dist, "_path", None) or dist.locate_file(""))
 
@@ -112,7 +124,7 @@ def discover(group: str = ENTRY_POINT_GROUP, package: Path = _PACKAGE) -> tuple[
     own: set[str] = set()
     notes: list[str] = []
     for dist in distributions():
-        name = _normal(dist.metadata["Name"])
+        name = _normal(_name(dist))
         if not name or (name in seen and name != "aerokit"):
             continue
         seen.add(name)
