@@ -116,3 +116,44 @@ def test_what_makes_a_solution_invalid():
                                                 "min_wheel_load_N", "min_wheel_load_s", "edge_violation_m",
                                                 "edge_violation_s")}
     assert Checks.from_dict({**old, "integration_failures": 60}).valid
+
+
+def test_the_intervals_reintegrate_the_same_in_one_thread_or_several(tmp_path, session_plugins, quick_result,
+                                                                      monkeypatch):
+    import math
+
+    from aerokit.core.ocp.checks import reintegrate
+
+    prob = _problem(tmp_path, session_plugins)
+    w = quick_result.warm_start["w"].copy()
+    ends = {}
+    for n in ("1", "3"):
+        monkeypatch.setenv("AEROKIT_THREADS", n)
+        ends[n], failed = reintegrate(prob, w)
+        assert not failed.any()
+    assert np.array_equal(ends["1"], ends["3"])
+    # one interval that cannot start: in threads too, it alone is found and the others are the same
+    w[prob.layout.x(7, 0)] = math.nan
+    bad_ends, failed = reintegrate(prob, w)
+    assert np.flatnonzero(failed).tolist() == [7]
+    keep = np.arange(prob.layout.N) != 7
+    assert np.array_equal(bad_ends[:, keep], ends["3"][:, keep])
+
+
+def test_the_thread_count_is_the_cores_or_what_aerokit_threads_says():
+    import os
+
+    import pytest
+
+    from aerokit.core.config.local_options import LocalOptions
+    from aerokit.core.config.threads import MAX_THREADS, threads
+    from aerokit.core.contract.errors import LocalOptionError
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    assert threads({}) == min(cores, MAX_THREADS)
+    assert threads({"AEROKIT_THREADS": " 3 "}) == 3
+    for bad in ("0", "-1", "two", "1.5", "257"):
+        with pytest.raises(LocalOptionError, match="AEROKIT_THREADS=.*whole number of threads from 1 to 256"):
+            threads({"AEROKIT_THREADS": bad})
+        with pytest.raises(LocalOptionError, match="AEROKIT_THREADS"):  # said before a run starts
+            LocalOptions.create(environ={"AEROKIT_THREADS": bad})

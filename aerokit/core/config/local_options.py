@@ -11,6 +11,7 @@ from pathlib import Path
 import attrs
 
 from ..contract.errors import LocalOptionError
+from .threads import threads
 
 HSL_LIBRARY_ENV = "AEROKIT_HSL_LIBRARY"
 
@@ -71,6 +72,8 @@ class LocalOptions:
                 raise LocalOptionError(f"--ipopt-log: {ipopt_log}: the folder {log.parent} does not exist")
             if log.is_dir():
                 raise LocalOptionError(f"--ipopt-log: {ipopt_log} is a folder; give a file name")
+        if environ is not None:
+            threads(environ)  # AEROKIT_THREADS is read when the checks run: a bad value is said before the solve
         return cls(hsl_library=lib, ipopt_log=log)
 
     def ipopt(self, linear_solver: str = "mumps") -> dict:

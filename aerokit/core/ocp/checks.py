@@ -28,6 +28,7 @@ import numpy as np
 
 from .assembler import NLPProblem
 from .pointdata import POINT_DATA, point_data
+from ..config.threads import threads
 from ..contract.interfaces import WHEELS
 from ..results.checks import Checks
 from .band import allowed_band
@@ -76,9 +77,11 @@ def reintegrate(prob: NLPProblem, w_phys: np.ndarray) -> tuple[np.ndarray, np.nd
                        prob.mesh.h[None, :N], prob.s_mesh[None, :N], at_nodes.reshape(-1, N)])
     x0, z0 = parts["x"][:, :N], parts["z"][0, :, :N]
     said = io.StringIO()
-    try:  # every interval in one call; if one fails, interval by interval to find which (and say so)
+    try:  # every interval in one call (in threads); if one fails, interval by interval to find which (and say so)
         with contextlib.redirect_stderr(said):
-            ends = np.array(integ.map(N)(x0=x0, z0=z0, p=p_all)["xf"])
+            n_threads = min(threads(), N)
+            mapped = integ.map(N, "thread", n_threads) if n_threads > 1 else integ.map(N)
+            ends = np.array(mapped(x0=x0, z0=z0, p=p_all)["xf"])
         log_lines(_log, said.getvalue())
     except RuntimeError:
         ends = np.full((nx, N), np.nan)
