@@ -6,6 +6,7 @@ import datetime as _dt
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import attrs
 import numpy as np
@@ -69,14 +70,14 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
         prob = build_problem(cfg, plugins)
     scfg = cfg.solver if max_iter is None else attrs.evolve(cfg.solver, max_iter=max_iter)
     local = local or LocalOptions()
-    solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
-    if on_stage:
-        on_stage("initial guess")
-    lam_x = lam_g = None
-    if init is not None:
-        w, lam_x, lam_g = warm_start_vector(prob, init)
-    else:
-        w = initial_guess(prob, compile_code=scfg.compile)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="aerokit-start") as pool:
+        # the starting point is computed while the solver's functions are built: both spend most of
+        # their time in CasADi and numpy, which release the GIL, so on two cores they overlap
+        start = pool.submit(_start_point, prob, init, scfg.compile)
+        solver = Solver(prob, scfg, verbose=verbose, progress=progress, deadline=deadline, cache=cache, local=local)
+        if on_stage:
+            on_stage("initial guess")
+        w, lam_x, lam_g = start.result()
     build_time = time.perf_counter() - t_run
     outcome = solve_stages(prob, solver, w, lam_x, lam_g, warm=init is not None, max_iter=max_iter, on_stage=on_stage)
     w, lam_x, lam_g, success = outcome.w, outcome.lam_x, outcome.lam_g, outcome.success
@@ -126,6 +127,13 @@ def _run_once(cfg: RunConfig, plugins: PluginSet, *, command: str = "", verbose:
         raise SolveFailed(f"IPOPT converged ({final.return_status}, {stats.iterations} iterations) but the solution "
                           "is not physically valid: " + "; ".join(invalid), result=result)
     return result
+
+
+def _start_point(prob: NLPProblem, init: Result | None, compile_code: bool):
+    """(w, lam_x, lam_g): the warm start from ``init``, or aerokit's initial guess (no multipliers)."""
+    if init is not None:
+        return warm_start_vector(prob, init)
+    return initial_guess(prob, compile_code=compile_code), None, None
 
 
 def provenance(cfg: RunConfig, plugins: PluginSet, command: str) -> Provenance:
