@@ -309,8 +309,9 @@ def mx_functions(ev: Evaluator):
     Everything is evaluated in CasADi's C++ virtual machine (compiled stage functions where
     available, for f and g too, so the nlp function has no derivatives of its own: the solver
     is told to use these functions and build none, ``no_nlp_grad``). The global matrices are
-    filled by constant sparse scatter matrices acting on the stage functions' nonzeros, or,
-    where each nonzero has one contribution, by gathering them in place. Returns (nlp, options).
+    filled by gathering the stage functions' nonzeros in place (and adding a second
+    contribution where a nonzero has two), or else by constant sparse scatter matrices. Returns
+    (nlp, options).
     """
     nlp_s = ev.nlp
     n_w, n_g = nlp_s.n_w, nlp_s.n_g
@@ -346,25 +347,37 @@ def mx_functions(ev: Evaluator):
         nj = jvec.size1()
         jac_parts.append(ca.DM(be.j_coef) * jvec[np.nonzero(be.j_keep)[0].tolist()])
         jac_pos.append(ev.jac.positions[1 + i])
-        Pg = sparse_dm(n_w, nj, be.gf_cols, np.nonzero(be.gf_keep)[0], be.gf_coef)
-        grad = grad + ca.mtimes(Pg, jvec)
+        picked = ca.DM(be.gf_coef) * jvec[np.nonzero(be.gf_keep)[0].tolist()]  # the objective's entries
+        grad = grad + ca.mtimes(sparse_dm(n_w, picked.size1(), be.gf_cols, np.arange(picked.size1()),
+                                          np.ones(picked.size1())), picked)
         M = ca.reshape(ca.mtimes(R.T, lam_g) + lam_f * cf, n_o, n_inst)
         hvec = ca.vec(be.H(V, D, M))
         hess_parts.append(ca.DM(be.h_coef) * hvec)
         hess_pos.append(ev.hess.positions[1 + i])
 
     def fill(scatter: _Scatter, parts, positions):
+        """The matrix of ``scatter``'s pattern whose nonzeros sum their contributions ``parts`` (at
+        ``positions``). A nonzero's contributions are summed in the order of their positions, as a
+        scatter matrix would sum them, so the values are the same to the last bit: a nonzero with one
+        or two contributions gathers its first in place (and adds the second); one with more sums
+        them all in a small scatter matrix."""
         pos = np.concatenate(positions)
-        vals = ca.vertcat(*parts)
-        if pos.size == scatter.nnz and np.array_equal(np.bincount(pos, minlength=scatter.nnz), np.ones(pos.size)):
-            # each nonzero has one contribution: gather them in place, no scatter matrix
-            order = np.empty(pos.size, np.int64)
-            order[pos] = np.arange(pos.size)
-            return ca.MX(scatter.sparsity, vals[order.tolist()])
-        P = sparse_dm(scatter.nnz, pos.size, pos, np.arange(pos.size), np.ones(pos.size))
-        out = ca.MX(scatter.sparsity)
-        out.nz[:] = ca.mtimes(P, vals)
-        return out
+        vals = ca.vertcat(*parts, 0)  # the last entry: a zero, gathered where the scatter sums all
+        nnz, n = scatter.nnz, pos.size
+        counts = np.bincount(pos, minlength=nnz)
+        order = np.argsort(pos, kind="stable")  # contributions by nonzero, each nonzero's in order
+        first = np.cumsum(counts) - counts
+        many = counts > 2
+        gathered = np.where(counts == 0, n, order[np.minimum(first, n - 1)])
+        gathered[many] = n
+        out = vals[gathered.tolist()]
+        rest = np.ones(n, bool)  # the contributions the scatter sums
+        rest[order[first[(counts >= 1) & ~many]]] = False
+        idx = order[rest[order]]  # in the order of their nonzeros, each nonzero's in order
+        if idx.size:
+            out = out + ca.mtimes(sparse_dm(nnz, idx.size, pos[idx], np.arange(idx.size), np.ones(idx.size)),
+                                  vals[idx.tolist()])
+        return ca.MX(scatter.sparsity, out)
 
     jac = fill(ev.jac, jac_parts, jac_pos)
     hess = fill(ev.hess, hess_parts, hess_pos)
