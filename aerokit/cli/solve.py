@@ -73,6 +73,9 @@ def run(out, err, config, output, overwrite, sets, disabled, max_iter, max_wall_
     --set KEY=VALUE sets a value of the configuration by its key path (the result file records
     the configuration with it).
 
+    The re-integration check runs in one thread per core this process may use (at most 8);
+    AEROKIT_THREADS=N sets the count, e.g. 1 for many runs side by side.
+
     \b
     Examples:
       aerokit run configs/quickstart.toml -o quick.h5
