@@ -367,12 +367,12 @@ def mx_functions(ev: Evaluator):
         counts = np.bincount(pos, minlength=nnz)
         order = np.argsort(pos, kind="stable")  # contributions by nonzero, each nonzero's in order
         first = np.cumsum(counts) - counts
-        many = counts > 2
-        gathered = np.where(counts == 0, n, order[np.minimum(first, n - 1)])
-        gathered[many] = n
+        few = (counts >= 1) & (counts <= 2)
+        gathered = np.full(nnz, n, np.int64)  # the zero, unless a nonzero's first contribution is gathered
+        gathered[few] = order[first[few]]
         out = vals[gathered.tolist()]
         rest = np.ones(n, bool)  # the contributions the scatter sums
-        rest[order[first[(counts >= 1) & ~many]]] = False
+        rest[gathered[few]] = False
         idx = order[rest[order]]  # in the order of their nonzeros, each nonzero's in order
         if idx.size:
             out = out + ca.mtimes(sparse_dm(nnz, idx.size, pos[idx], np.arange(idx.size), np.ones(idx.size)),
