@@ -38,6 +38,12 @@ def sparse_dm(nrow: int, ncol: int, rows, cols, vals) -> ca.DM:
     return ca.DM(sparsity_of_keys(nrow, ncol, uniq), summed.tolist())
 
 
+def summing(nrow: int, rows: np.ndarray) -> ca.DM:
+    """The 0/1 matrix that adds its k-th input to row ``rows[k]`` (rows in any order, repeats summed
+    in input order)."""
+    return sparse_dm(nrow, rows.size, rows, np.arange(rows.size), np.ones(rows.size))
+
+
 def sparsity_of_keys(nrow: int, ncol: int, keys: np.ndarray) -> ca.Sparsity:
     """The pattern of the sorted, unique column-major keys ``col * nrow + row``: compressed
     columns straight from them (no triplet sort); lists cross into CasADi faster than arrays."""
@@ -344,12 +350,10 @@ def mx_functions(ev: Evaluator):
         g = g + ca.mtimes(R, o_vec)
         f = f + ca.dot(cf, o_vec)
         jvec = ca.vec(be.J(V, D))
-        nj = jvec.size1()
         jac_parts.append(ca.DM(be.j_coef) * jvec[np.nonzero(be.j_keep)[0].tolist()])
         jac_pos.append(ev.jac.positions[1 + i])
         picked = ca.DM(be.gf_coef) * jvec[np.nonzero(be.gf_keep)[0].tolist()]  # the objective's entries
-        grad = grad + ca.mtimes(sparse_dm(n_w, picked.size1(), be.gf_cols, np.arange(picked.size1()),
-                                          np.ones(picked.size1())), picked)
+        grad = grad + ca.mtimes(summing(n_w, be.gf_cols), picked)
         M = ca.reshape(ca.mtimes(R.T, lam_g) + lam_f * cf, n_o, n_inst)
         hvec = ca.vec(be.H(V, D, M))
         hess_parts.append(ca.DM(be.h_coef) * hvec)
@@ -375,8 +379,7 @@ def mx_functions(ev: Evaluator):
         rest[gathered[few]] = False
         idx = order[rest[order]]  # in the order of their nonzeros, each nonzero's in order
         if idx.size:
-            out = out + ca.mtimes(sparse_dm(nnz, idx.size, pos[idx], np.arange(idx.size), np.ones(idx.size)),
-                                  vals[idx.tolist()])
+            out = out + ca.mtimes(summing(nnz, pos[idx]), vals[idx.tolist()])
         return ca.MX(scatter.sparsity, out)
 
     jac = fill(ev.jac, jac_parts, jac_pos)
