@@ -31,6 +31,8 @@ VARIANTS = {
     "pivtol_1e-8": ("mumps_pivtol = 1e-8", "mumps_pivtol = 1e-8"),
     "no_mumps_scaling": ("MUMPS scaling off", "mumps_permuting_scaling = 0\nmumps_scaling = 0"),
     "metis": ("MUMPS METIS ordering", "mumps_pivot_order = 5"),
+    "amf": ("MUMPS AMF ordering", "mumps_pivot_order = 2"),
+    "mumps_auto": ("MUMPS chooses its ordering (IPOPT's default)", "mumps_pivot_order = 7"),
     "bound_push_1e-4": ("bound_push = bound_frac = 1e-4", "bound_push = 1e-4\nbound_frac = 1e-4"),
     "spral": ("SPRAL instead of MUMPS", '[solver]\nlinear_solver = "spral"'),
     "residual_1e-7": ("iterative refinement stops at residual ratio 1e-7 (IPOPT: 1e-10)", "residual_ratio_max = 1e-7"),
