@@ -24,6 +24,17 @@ from ..contract.interfaces import WHEELS
 GRIP_MARGIN = 0.92
 
 
+#: the outputs of the point function the speed tables use
+LOADS = (*(f"Fz_{w}" for w in WHEELS), "F_drag", "F_roll")
+
+
+def _rows_of(fn: ca.Function, k: int, rows: list[int]) -> ca.Function:
+    """``fn`` (an SX function) with output ``k``'s ``rows`` as its only output: the same operations
+    for those rows, none of the others."""
+    ins = [ca.SX.sym(fn.name_in(i), fn.sparsity_in(i)) for i in range(fn.n_in())]
+    return ca.Function(f"{fn.name()}_rows", ins, [fn.call(ins)[k][rows]])
+
+
 def _bisect(fun, lo: np.ndarray, hi: np.ndarray, iters: int = 40) -> np.ndarray:
     """Largest x in [lo, hi] with fun(x) <= 0, fun increasing (elementwise)."""
     a, b = lo.copy(), hi.copy()
@@ -51,6 +62,10 @@ class _Car:
         self.idx = {nm: i for i, nm in enumerate(names)}
         self.fn = compile_function(prob.point.function, enabled=compile_code)
         self.batch = Batch(self.fn)
+        # the speed tables need the wheel loads and the resistances only: a function of those
+        # alone skips the tyres and the dynamics at each of their points
+        self.loads = Batch(compile_function(_rows_of(prob.point.function, 4, [self.idx[nm] for nm in LOADS]),
+                                            enabled=compile_code))
         self.var = var = model.variables
         self.x0 = var.values("x", "initial")
         fz = ca.SX.sym("fz")
@@ -82,6 +97,11 @@ class _Car:
     def evaluate(self, vx, gx, gy, data=None, u=None, x=None):
         """Outputs and load-transfer residuals at speeds ``vx`` and load transfers ``gx``, ``gy``, at
         points of ``data`` (POINT_DATA rows; by default at rest on a straight, flat road)."""
+        res = self.batch(*self._inputs(vx, gx, gy, data, u, x))
+        return res[4], res[2]
+
+    def _inputs(self, vx, gx, gy, data=None, u=None, x=None):
+        """The point function's inputs (x, u, z, p, data) for :meth:`evaluate`."""
         n = vx.size
         if x is None:
             x = np.tile(self.x0[:, None], (1, n))
@@ -91,8 +111,7 @@ class _Car:
             u = np.tile(self.controls[:, None], (1, n))
         z = self.var.fill("z", {"Gamma_x": gx, "Gamma_y": gy}, np.zeros((self.var.size("z"), n)))
         data = at_rest(n) if data is None else data
-        res = self.batch(x, u, z, self.params[:, None], data)
-        return res[4], res[2]
+        return x, u, z, self.params[:, None], data
 
     def out(self, outs, name):
         return outs[self.idx[name]]
@@ -111,8 +130,8 @@ class _Car:
         v, m = self.v, self.v.mass
         gx = v.h_cog * m * ax / v.wheelbase
         gy = v.h_cog * m * ay / v.track_width
-        outs, _ = self.evaluate(vx, gx, gy)
-        fz = np.maximum(np.vstack([self.out(outs, f"Fz_{w}") for w in WHEELS]), 1.0)
+        loads = self.loads(*self._inputs(vx, gx, gy))[0]  # rows: LOADS
+        fz = np.maximum(loads[:4], 1.0)
         cap = GRIP_MARGIN * self.mu(fz) * fz
         cap_f, cap_r = cap[0] + cap[1], cap[2] + cap[3]
         fy_f = np.abs(m * ay) * v.lr / v.wheelbase
@@ -124,7 +143,7 @@ class _Car:
         drive_grip = np.min(np.where(self.drive_share[:, None] > 1e-9,
                                      avail / np.maximum(self.drive_share[:, None], 1e-9), np.inf), axis=0)
         drive_pt = self.pt.max_drive_torque(vx / v.wheel_radius, self.pvals) / v.wheel_radius
-        resist = self.out(outs, "F_drag") + self.out(outs, "F_roll")
+        resist = loads[4] + loads[5]
         return usage, brake, np.minimum(drive_grip, drive_pt), resist, fz, fy
 
 
