@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+import pytest
 
 from aerokit.core.ocp.batch import Batch
 
@@ -60,3 +61,37 @@ def test_sparse_dm_sums_duplicates_and_keeps_empty_columns():
     np.testing.assert_array_equal(np.array(got), dense)
     assert got.nnz() == 4  # (2,0) and (0,3) were given twice
     assert sparse_dm(3, 6, [], [], []).nnz() == 0
+
+
+def test_the_guess_tables_loads_are_the_point_functions_rows_to_the_last_bit(tmp_path, session_plugins):
+    """The speed tables read six rows of the point function (wheel loads, drag, rolling resistance)
+    from a function of those rows alone: at any point they are the full function's rows, bit for bit."""
+    from aerokit.core.ocp.build import build_problem
+    from aerokit.core.ocp.guess import LOADS, _rows_of
+    from tests.conftest import quickstart_config
+
+    prob = build_problem(quickstart_config(tmp_path, session_plugins, "rows", step=40.0), session_plugins)
+    fn = prob.point.function
+    idx = {o.name: i for i, o in enumerate(prob.point.outputs)}
+    lean = _rows_of(fn, 4, [idx[n] for n in LOADS])
+    assert lean.n_out() == 1 and lean.size1_out(0) == 6
+    assert lean.n_nodes() < fn.n_nodes() / 2  # the tyres and the dynamics are left out
+    rng = np.random.default_rng(7)
+    n = 50
+    args = [rng.uniform(0.5, 1.5, size=(fn.size1_in(i), n)) for i in range(fn.n_in())]
+    args[0][0] *= 40.0  # vx (m/s)
+    full = np.array(fn.map(n)(*args)[4])
+    rows = np.array(lean.map(n)(*args))
+    np.testing.assert_array_equal(rows, full[[idx[k] for k in LOADS]])
+    # as the guess calls it: at 1 m/s on a flat straight the four loads carry the car's weight
+    from aerokit.core.ocp.guess import _Car
+
+    var = prob.model.variables
+    car = _Car(prob, var.values("p", "value"), var.values("u", "initial"))
+    vx, zero = np.array([1.0, 30.0]), np.zeros(2)
+    loads = car.loads(*car._inputs(vx, zero, zero))[0]
+    outs, _ = car.evaluate(vx, zero, zero)
+    np.testing.assert_array_equal(loads, outs[[idx[k] for k in LOADS]])
+    v = prob.model.vehicle
+    assert loads[:4, 0].sum() == pytest.approx(v.mass * v.gravity, rel=1e-3)
+    assert loads[:4, 1].sum() > loads[:4, 0].sum()  # downforce at 30 m/s
