@@ -282,7 +282,8 @@ def initial_guess(prob: NLPProblem, *, compile_code: bool = True) -> np.ndarray:
     def fx_of(slip):
         return car.fx_fn(slip.reshape(1, -1), zeros, flat_fz)[0].reshape(-1)
 
-    slip_ratio = _invert(fx_of, fx_w.reshape(-1), peak_sr).reshape(fz.shape)
+    # the slip angles that give the lateral forces; the slip ratios follow below, from the torques
+    # of the interval's controls
     slip_angle = _invert(lambda x: car.fy_fn(zeros, x.reshape(1, -1), flat_fz)[0].reshape(-1),
                          fy_w.reshape(-1), peak_sa).reshape(fz.shape)
 
