@@ -175,3 +175,32 @@ def test_reads_format_1_0_files_unverified_and_refuses_1_1_without_the_full_chec
         del f.attrs["full-sha256"]
     with pytest.raises(ResultFileError, match="full-sha256 missing"):
         aerokit.read_result(new)
+
+
+def test_the_data_checksum_is_sha256_over_the_sorted_datasets(tmp_path, quick_result):
+    """The data checksum, computed here from its definition (docs/results-format.md): SHA-256 over
+    every dataset sorted by path, each its path and then its content's bytes. The writer computes it
+    in the same pass as the full checksum; both are what the reader recomputes."""
+    import hashlib
+
+    import numpy as np
+
+    from aerokit.core.results.hdf5 import DATA_SUM, FULL_SUM, _checksums
+
+    path = write_result(quick_result, tmp_path / "sum.h5")
+    with h5py.File(path, "r") as f:
+        names = []
+        f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        h = hashlib.sha256()
+        for n in sorted(names):
+            val = f[n][()]
+            h.update(n.encode())
+            if isinstance(val, bytes):
+                h.update(val)
+            elif np.asarray(val).dtype == object:
+                for item in np.asarray(val).reshape(-1):
+                    h.update(item if isinstance(item, bytes) else str(item).encode())
+            else:
+                h.update(np.ascontiguousarray(val).tobytes())
+        assert f.attrs[DATA_SUM] == h.hexdigest()
+        assert _checksums(f) == (f.attrs[DATA_SUM], f.attrs[FULL_SUM])

@@ -23,7 +23,7 @@ import numpy as np
 from ..contract.errors import ResultFileError
 from .hdf5_guard import Damaged, check_attributes, survey
 from .hdf5_read import check_1_0_layout, read_layout, unverified
-from .hdf5_write import DATA_SUM, ENCODING_TYPE, ENCODING_VERSION, FULL_SUM, _checksum, _full_checksum, write_result
+from .hdf5_write import DATA_SUM, ENCODING_TYPE, ENCODING_VERSION, FULL_SUM, _checksum, _checksums, _full_checksum, write_result
 from .isolated import in_child
 from .record import Result
 
@@ -85,8 +85,8 @@ def _read_checked(f: h5py.File, path: Path) -> Result:
         check_1_0_layout(f)
     if not isinstance(stored, str) or (full is not None and not isinstance(full, str)):
         raise Damaged(f"checksum {DATA_SUM} missing or not text")
-    full_now = _full_checksum(f, inventory)  # also for 1.0: what the attributes read as is counted
-    if _checksum(f, inventory) != stored or (full is not None and full_now != full):
+    data_now, full_now = _checksums(f, inventory)  # the full one also for 1.0: what the attributes read as is counted
+    if data_now != stored or (full is not None and full_now != full):
         raise Damaged("checksum mismatch: the file is corrupted or was modified")
     result = read_layout(f)
     return unverified(result, path) if old else result

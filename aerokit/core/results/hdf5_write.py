@@ -51,25 +51,21 @@ def _names(f: h5py.File, inventory: Inventory | None) -> dict:
     return {n: (f[n] if n else f) for n in names}
 
 
+def _data_bytes(val) -> bytes | list:
+    """What the data checksum takes of one dataset's content (``d[()]``)."""
+    if isinstance(val, bytes):
+        return val
+    if isinstance(val, str):
+        return val.encode()
+    arr = np.asarray(val)
+    if arr.dtype == object:
+        return [item if isinstance(item, bytes) else str(item).encode() for item in arr.reshape(-1)]
+    return np.ascontiguousarray(arr).tobytes()
+
+
 def _checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
-    h = hashlib.sha256()
-    objects = _names(f, inventory)
-    for n in sorted(k for k, o in objects.items() if isinstance(o, h5py.Dataset)):
-        d = objects[n]
-        h.update(n.encode())
-        val = d[()]
-        if isinstance(val, bytes):
-            h.update(val)
-        elif isinstance(val, str):
-            h.update(val.encode())
-        else:
-            arr = np.asarray(val)
-            if arr.dtype == object:
-                for item in arr.reshape(-1):
-                    h.update(item if isinstance(item, bytes) else str(item).encode())
-            else:
-                h.update(np.ascontiguousarray(arr).tobytes())
-    return h.hexdigest()
+    """SHA-256 over every dataset, sorted by path: the path, then the data."""
+    return _checksums(f, inventory)[0]
 
 
 def _canonical(v, ref_name) -> bytes:
@@ -95,6 +91,11 @@ def _full_checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
     """SHA-256 over the root and every group and dataset, sorted by path: the path, then every
     attribute (but the two checksums) sorted by name, then a dataset's data. With the ``inventory``
     of :func:`~.hdf5_guard.survey`, what the attributes read as is counted against its budget."""
+    return _checksums(f, inventory)[1]
+
+
+def _checksums(f: h5py.File, inventory: Inventory | None = None) -> tuple[str, str]:
+    """(:func:`_checksum`, :func:`_full_checksum`) in one pass: each dataset is read once."""
     objects = _names(f, inventory)
     paths = {h5py.h5o.get_info(o.id).addr: "/" + n for n, o in objects.items()}
     value = ((lambda o, k: o.attrs[k]) if inventory is None
@@ -106,18 +107,23 @@ def _full_checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
         except (KeyError, OSError, ValueError) as exc:
             raise Damaged(f"an object reference (of a dimension scale) points to no object ({exc})") from None
 
-    h = hashlib.sha256()
+    data, full = hashlib.sha256(), hashlib.sha256()
     for n in sorted(objects):
         obj = objects[n]
         kind = b"D" if isinstance(obj, h5py.Dataset) else b"G"
-        h.update(kind + _canonical("/" + n, ref_name))
+        full.update(kind + _canonical("/" + n, ref_name))
         for key in sorted(obj.attrs):
             if n == "" and key in (FULL_SUM, DATA_SUM):
                 continue
-            h.update(_canonical(key, ref_name) + _canonical(value(obj, key), ref_name))
+            full.update(_canonical(key, ref_name) + _canonical(value(obj, key), ref_name))
         if kind == b"D":
-            h.update(_canonical(obj[()], ref_name))
-    return h.hexdigest()
+            val = obj[()]
+            data.update(n.encode())
+            content = _data_bytes(val)
+            for part in (content if isinstance(content, list) else (content,)):
+                data.update(part)
+            full.update(_canonical(val, ref_name))
+    return data.hexdigest(), full.hexdigest()
 
 
 def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -> Path:
@@ -126,8 +132,9 @@ def write_result(result: Result, path: str | Path, *, overwrite: bool = False) -
     with atomic_file(path, overwrite=overwrite) as fh:  # h5py writes through this descriptor only
         with h5py.File(fh, "w", track_order=True) as f:
             _write(f, result)
-            f.attrs[DATA_SUM] = _checksum(f)
-            f.attrs[FULL_SUM] = _full_checksum(f)
+            data_sum, full_sum = _checksums(f)
+            f.attrs[DATA_SUM] = data_sum
+            f.attrs[FULL_SUM] = full_sum
     return path
 
 
