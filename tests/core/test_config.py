@@ -23,6 +23,19 @@ def test_shipped_configs_load(plugins):
         assert cfg.solver.tol == 1e-6 and cfg.solver.constr_viol_tol == 1e-4
 
 
+def test_c1_amf_is_c1_with_only_mumps_s_ordering_changed(plugins):
+    import attrs
+
+    from aerokit.core.config.ipopt_options import for_ipopt
+
+    c1 = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
+    amf = load_config(CONFIGS / "paper" / "c1-amf.toml", plugins.registry)
+    assert for_ipopt(amf.solver.options) == {**for_ipopt(c1.solver.options), "mumps_pivot_order": 2}
+    assert attrs.evolve(amf.solver, options=c1.solver.options) == c1.solver
+    assert (amf.vehicle, amf.tyre, amf.powertrain, amf.devices, amf.grid) == (c1.vehicle, c1.tyre, c1.powertrain,
+                                                                             c1.devices, c1.grid)
+
+
 def test_table_1_and_3_values_come_from_the_car_file(plugins):
     cfg = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
     v, t = cfg.vehicle, cfg.tyre.config
