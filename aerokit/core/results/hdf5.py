@@ -23,7 +23,8 @@ import numpy as np
 from ..contract.errors import ResultFileError
 from .hdf5_guard import Damaged, check_attributes, survey
 from .hdf5_read import check_1_0_layout, read_layout, unverified
-from .hdf5_write import DATA_SUM, ENCODING_TYPE, ENCODING_VERSION, FULL_SUM, _checksum, _checksums, _full_checksum, write_result
+from .hdf5_write import (DATA_SUM, ENCODING_TYPE, ENCODING_VERSION, FULL_SUM, _checksum,
+                         _checksums, _full_checksum, write_result)
 from .isolated import in_child
 from .record import Result
 

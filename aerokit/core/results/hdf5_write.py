@@ -51,16 +51,16 @@ def _names(f: h5py.File, inventory: Inventory | None) -> dict:
     return {n: (f[n] if n else f) for n in names}
 
 
-def _data_bytes(val) -> bytes | list:
-    """What the data checksum takes of one dataset's content (``d[()]``)."""
+def _data_parts(val):
+    """The bytes the data checksum takes of one dataset's content (``d[()]``), in order."""
     if isinstance(val, bytes):
-        return val
-    if isinstance(val, str):
-        return val.encode()
-    arr = np.asarray(val)
-    if arr.dtype == object:
-        return [item if isinstance(item, bytes) else str(item).encode() for item in arr.reshape(-1)]
-    return np.ascontiguousarray(arr).tobytes()
+        yield val
+    elif isinstance(val, str):
+        yield val.encode()
+    elif (arr := np.asarray(val)).dtype == object:
+        yield from (item if isinstance(item, bytes) else str(item).encode() for item in arr.reshape(-1))
+    else:
+        yield np.ascontiguousarray(arr).tobytes()
 
 
 def _checksum(f: h5py.File, inventory: Inventory | None = None) -> str:
@@ -119,8 +119,7 @@ def _checksums(f: h5py.File, inventory: Inventory | None = None) -> tuple[str, s
         if kind == b"D":
             val = obj[()]
             data.update(n.encode())
-            content = _data_bytes(val)
-            for part in (content if isinstance(content, list) else (content,)):
+            for part in _data_parts(val):
                 data.update(part)
             full.update(_canonical(val, ref_name))
     return data.hexdigest(), full.hexdigest()
