@@ -142,6 +142,20 @@ def test_the_relaxed_stage_is_solved_to_a_looser_tolerance_and_the_real_one_to_t
     assert seen == [("relaxed", 1e-3), ("solve", 1e-3)]
 
 
+def test_mumps_orders_by_amf_except_in_the_relaxed_stage_and_a_configs_ordering_wins(laps, tmp_path,
+                                                                                      session_plugins):
+    """The real stage's KKT matrices are ordered by AMF (2); the relaxed stage's, nearly singular,
+    keep MUMPS's own choice (7), as docs/solve-speed.md measures. Each stage records its ordering,
+    and an ordering the configuration sets is used in every stage."""
+    stages = laps["free"].solver.stages
+    assert [(st.name, st.options["mumps_pivot_order"]) for st in stages] == [("relaxed", 7), ("solve", 2)]
+    own = run(quickstart_config(tmp_path, session_plugins, "pord", REGEN + "[solver.options]\nmumps_pivot_order = 4\n"),
+              session_plugins)
+    assert own.success
+    assert [(st.name, st.options["mumps_pivot_order"]) for st in own.solver.stages] == [("relaxed", 4), ("solve", 4)]
+    assert own.laptime == pytest.approx(laps["free"].laptime, abs=1e-3)
+
+
 def test_regeneration_off_adds_nothing_to_the_problem(tmp_path, session_plugins):
     cfg = quickstart_config(tmp_path, session_plugins, "plain")
     model = build_model(cfg)

@@ -115,7 +115,7 @@ class Solver:
         self._stage = ""
         self._t_stage = 0.0
 
-    def _options(self, warm: bool, max_iter: int) -> dict:
+    def _options(self, warm: bool, max_iter: int, entry: bool = False) -> dict:
         c = self.cfg
         ip = {"tol": c.tol, "constr_viol_tol": c.constr_viol_tol, "max_iter": max_iter,
               "linear_solver": c.linear_solver, "print_level": 5 if self.verbose else 0,
@@ -123,6 +123,10 @@ class Solver:
               # aerokit's choices (docs/solve-speed.md): iterative refinement stops at a residual ratio of
               # 1e-7 (IPOPT: 1e-10), the multipliers' step minimises the dual infeasibility
               "residual_ratio_max": 1e-7, "alpha_for_y": "min-dual-infeas"}
+        if c.linear_solver == "mumps":
+            # MUMPS orders the KKT matrix by AMF (2), except in a constraint's relaxed stage, whose nearly
+            # singular matrices keep MUMPS's own choice (7); a configuration's option overrides both
+            ip["mumps_pivot_order"] = 7 if entry else 2
         if warm:
             ip.update({"warm_start_init_point": "yes", "mu_strategy": "monotone", "mu_init": c.warm_mu_init,
                        "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
@@ -145,10 +149,11 @@ class Solver:
 
     def solve(self, *, stage: str, w0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lbg: np.ndarray,
               ubg: np.ndarray, lam_x0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
-              max_iter: int | None = None, extra_options: dict | None = None):
-        """Run IPOPT once. Returns (x, lam_x, lam_g, SolveStage, history)."""
+              max_iter: int | None = None, extra_options: dict | None = None, entry: bool = False):
+        """Run IPOPT once (``entry``: a constraint's relaxed stage, a way in). Returns (x, lam_x,
+        lam_g, SolveStage, history)."""
         warm = lam_x0 is not None
-        ipopt = self._options(warm, self.cfg.max_iter if max_iter is None else max_iter)
+        ipopt = self._options(warm, self.cfg.max_iter if max_iter is None else max_iter, entry)
         ipopt.update(extra_options or {})
         opts = {"ipopt": ipopt,
                 # every derivative IPOPT needs is given; the nlp function itself (compiled stage functions) has none

@@ -111,7 +111,7 @@ def solve_stages(prob: NLPProblem, solver: Solver, w: np.ndarray, lam_x: np.ndar
             loose = {"tol": max(RELAXED_TOL, solver.cfg.tol)} if entry else None
             w, lam_x, lam_g, rec, hist = solver.solve(stage=name, w0=w_in, lbx=prob.lbx, ubx=prob.ubx, lbg=lbg,
                                                       ubg=ubg, lam_x0=lx_in, lam_g0=lg_in, max_iter=limit,
-                                                      extra_options=loose)
+                                                      extra_options=loose, entry=entry)
             stages.append(rec)
             histories.append(hist)
             if entry and not rec.success and rec.return_status not in NO_RETRY and max_iter is None:
