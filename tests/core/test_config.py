@@ -23,17 +23,17 @@ def test_shipped_configs_load(plugins):
         assert cfg.solver.tol == 1e-6 and cfg.solver.constr_viol_tol == 1e-4
 
 
-def test_c1_amf_is_c1_with_only_mumps_s_ordering_changed(plugins):
+def test_c4_mumps_own_is_c4_with_only_mumps_s_ordering_changed(plugins):
     import attrs
 
     from aerokit.core.config.ipopt_options import for_ipopt
 
-    c1 = load_config(CONFIGS / "paper" / "c1.toml", plugins.registry)
-    amf = load_config(CONFIGS / "paper" / "c1-amf.toml", plugins.registry)
-    assert for_ipopt(amf.solver.options) == {**for_ipopt(c1.solver.options), "mumps_pivot_order": 2}
-    assert attrs.evolve(amf.solver, options=c1.solver.options) == c1.solver
-    assert (amf.vehicle, amf.tyre, amf.powertrain, amf.devices, amf.grid) == (c1.vehicle, c1.tyre, c1.powertrain,
-                                                                             c1.devices, c1.grid)
+    c4 = load_config(CONFIGS / "paper" / "c4.toml", plugins.registry)
+    own = load_config(CONFIGS / "paper" / "c4-mumps-own.toml", plugins.registry)
+    assert for_ipopt(own.solver.options) == {**for_ipopt(c4.solver.options), "mumps_pivot_order": 7}
+    assert attrs.evolve(own.solver, options=c4.solver.options) == c4.solver
+    assert (own.vehicle, own.tyre, own.powertrain, own.devices, own.grid) == (c4.vehicle, c4.tyre, c4.powertrain,
+                                                                             c4.devices, c4.grid)
 
 
 def test_table_1_and_3_values_come_from_the_car_file(plugins):
