@@ -4,9 +4,11 @@
 
 Each variant is CONFIG with extra `[solver.options]` (or, for a body that starts with a table
 header, whole TOML tables), solved in a fresh process by `aerokit run`. Writes the section "ipopt_options_<config>" of BENCHMARKS.md with
-medians over the runs. The default column is aerokit's shipped choice (MUMPS, monotone barrier
-from mu_init 1e-3, iterative refinement to a residual ratio of 1e-7, the multipliers' step that
-minimises dual infeasibility, IPOPT's defaults otherwise); "ipopt_own" puts IPOPT's own back.
+medians over the runs. The default column is aerokit's shipped choice (MUMPS with the AMF
+ordering, monotone barrier from mu_init 1e-3, iterative refinement to a residual ratio of 1e-7,
+the multipliers' step that minimises dual infeasibility, IPOPT's defaults otherwise);
+"ipopt_own" puts IPOPT's own refinement and multiplier step back, "mumps_auto" MUMPS's own
+ordering.
 """
 
 from __future__ import annotations
